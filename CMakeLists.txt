@@ -1,0 +1,32 @@
+cmake_minimum_required(VERSION 3.25)
+project(polargrain VERSION 0.1.0 LANGUAGES CXX C)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+list(APPEND CMAKE_MODULE_PATH ${CMAKE_SOURCE_DIR}/cmake)
+
+option(POLARGRAIN_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(POLARGRAIN_BENCHMARKS "Build the Google Benchmark programs in bench/" ON)
+
+include(Dependencies)
+include(Warnings)
+
+enable_testing()
+
+# One library per folder of DESIGN.md §1; a folder joins the build when its issue lands.
+foreach(component core dem rve_generator rve_sampler database fem_driver)
+  if(EXISTS ${CMAKE_SOURCE_DIR}/${component}/CMakeLists.txt)
+    add_subdirectory(${component})
+  endif()
+endforeach()
+
+add_subdirectory(tests)
+if(POLARGRAIN_BENCHMARKS)
+  add_subdirectory(bench)
+endif()

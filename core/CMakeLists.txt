@@ -1,0 +1,18 @@
+configure_file(build_info.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/core/build_info.hpp @ONLY)
+
+add_library(polargrain_core
+  command_line.cpp
+  config.cpp
+  hdf5_file.cpp
+  isotropic_law.cpp
+  log.cpp
+  micropolar_constants.cpp
+  progress_reporter.cpp
+  run_record.cpp
+)
+add_library(polargrain::core ALIAS polargrain_core)
+target_include_directories(polargrain_core PUBLIC ${CMAKE_SOURCE_DIR}
+                                                  ${CMAKE_CURRENT_BINARY_DIR}/generated)
+target_link_libraries(polargrain_core
+  PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json CLI11::CLI11 spdlog::spdlog polargrain::hdf5
+  PRIVATE polargrain_warnings OpenSSL::Crypto SQLite::SQLite3 SuiteSparse::CHOLMOD SuiteSparse::UMFPACK)

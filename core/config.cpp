@@ -1,0 +1,310 @@
+#include "core/config.hpp"
+
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+#include "core/error.hpp"
+
+namespace polargrain {
+namespace {
+
+std::string join_path(const std::string& parent, std::string_view key) {
+  if (parent.empty()) return std::string(key);
+  if (!key.empty() && key.front() == '[') return parent + std::string(key);
+  return parent + "." + std::string(key);
+}
+
+std::string type_name(const nlohmann::json& v) {
+  if (v.is_number()) return "a number";
+  if (v.is_string()) return "a string";
+  if (v.is_boolean()) return "a boolean";
+  if (v.is_array()) return "an array";
+  if (v.is_object()) return "an object";
+  return "null";
+}
+
+std::string format_number(double v) {
+  std::ostringstream s;
+  s.precision(12);
+  s << v;
+  return s.str();
+}
+
+// The first key of `v` (depth first, in document order) that was not read.
+std::optional<std::string> first_unread(const nlohmann::json& v, const std::string& path,
+                                        const ConfigState& log) {
+  if (!path.empty() && log.read.count(path + "#whole")) return std::nullopt;
+  if (v.is_object()) {
+    for (auto it = v.begin(); it != v.end(); ++it) {
+      const std::string child = join_path(path, it.key());
+      if (!log.read.count(child)) return child;
+      if (auto inner = first_unread(it.value(), child, log)) return inner;
+    }
+  } else if (v.is_array()) {
+    for (std::size_t i = 0; i < v.size(); ++i) {
+      const std::string child = path + "[" + std::to_string(i) + "]";
+      if (auto inner = first_unread(v[i], child, log)) return inner;
+    }
+  }
+  return std::nullopt;
+}
+
+}  // namespace
+
+ConfigNode::ConfigNode(const nlohmann::json* value, std::string file, std::string pointer,
+                       std::shared_ptr<ConfigState> log)
+    : value_(value), file_(std::move(file)), pointer_(std::move(pointer)), log_(std::move(log)) {}
+
+std::string ConfigNode::path_of(std::string_view key) const { return join_path(pointer_, key); }
+
+void ConfigNode::fail(std::string_view key, const std::string& message) const {
+  throw Error(file_ + ": " + path_of(key) + ": " + message);
+}
+
+void ConfigNode::fail_here(const std::string& message) const {
+  throw Error(file_ + ": " + (pointer_.empty() ? std::string("(top level)") : pointer_) + ": " +
+              message);
+}
+
+const nlohmann::json* ConfigNode::find(std::string_view key) const {
+  if (!value_->is_object()) fail_here("must be an object, got " + type_name(*value_));
+  auto it = value_->find(std::string(key));
+  return it == value_->end() ? nullptr : &*it;
+}
+
+const nlohmann::json& ConfigNode::required(std::string_view key) const {
+  const nlohmann::json* v = find(key);
+  if (v == nullptr) fail(key, "required key is missing");
+  return *v;
+}
+
+void ConfigNode::mark_read(std::string_view key, bool with_contents) const {
+  log_->read.insert(path_of(key));
+  if (with_contents) log_->read.insert(path_of(key) + "#whole");
+}
+
+bool ConfigNode::has(std::string_view key) const { return find(key) != nullptr; }
+
+ConfigNode ConfigNode::child(std::string_view key) const {
+  const nlohmann::json& v = required(key);
+  mark_read(key, false);
+  if (!v.is_object()) fail(key, "must be an object, got " + type_name(v));
+  return ConfigNode(&v, file_, path_of(key), log_);
+}
+
+std::optional<ConfigNode> ConfigNode::optional_child(std::string_view key) const {
+  if (!has(key)) return std::nullopt;
+  return child(key);
+}
+
+double ConfigNode::checked_number(const nlohmann::json& v, const std::string& path,
+                                  const NumberRange& range) const {
+  auto error = [&](const std::string& m) { throw Error(file_ + ": " + path + ": " + m); };
+  if (!v.is_number()) error("must be a number, got " + type_name(v) + " " + v.dump());
+  const double x = v.get<double>();
+  if (!std::isfinite(x)) error("must be finite, got " + format_number(x));
+  if (range.greater_than && !(x > *range.greater_than))
+    error("must be > " + format_number(*range.greater_than) + ", got " + format_number(x));
+  if (range.at_least && !(x >= *range.at_least))
+    error("must be >= " + format_number(*range.at_least) + ", got " + format_number(x));
+  if (range.less_than && !(x < *range.less_than))
+    error("must be < " + format_number(*range.less_than) + ", got " + format_number(x));
+  if (range.at_most && !(x <= *range.at_most))
+    error("must be <= " + format_number(*range.at_most) + ", got " + format_number(x));
+  return x;
+}
+
+double ConfigNode::number(std::string_view key, const NumberRange& range) const {
+  const nlohmann::json& v = required(key);
+  mark_read(key, false);
+  return checked_number(v, path_of(key), range);
+}
+
+double ConfigNode::number_or(std::string_view key, double fallback,
+                             const NumberRange& range) const {
+  return has(key) ? number(key, range) : fallback;
+}
+
+long long ConfigNode::integer(std::string_view key, const NumberRange& range) const {
+  const double x = number(key, range);
+  if (std::floor(x) != x || std::abs(x) > 9.0e15)
+    fail(key, "must be an integer, got " + format_number(x));
+  return static_cast<long long>(x);
+}
+
+long long ConfigNode::integer_or(std::string_view key, long long fallback,
+                                 const NumberRange& range) const {
+  return has(key) ? integer(key, range) : fallback;
+}
+
+bool ConfigNode::boolean(std::string_view key) const {
+  const nlohmann::json& v = required(key);
+  mark_read(key, false);
+  if (!v.is_boolean()) fail(key, "must be true or false, got " + type_name(v) + " " + v.dump());
+  return v.get<bool>();
+}
+
+bool ConfigNode::boolean_or(std::string_view key, bool fallback) const {
+  return has(key) ? boolean(key) : fallback;
+}
+
+std::string ConfigNode::string(std::string_view key) const {
+  const nlohmann::json& v = required(key);
+  mark_read(key, false);
+  if (!v.is_string()) fail(key, "must be a string, got " + type_name(v) + " " + v.dump());
+  return v.get<std::string>();
+}
+
+std::string ConfigNode::string_or(std::string_view key, std::string fallback) const {
+  return has(key) ? string(key) : fallback;
+}
+
+std::string ConfigNode::choice(std::string_view key,
+                               std::span<const std::string_view> choices) const {
+  const std::string s = string(key);
+  std::string listed;
+  for (std::string_view c : choices) {
+    if (s == c) return s;
+    listed += (listed.empty() ? "" : ", ") + std::string(c);
+  }
+  fail(key, "unknown value \"" + s + "\" (expected one of: " + listed + ")");
+}
+
+std::string ConfigNode::choice_or(std::string_view key, std::string fallback,
+                                  std::span<const std::string_view> choices) const {
+  return has(key) ? choice(key, choices) : fallback;
+}
+
+std::vector<double> ConfigNode::numbers(std::string_view key, std::optional<std::size_t> size,
+                                        const NumberRange& range) const {
+  const nlohmann::json& v = required(key);
+  mark_read(key, true);
+  if (!v.is_array()) fail(key, "must be an array of numbers, got " + type_name(v));
+  if (size && v.size() != *size)
+    fail(key, "must have " + std::to_string(*size) + " entries, got " + std::to_string(v.size()));
+  std::vector<double> out;
+  out.reserve(v.size());
+  for (std::size_t i = 0; i < v.size(); ++i)
+    out.push_back(checked_number(v[i], path_of(key) + "[" + std::to_string(i) + "]", range));
+  return out;
+}
+
+std::vector<ConfigNode> ConfigNode::array(std::string_view key) const {
+  const nlohmann::json& v = required(key);
+  mark_read(key, false);
+  if (!v.is_array()) fail(key, "must be an array, got " + type_name(v));
+  std::vector<ConfigNode> out;
+  for (std::size_t i = 0; i < v.size(); ++i)
+    out.emplace_back(&v[i], file_, path_of(key) + "[" + std::to_string(i) + "]", log_);
+  return out;
+}
+
+const nlohmann::json& ConfigNode::raw(std::string_view key) const {
+  const nlohmann::json& v = required(key);
+  mark_read(key, true);
+  return v;
+}
+
+const nlohmann::json& ConfigNode::raw_self() const {
+  log_->read.insert(pointer_ + "#whole");
+  return *value_;
+}
+
+std::vector<std::string> ConfigNode::keys() const {
+  if (!value_->is_object()) fail_here("must be an object, got " + type_name(*value_));
+  std::vector<std::string> out;
+  for (auto it = value_->begin(); it != value_->end(); ++it) out.push_back(it.key());
+  return out;
+}
+
+double ConfigNode::as_number(const NumberRange& range) const {
+  log_->read.insert(pointer_);
+  return checked_number(*value_, pointer_, range);
+}
+
+std::string ConfigNode::as_string() const {
+  log_->read.insert(pointer_);
+  if (!value_->is_string()) fail_here("must be a string, got " + type_name(*value_));
+  return value_->get<std::string>();
+}
+
+void ConfigNode::require_all_read() const {
+  if (auto key = first_unread(*value_, pointer_, *log_))
+    throw Error(file_ + ": " + *key + ": unknown key");
+}
+
+ConfigDocument::ConfigDocument(std::string file, nlohmann::json json)
+    : file_(std::move(file)), state_(std::make_shared<ConfigState>()) {
+  state_->document = std::move(json);
+}
+
+ConfigNode ConfigDocument::root() const {
+  if (!state_->document.is_object())
+    throw Error(file_ + ": the configuration must be a JSON object");
+  return ConfigNode(&state_->document, file_, "", state_);
+}
+
+void apply_override(nlohmann::json& json, const std::string& assignment, const std::string& file) {
+  const auto equals = assignment.find('=');
+  if (equals == std::string::npos || equals == 0)
+    throw Error(file + ": --set " + assignment + ": expected KEY=VALUE");
+  const std::string key = assignment.substr(0, equals);
+  const std::string text = assignment.substr(equals + 1);
+  nlohmann::json value = nlohmann::json::parse(text, nullptr, /*allow_exceptions=*/false);
+  if (value.is_discarded()) value = text;  // not JSON: a plain string
+
+  nlohmann::json* node = &json;
+  std::string walked;
+  std::istringstream segments(key);
+  std::string segment;
+  std::vector<std::string> parts;
+  while (std::getline(segments, segment, '.')) {
+    if (segment.empty()) throw Error(file + ": --set " + key + ": empty key segment");
+    parts.push_back(segment);
+  }
+  for (std::size_t i = 0; i < parts.size(); ++i) {
+    const std::string& part = parts[i];
+    walked = join_path(walked, part);
+    if (node->is_null()) *node = nlohmann::json::object();
+    if (node->is_array()) {
+      const bool numeric = part.find_first_not_of("0123456789") == std::string::npos;
+      if (!numeric || std::stoul(part) >= node->size())
+        throw Error(file + ": --set " + key + ": " + walked + " is not an index of the array");
+      node = &(*node)[std::stoul(part)];
+    } else if (node->is_object()) {
+      node = &(*node)[part];
+    } else {
+      throw Error(file + ": --set " + key + ": cannot set a key inside " + type_name(*node));
+    }
+  }
+  *node = std::move(value);
+}
+
+ConfigDocument parse_config(std::string_view text, std::string name,
+                            std::span<const std::string> overrides) {
+  nlohmann::json json;
+  try {
+    json = nlohmann::json::parse(text);
+  } catch (const nlohmann::json::exception& e) {
+    // e.what() is "[json.exception.parse_error.101] parse error at line 3, column 5: ...";
+    // drop the bracketed prefix, keep the position and reason.
+    std::string what = e.what();
+    const auto prefix_end = what.find("] ");
+    throw Error(name + ": invalid JSON: " +
+                (prefix_end == std::string::npos ? what : what.substr(prefix_end + 2)));
+  }
+  for (const std::string& assignment : overrides) apply_override(json, assignment, name);
+  return ConfigDocument(std::move(name), std::move(json));
+}
+
+ConfigDocument load_config(const std::filesystem::path& path,
+                           std::span<const std::string> overrides) {
+  std::ifstream in(path);
+  if (!in) throw Error(path.string() + ": cannot open configuration file");
+  std::stringstream buffer;
+  buffer << in.rdbuf();
+  return parse_config(buffer.str(), path.string(), overrides);
+}
+
+}  // namespace polargrain

@@ -1,0 +1,240 @@
+#include "core/hdf5_file.hpp"
+
+#include <algorithm>
+#include <cstring>
+#include <utility>
+
+#include "core/error.hpp"
+
+namespace polargrain {
+namespace {
+
+// Closes an HDF5 handle with the right function when it leaves scope.
+class Handle {
+ public:
+  Handle(hid_t id, herr_t (*close)(hid_t)) : id_(id), close_(close) {}
+  ~Handle() {
+    if (id_ >= 0) close_(id_);
+  }
+  Handle(const Handle&) = delete;
+  Handle& operator=(const Handle&) = delete;
+  hid_t get() const { return id_; }
+  bool valid() const { return id_ >= 0; }
+
+ private:
+  hid_t id_;
+  herr_t (*close_)(hid_t);
+};
+
+void silence_hdf5_errors() {
+  // HDF5 prints its own error stack to stderr by default; we report one line instead.
+  static const bool silenced = [] {
+    H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+    return true;
+  }();
+  (void)silenced;
+}
+
+}  // namespace
+
+Hdf5File::Hdf5File(const std::filesystem::path& path, Mode mode) : path_(path) {
+  silence_hdf5_errors();
+  switch (mode) {
+    case Mode::read_only:
+    case Mode::read_write:
+      if (!std::filesystem::exists(path)) fail("", "file does not exist");
+      file_ = H5Fopen(path.c_str(), mode == Mode::read_only ? H5F_ACC_RDONLY : H5F_ACC_RDWR,
+                      H5P_DEFAULT);
+      if (file_ < 0) fail("", "cannot open as HDF5 (truncated, corrupt or not an HDF5 file)");
+      break;
+    case Mode::create_truncate:
+      file_ = H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+      if (file_ < 0) fail("", "cannot create HDF5 file");
+      break;
+  }
+}
+
+Hdf5File::~Hdf5File() {
+  if (file_ >= 0) H5Fclose(file_);
+}
+
+Hdf5File::Hdf5File(Hdf5File&& other) noexcept
+    : path_(std::move(other.path_)), file_(std::exchange(other.file_, H5I_INVALID_HID)) {}
+
+Hdf5File& Hdf5File::operator=(Hdf5File&& other) noexcept {
+  if (this != &other) {
+    if (file_ >= 0) H5Fclose(file_);
+    path_ = std::move(other.path_);
+    file_ = std::exchange(other.file_, H5I_INVALID_HID);
+  }
+  return *this;
+}
+
+void Hdf5File::fail(const std::string& object, const std::string& what) const {
+  throw Error(path_.string() + (object.empty() ? "" : ": " + object) + ": " + what);
+}
+
+bool Hdf5File::exists(const std::string& object) const {
+  // H5Lexists requires every intermediate link to exist, so walk the path.
+  std::string partial;
+  std::size_t start = object.front() == '/' ? 1 : 0;
+  while (start <= object.size()) {
+    const std::size_t end = std::min(object.find('/', start), object.size());
+    partial.push_back('/');
+    partial.append(object, start, end - start);
+    if (H5Lexists(file_, partial.c_str(), H5P_DEFAULT) <= 0) return false;
+    start = end + 1;
+  }
+  return true;
+}
+
+void Hdf5File::create_group(const std::string& group) {
+  if (exists(group)) return;
+  Handle properties(H5Pcreate(H5P_LINK_CREATE), H5Pclose);
+  H5Pset_create_intermediate_group(properties.get(), 1);
+  Handle g(H5Gcreate2(file_, group.c_str(), properties.get(), H5P_DEFAULT, H5P_DEFAULT), H5Gclose);
+  if (!g.valid()) fail(group, "cannot create group");
+}
+
+void Hdf5File::create_parents(const std::string& object) {
+  const auto slash = object.find_last_of('/');
+  if (slash != std::string::npos && slash > 0) create_group(object.substr(0, slash));
+}
+
+std::vector<std::string> Hdf5File::members(const std::string& group) const {
+  Handle g(H5Gopen2(file_, group.c_str(), H5P_DEFAULT), H5Gclose);
+  if (!g.valid()) fail(group, "no such group");
+  std::vector<std::string> names;
+  auto collect = [](hid_t, const char* name, const H5L_info_t*, void* out) -> herr_t {
+    static_cast<std::vector<std::string>*>(out)->emplace_back(name);
+    return 0;
+  };
+  if (H5Literate(g.get(), H5_INDEX_NAME, H5_ITER_INC, nullptr, collect, &names) < 0)
+    fail(group, "cannot list group");
+  std::sort(names.begin(), names.end());
+  return names;
+}
+
+template <typename T>
+void Hdf5File::write_impl(const std::string& dataset, std::span<const T> data,
+                          const std::vector<std::size_t>& dims, hid_t type) {
+  std::size_t count = 1;
+  for (std::size_t d : dims) count *= d;
+  if (count != data.size()) fail(dataset, "dimensions do not match the data size");
+  create_parents(dataset);
+  if (exists(dataset) && H5Ldelete(file_, dataset.c_str(), H5P_DEFAULT) < 0)
+    fail(dataset, "cannot replace dataset");
+  std::vector<hsize_t> shape(dims.begin(), dims.end());
+  Handle space(H5Screate_simple(static_cast<int>(shape.size()), shape.data(), nullptr), H5Sclose);
+  Handle set(H5Dcreate2(file_, dataset.c_str(), type, space.get(), H5P_DEFAULT, H5P_DEFAULT,
+                        H5P_DEFAULT),
+             H5Dclose);
+  if (!set.valid()) fail(dataset, "cannot create dataset");
+  if (count > 0 && H5Dwrite(set.get(), type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data.data()) < 0)
+    fail(dataset, "cannot write dataset");
+}
+
+template <typename T>
+std::vector<T> Hdf5File::read_impl(const std::string& dataset, std::vector<std::size_t>* dims,
+                                   hid_t type) const {
+  Handle set(H5Dopen2(file_, dataset.c_str(), H5P_DEFAULT), H5Dclose);
+  if (!set.valid()) fail(dataset, "no such dataset");
+  Handle space(H5Dget_space(set.get()), H5Sclose);
+  const int rank = H5Sget_simple_extent_ndims(space.get());
+  if (rank < 0) fail(dataset, "cannot read dataset shape");
+  std::vector<hsize_t> shape(static_cast<std::size_t>(rank));
+  H5Sget_simple_extent_dims(space.get(), shape.data(), nullptr);
+  std::size_t count = 1;
+  for (hsize_t d : shape) count *= static_cast<std::size_t>(d);
+  std::vector<T> data(count);
+  if (count > 0 && H5Dread(set.get(), type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data.data()) < 0)
+    fail(dataset, "cannot read dataset (truncated file?)");
+  if (dims) dims->assign(shape.begin(), shape.end());
+  return data;
+}
+
+void Hdf5File::write(const std::string& dataset, std::span<const double> data,
+                     const std::vector<std::size_t>& dims) {
+  write_impl(dataset, data, dims, H5T_NATIVE_DOUBLE);
+}
+void Hdf5File::write(const std::string& dataset, std::span<const std::int64_t> data,
+                     const std::vector<std::size_t>& dims) {
+  write_impl(dataset, data, dims, H5T_NATIVE_INT64);
+}
+std::vector<double> Hdf5File::read_doubles(const std::string& dataset,
+                                           std::vector<std::size_t>* dims) const {
+  return read_impl<double>(dataset, dims, H5T_NATIVE_DOUBLE);
+}
+std::vector<std::int64_t> Hdf5File::read_integers(const std::string& dataset,
+                                                  std::vector<std::size_t>* dims) const {
+  return read_impl<std::int64_t>(dataset, dims, H5T_NATIVE_INT64);
+}
+
+bool Hdf5File::has_attribute(const std::string& object, const std::string& name) const {
+  return H5Aexists_by_name(file_, object.c_str(), name.c_str(), H5P_DEFAULT) > 0;
+}
+
+void Hdf5File::write_attribute(const std::string& object, const std::string& name,
+                               const std::string& value) {
+  if (has_attribute(object, name)) H5Adelete_by_name(file_, object.c_str(), name.c_str(), H5P_DEFAULT);
+  Handle type(H5Tcopy(H5T_C_S1), H5Tclose);
+  H5Tset_size(type.get(), std::max<std::size_t>(value.size(), 1));
+  H5Tset_cset(type.get(), H5T_CSET_UTF8);
+  Handle space(H5Screate(H5S_SCALAR), H5Sclose);
+  Handle attribute(H5Acreate_by_name(file_, object.c_str(), name.c_str(), type.get(), space.get(),
+                                     H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
+                   H5Aclose);
+  if (!attribute.valid()) fail(object, "cannot create attribute " + name);
+  const std::string padded = value.empty() ? std::string(1, '\0') : value;
+  if (H5Awrite(attribute.get(), type.get(), padded.data()) < 0)
+    fail(object, "cannot write attribute " + name);
+}
+
+void Hdf5File::write_attribute(const std::string& object, const std::string& name, double value) {
+  if (has_attribute(object, name)) H5Adelete_by_name(file_, object.c_str(), name.c_str(), H5P_DEFAULT);
+  Handle space(H5Screate(H5S_SCALAR), H5Sclose);
+  Handle attribute(H5Acreate_by_name(file_, object.c_str(), name.c_str(), H5T_NATIVE_DOUBLE,
+                                     space.get(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
+                   H5Aclose);
+  if (!attribute.valid()) fail(object, "cannot create attribute " + name);
+  if (H5Awrite(attribute.get(), H5T_NATIVE_DOUBLE, &value) < 0)
+    fail(object, "cannot write attribute " + name);
+}
+
+std::string Hdf5File::read_string_attribute(const std::string& object,
+                                            const std::string& name) const {
+  Handle attribute(H5Aopen_by_name(file_, object.c_str(), name.c_str(), H5P_DEFAULT, H5P_DEFAULT),
+                   H5Aclose);
+  if (!attribute.valid()) fail(object, "no attribute " + name);
+  Handle type(H5Aget_type(attribute.get()), H5Tclose);
+  if (H5Tget_class(type.get()) != H5T_STRING) fail(object, "attribute " + name + " is not a string");
+  if (H5Tis_variable_str(type.get()) > 0) {
+    char* text = nullptr;
+    Handle memory(H5Tget_native_type(type.get(), H5T_DIR_ASCEND), H5Tclose);
+    if (H5Aread(attribute.get(), memory.get(), &text) < 0) fail(object, "cannot read attribute " + name);
+    std::string out = text ? text : "";
+    H5free_memory(text);
+    return out;
+  }
+  const std::size_t size = H5Tget_size(type.get());
+  std::string out(size, '\0');
+  if (H5Aread(attribute.get(), type.get(), out.data()) < 0) fail(object, "cannot read attribute " + name);
+  out.resize(std::strlen(out.c_str()));
+  return out;
+}
+
+double Hdf5File::read_number_attribute(const std::string& object, const std::string& name) const {
+  Handle attribute(H5Aopen_by_name(file_, object.c_str(), name.c_str(), H5P_DEFAULT, H5P_DEFAULT),
+                   H5Aclose);
+  if (!attribute.valid()) fail(object, "no attribute " + name);
+  double value = 0.0;
+  if (H5Aread(attribute.get(), H5T_NATIVE_DOUBLE, &value) < 0)
+    fail(object, "cannot read attribute " + name);
+  return value;
+}
+
+void Hdf5File::flush() {
+  if (H5Fflush(file_, H5F_SCOPE_GLOBAL) < 0) fail("", "cannot flush");
+}
+
+}  // namespace polargrain

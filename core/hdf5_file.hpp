@@ -1,0 +1,66 @@
+#pragma once
+// A thin RAII layer over HDF5's C API: the few operations polargrain's files need
+// (groups, double/int64 datasets of any rank, string and number attributes). Every failure
+// throws polargrain::Error naming the file and the object.
+#include <hdf5.h>
+
+#include <cstdint>
+#include <filesystem>
+#include <span>
+#include <string>
+#include <vector>
+
+namespace polargrain {
+
+class Hdf5File {
+ public:
+  enum class Mode { read_only, read_write, create_truncate };
+
+  Hdf5File(const std::filesystem::path& path, Mode mode);
+  ~Hdf5File();
+  Hdf5File(Hdf5File&& other) noexcept;
+  Hdf5File& operator=(Hdf5File&& other) noexcept;
+  Hdf5File(const Hdf5File&) = delete;
+  Hdf5File& operator=(const Hdf5File&) = delete;
+
+  /// True when the link (group or dataset) exists; intermediate groups may be absent.
+  bool exists(const std::string& object) const;
+  /// Creates the group and any missing parents; no-op when it exists.
+  void create_group(const std::string& group);
+  /// Names of the members of a group, sorted.
+  std::vector<std::string> members(const std::string& group) const;
+
+  /// Writes a row-major dataset (parents created); `dims` must multiply to data.size().
+  void write(const std::string& dataset, std::span<const double> data,
+             const std::vector<std::size_t>& dims);
+  void write(const std::string& dataset, std::span<const std::int64_t> data,
+             const std::vector<std::size_t>& dims);
+  std::vector<double> read_doubles(const std::string& dataset,
+                                   std::vector<std::size_t>* dims = nullptr) const;
+  std::vector<std::int64_t> read_integers(const std::string& dataset,
+                                          std::vector<std::size_t>* dims = nullptr) const;
+
+  void write_attribute(const std::string& object, const std::string& name, const std::string& value);
+  void write_attribute(const std::string& object, const std::string& name, double value);
+  std::string read_string_attribute(const std::string& object, const std::string& name) const;
+  double read_number_attribute(const std::string& object, const std::string& name) const;
+  bool has_attribute(const std::string& object, const std::string& name) const;
+
+  void flush();
+  const std::filesystem::path& path() const { return path_; }
+
+ private:
+  [[noreturn]] void fail(const std::string& object, const std::string& what) const;
+  void create_parents(const std::string& object);
+  template <typename T>
+  void write_impl(const std::string& dataset, std::span<const T> data,
+                  const std::vector<std::size_t>& dims, hid_t type);
+  template <typename T>
+  std::vector<T> read_impl(const std::string& dataset, std::vector<std::size_t>* dims,
+                           hid_t type) const;
+
+  std::filesystem::path path_;
+  hid_t file_ = H5I_INVALID_HID;
+};
+
+}  // namespace polargrain

@@ -1,0 +1,68 @@
+// HDF5 layer: exact round trips, attributes, listing, and errors on missing/corrupt files.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "core/error.hpp"
+#include "core/hdf5_file.hpp"
+
+namespace polargrain {
+namespace {
+
+std::filesystem::path temp(const std::string& name) {
+  return std::filesystem::temp_directory_path() / ("polargrain_" + name);
+}
+
+TEST(Hdf5File, RoundTripIsExact) {
+  const auto path = temp("roundtrip.h5");
+  const std::vector<double> values{1.0, -2.5, 1e-300, 3.141592653589793, 6.0, 0.1};
+  const std::vector<std::int64_t> pairs{0, 1, 1, 2, 5, 7};
+  {
+    Hdf5File file(path, Hdf5File::Mode::create_truncate);
+    file.write("/rves/abc/positions", values, {3, 2});
+    file.write("/rves/abc/pairs", pairs, {3, 2});
+    file.write_attribute("/rves/abc", "config", std::string(R"({"a":1})"));
+    file.write_attribute("/rves/abc", "volume", 0.25);
+    file.create_group("/rves/def");
+  }
+  const Hdf5File file(path, Hdf5File::Mode::read_only);
+  std::vector<std::size_t> dims;
+  EXPECT_EQ(file.read_doubles("/rves/abc/positions", &dims), values);
+  EXPECT_EQ(dims, (std::vector<std::size_t>{3, 2}));
+  EXPECT_EQ(file.read_integers("/rves/abc/pairs"), pairs);
+  EXPECT_EQ(file.read_string_attribute("/rves/abc", "config"), R"({"a":1})");
+  EXPECT_EQ(file.read_number_attribute("/rves/abc", "volume"), 0.25);
+  EXPECT_EQ(file.members("/rves"), (std::vector<std::string>{"abc", "def"}));
+  EXPECT_TRUE(file.exists("/rves/abc/pairs"));
+  EXPECT_FALSE(file.exists("/rves/xyz/pairs"));
+  std::filesystem::remove(path);
+}
+
+TEST(Hdf5File, MissingAndCorruptFilesGiveOneLineErrors) {
+  EXPECT_THROW(Hdf5File(temp("absent.h5"), Hdf5File::Mode::read_only), Error);
+  const auto path = temp("truncated.h5");
+  {
+    Hdf5File file(path, Hdf5File::Mode::create_truncate);
+    file.write("/x", std::vector<double>(1000, 1.0), {1000});
+  }
+  std::filesystem::resize_file(path, 100);  // cut the file: superblock only
+  try {
+    Hdf5File file(path, Hdf5File::Mode::read_only);
+    file.read_doubles("/x");
+    FAIL() << "a truncated file was read";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find(path.string()), std::string::npos) << e.what();
+  }
+  std::filesystem::remove(path);
+}
+
+TEST(Hdf5File, DimensionMismatchIsRefused) {
+  const auto path = temp("mismatch.h5");
+  Hdf5File file(path, Hdf5File::Mode::create_truncate);
+  EXPECT_THROW(file.write("/x", std::vector<double>(5, 1.0), {2, 2}), Error);
+  std::filesystem::remove(path);
+}
+
+}  // namespace
+}  // namespace polargrain

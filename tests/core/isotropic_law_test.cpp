@@ -1,0 +1,72 @@
+// The 7x7 isotropic micropolar D against the component formulas of DESIGN.md §2, its
+// symmetry and its positive definiteness (checked through the eigenvalues).
+#include <gtest/gtest.h>
+
+#include <Eigen/Eigenvalues>
+#include <cmath>
+
+#include "core/error.hpp"
+#include "core/isotropic_law.hpp"
+
+namespace polargrain {
+namespace {
+
+const EringenConstants table1{.lambda = 2.0e9, .mu = 1.916e9, .kappa = 6.783e8, .gamma = 1.163e7};
+
+TEST(IsotropicLaw, ComponentsMatchTheConstitutiveEquations) {
+  GeneralizedStrain e;
+  e.gamma11() = 1.0e-4;
+  e.gamma22() = -3.0e-5;
+  e.gamma12() = 2.0e-5;
+  e.gamma21() = -7.0e-5;
+  e.kappa31() = 4.0e-3;
+  e.kappa32() = -1.0e-3;
+  const GeneralizedStress s = isotropic_stress(table1, e);
+  const auto [lambda, mu, kappa, gamma] = table1;
+  const double trace = e.gamma11() + e.gamma22();
+    auto near = [](double a, double b) { EXPECT_NEAR(a, b, 1e-12 * std::abs(b)); };
+  near(s.sigma11(), lambda * trace + (2 * mu + kappa) * e.gamma11());
+  near(s.sigma22(), lambda * trace + (2 * mu + kappa) * e.gamma22());
+  near(s.sigma33(), lambda * trace);
+  near(s.sigma12(), (mu + kappa) * e.gamma12() + mu * e.gamma21());
+  near(s.sigma21(), (mu + kappa) * e.gamma21() + mu * e.gamma12());
+  near(s.couple_stress31(), gamma * e.kappa31());
+  near(s.couple_stress32(), gamma * e.kappa32());
+}
+
+TEST(IsotropicLaw, AntisymmetricStrainIsResistedByKappaOnly) {
+  // gamma12 = -gamma21 = a (a relative rotation theta - omega): sigma12 - sigma21 = 2 kappa a.
+  GeneralizedStrain e;
+  e.gamma12() = 1.0e-4;
+  e.gamma21() = -1.0e-4;
+  const GeneralizedStress s = isotropic_stress(table1, e);
+  EXPECT_NEAR(s.sigma12() - s.sigma21(), 2 * table1.kappa * 1.0e-4, 1e-6);
+  EXPECT_NEAR(s.sigma12() + s.sigma21(), 0.0, 1e-6);
+}
+
+TEST(IsotropicLaw, MatrixIsSymmetricAndPositiveDefinite) {
+  const Matrix7 D = isotropic_elastic_matrix(table1);
+  EXPECT_EQ((D - D.transpose()).norm(), 0.0);
+  const Eigen::SelfAdjointEigenSolver<Matrix7> eigen(D);
+  EXPECT_GT(eigen.eigenvalues().minCoeff(), 0.0);
+  // The smallest in-plane shear eigenvalue is kappa (antisymmetric mode, 2 mu + kappa - ...).
+  // Eigenvalues of the shear block [[mu+kappa, mu],[mu, mu+kappa]] are 2mu+kappa and kappa.
+  Eigen::Matrix2d shear;
+  shear << D(component::gamma12, component::gamma12), D(component::gamma12, component::gamma21),
+      D(component::gamma21, component::gamma12), D(component::gamma21, component::gamma21);
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> shear_eigen(shear);
+  EXPECT_NEAR(shear_eigen.eigenvalues()[0], table1.kappa, 1e-3);
+  EXPECT_NEAR(shear_eigen.eigenvalues()[1], 2 * table1.mu + table1.kappa, 1e-3);
+}
+
+TEST(IsotropicLaw, RefusesANonPositiveDefiniteSet) {
+  try {
+    isotropic_elastic_matrix({.lambda = 1e9, .mu = 1e9, .kappa = -3, .gamma = 1});
+    FAIL() << "expected an error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("kappa must be > 0"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace polargrain
