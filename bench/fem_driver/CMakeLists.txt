@@ -1,0 +1,3 @@
+polargrain_add_benchmark(fem_benchmark
+  SOURCES fem_benchmark.cpp
+  LIBRARIES polargrain::fem_driver)

@@ -1,0 +1,156 @@
+// fem_driver benchmarks: stiffness assembly, internal force (the per-iteration cost of the
+// semi-implicit scheme), CHOLMOD factor and solve against the number of dofs (square
+// rectangle meshes clamped on the left, up to 1.0e6 dofs), and the hole problem at a
+// resolution that gives Kc within 1 % of the closed form. See bench/RESULTS.md.
+#include <benchmark/benchmark.h>
+#include <sys/resource.h>
+
+#include "core/log.hpp"
+#include "fem_driver/assembly.hpp"
+#include "fem_driver/linear_solver.hpp"
+#include "fem_driver/mesh_generators.hpp"
+#include "fem_driver/micropolar_elastic_model.hpp"
+#include "fem_driver/static_solver.hpp"
+#include "fem_driver/stress_recovery.hpp"
+
+namespace {
+
+using namespace polargrain;
+using namespace polargrain::fem;
+
+const EringenConstants table1{1.99985e9, 1.916e9, 6.783e8, 1.163e7};
+
+double peak_rss_mb() {
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  return usage.ru_maxrss / 1024.0;
+}
+
+struct Setup {
+  Mesh mesh;
+  LoadCase loads;
+  DofMap dofs;
+  Assembler assembler;
+  std::vector<Matrix7> tangents;
+
+  explicit Setup(int n)
+      : mesh(rectangle_mesh({1.0, 1.0, n, n, Eigen::Vector2d::Zero()})),
+        loads(clamped()),
+        dofs(mesh, loads),
+        assembler(mesh, dofs),
+        tangents(assembler.gauss_point_count(), isotropic_matrix()) {}
+  static LoadCase clamped() {
+    LoadCase l;
+    for (int c = 0; c < 3; ++c) l.dirichlet.push_back({"left", static_cast<NodalComponent>(c), constant(0.0)});
+    l.boundary_loads.push_back({"right", constant(Eigen::Vector3d(1e6, 0, 0))});
+    return l;
+  }
+  static Matrix7 isotropic_matrix() {
+    MicropolarElasticModel m(table1, 1);
+    return m.D();
+  }
+  void counters(benchmark::State& state) const {
+    state.counters["dofs"] = dofs.dof_count();
+    state.counters["nonzeros"] = static_cast<double>(assembler.nonzero_count());
+    state.counters["peak_rss_MB"] = peak_rss_mb();
+  }
+};
+
+void BM_Assembly(benchmark::State& state) {
+  const Setup s(static_cast<int>(state.range(0)));
+  for (auto _ : state) {
+    SparseMatrix K = s.assembler.stiffness(s.tangents);
+    benchmark::DoNotOptimize(K.valuePtr());
+  }
+  s.counters(state);
+  state.SetComplexityN(s.dofs.dof_count());
+}
+
+void BM_InternalForce(benchmark::State& state) {
+  const Setup s(static_cast<int>(state.range(0)));
+  MicropolarElasticModel model(table1, s.assembler.gauss_point_count());
+  std::vector<GeneralizedStrain> strains(s.assembler.gauss_point_count());
+  std::vector<GeneralizedStress> stresses(strains.size());
+  std::vector<Matrix7> tangents(strains.size());
+  const Eigen::VectorXd d = Eigen::VectorXd::Random(s.dofs.dof_count()) * 1e-4;
+  for (auto _ : state) {
+    s.assembler.strains(d, strains);
+    model.update(strains, stresses, tangents);
+    Eigen::VectorXd f = s.assembler.internal_force(stresses);
+    benchmark::DoNotOptimize(f.data());
+  }
+  s.counters(state);
+  state.SetComplexityN(s.dofs.dof_count());
+}
+
+void BM_CholmodFactor(benchmark::State& state) {
+  const Setup s(static_cast<int>(state.range(0)));
+  const SparseMatrix K = s.assembler.stiffness(s.tangents);
+  for (auto _ : state) {
+    LinearSolver solver(LinearSolverKind::cholmod);
+    solver.factor(K);
+    benchmark::DoNotOptimize(&solver);
+  }
+  s.counters(state);
+  state.SetComplexityN(s.dofs.dof_count());
+}
+
+void BM_CholmodSolve(benchmark::State& state) {
+  const Setup s(static_cast<int>(state.range(0)));
+  LinearSolver solver(LinearSolverKind::cholmod);
+  solver.factor(s.assembler.stiffness(s.tangents));
+  const Eigen::VectorXd rhs = s.dofs.free_part(s.assembler.external_force(s.mesh, s.loads));
+  for (auto _ : state) {
+    Eigen::VectorXd x = solver.solve(rhs);
+    benchmark::DoNotOptimize(x.data());
+  }
+  s.counters(state);
+  state.SetComplexityN(s.dofs.dof_count());
+}
+
+/// The whole hole problem (mesh, assembly, factor, solve, stress recovery).
+void hole(benchmark::State& state, const PlateWithHoleOptions& o) {
+  double kc = 0.0;
+  int dofs = 0;
+  for (auto _ : state) {
+    const Mesh mesh = plate_with_hole_mesh(o);
+    validate_mesh(mesh, "bench");
+    LoadCase loads;
+    loads.dirichlet = {{"left", NodalComponent::u1, constant(0.0)}, {"left", NodalComponent::theta3, constant(0.0)},
+                       {"bottom", NodalComponent::u2, constant(0.0)}, {"bottom", NodalComponent::theta3, constant(0.0)}};
+    loads.boundary_loads = {{"right", constant(Eigen::Vector3d(1e6, 0, 0))}};
+    MicropolarElasticModel model(table1, mesh.element_count() * 4);
+    StaticSolver solver(mesh, loads, model, SolverOptions{});
+    solver.run();
+    std::vector<Vector7> gauss(solver.stresses().size());
+    for (std::size_t i = 0; i < gauss.size(); ++i) gauss[i] = solver.stresses()[i].values;
+    const auto nodal = recover_nodal_values(mesh, gauss);
+    const int top = o.n_circumferential;  // node (i = nc, j = 0) is (0, r)
+    kc = nodal[top][component::gamma11] / 1e6;
+    dofs = solver.dofs().dof_count();
+  }
+  state.counters["Kc"] = kc;
+  state.counters["dofs"] = dofs;
+}
+
+void BM_HoleLargePlateWithin1Percent(benchmark::State& state) { hole(state, {10.0, 0.05, 30, 12, 1.25}); }
+void BM_HolePaperPlateConfig(benchmark::State& state) { hole(state, {0.5, 0.05, 48, 32, 1.0954451}); }
+
+// n x n elements: 3 (n+1)^2 dofs; n = 577 gives 1.0e6 dofs.
+#define POLARGRAIN_SIZES ->Arg(32)->Arg(64)->Arg(128)->Arg(256)->Arg(408)->Arg(577)->Unit(benchmark::kMillisecond)->Complexity(benchmark::oN)
+BENCHMARK(BM_Assembly) POLARGRAIN_SIZES;
+BENCHMARK(BM_InternalForce) POLARGRAIN_SIZES;
+BENCHMARK(BM_CholmodFactor) POLARGRAIN_SIZES;
+BENCHMARK(BM_CholmodSolve) POLARGRAIN_SIZES;
+BENCHMARK(BM_HoleLargePlateWithin1Percent)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_HolePaperPlateConfig)->Unit(benchmark::kMillisecond);
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  polargrain::log::set_level("warn");
+  benchmark::Initialize(&argc, argv);
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}

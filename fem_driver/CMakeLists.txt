@@ -1,0 +1,25 @@
+add_library(polargrain_fem_driver
+  assembly.cpp
+  boundary_conditions.cpp
+  dof_map.cpp
+  fem_config.cpp
+  fem_run.cpp
+  field_output.cpp
+  gmsh_reader.cpp
+  linear_solver.cpp
+  mesh.cpp
+  mesh_generators.cpp
+  micropolar_elastic_model.cpp
+  quad4.cpp
+  results_file.cpp
+  static_solver.cpp
+  stress_recovery.cpp
+)
+add_library(polargrain::fem_driver ALIAS polargrain_fem_driver)
+target_include_directories(polargrain_fem_driver PUBLIC ${CMAKE_SOURCE_DIR})
+target_link_libraries(polargrain_fem_driver
+  PUBLIC polargrain::core Eigen3::Eigen SuiteSparse::CHOLMOD SuiteSparse::UMFPACK
+  PRIVATE polargrain_warnings)
+
+add_executable(fem_driver main.cpp)
+target_link_libraries(fem_driver PRIVATE polargrain::fem_driver polargrain_warnings)

@@ -1,0 +1,64 @@
+#pragma once
+// The fem_driver configuration (docs/fem_driver.md documents every key). Defaults live in
+// the member initializers of these structs, and nowhere else.
+#include <Eigen/Core>
+#include <filesystem>
+#include <map>
+#include <string>
+
+#include "core/config.hpp"
+#include "core/micropolar_constants.hpp"
+#include "fem_driver/boundary_conditions.hpp"
+#include "fem_driver/mesh_generators.hpp"
+#include "fem_driver/static_solver.hpp"
+
+namespace polargrain::fem {
+
+struct MaterialConfig {
+  std::string model = "micropolar_elastic";
+  EringenConstants eringen;        ///< always filled (converted when E, nu, N, l are given)
+  EngineeringConstants engineering;///< always filled
+  std::string given = "eringen";   ///< which set the config gave: "eringen" or "engineering"
+};
+
+struct MeshConfig {
+  std::string generator = "plate_with_hole";  ///< "rectangle", "plate_with_hole", "gmsh"
+  RectangleMeshOptions rectangle;
+  PlateWithHoleOptions plate_with_hole;
+  std::filesystem::path file;  ///< gmsh: resolved against the config file's folder
+};
+
+struct LoadingConfig {
+  /// boundary -> [t1, t2] [Pa = N/m^2 per unit thickness]
+  std::map<std::string, Eigen::Vector2d> traction;
+  /// boundary -> m [N/m per unit thickness]
+  std::map<std::string, double> couple_traction;
+  Eigen::Vector2d body_force = Eigen::Vector2d::Zero();  ///< [N/m^3]
+  double body_couple = 0.0;                              ///< [N/m^2]
+  int steps = 1;
+};
+
+struct OutputConfig {
+  std::filesystem::path dir;  ///< required
+  bool vtu = true;
+  bool hdf5 = true;
+};
+
+struct FemConfig {
+  MaterialConfig material;
+  MeshConfig mesh;
+  /// boundary -> (component -> prescribed value at the full load) [m, m, rad]
+  std::map<std::string, std::map<NodalComponent, double>> boundary_conditions;
+  LoadingConfig loading;
+  std::string linear_solver = "auto";  ///< "auto" (cholmod when the tangent is symmetric), "cholmod", "umfpack"
+  SolverOptions solver;
+  OutputConfig output;
+};
+
+/// Reads and validates the whole document (unknown keys are errors naming key and file).
+FemConfig parse_fem_config(const ConfigDocument& doc);
+
+/// The load case of the config (constants on named boundaries).
+LoadCase make_load_case(const FemConfig& config);
+
+}  // namespace polargrain::fem

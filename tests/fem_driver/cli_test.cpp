@@ -1,0 +1,143 @@
+// End to end: the built fem_driver on configs/fem/hole_elastic.json, and one-line errors
+// with a non-zero exit status on bad input.
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "core/hdf5_file.hpp"
+#include "core/micropolar_constants.hpp"
+#include "hole_closed_form.hpp"
+
+namespace polargrain::fem {
+namespace {
+
+namespace fs = std::filesystem;
+const fs::path binary = fs::path(POLARGRAIN_BINARY_DIR) / "bin/fem_driver";
+const fs::path source = POLARGRAIN_SOURCE_DIR;
+
+struct CliRun {
+  int status;
+  std::string err;
+};
+
+CliRun run_cli(const std::string& arguments, const fs::path& dir) {
+  fs::create_directories(dir);
+  const fs::path err = dir / "stderr.txt";
+  const std::string command = binary.string() + " " + arguments + " --log-level warn > " +
+                              (dir / "stdout.txt").string() + " 2> " + err.string();
+  const int status = std::system(command.c_str());
+  std::stringstream text;
+  text << std::ifstream(err).rdbuf();
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, text.str()};
+}
+
+TEST(FemDriverCli, HoleElasticWritesTheContractOutputs) {
+  const fs::path dir = fs::temp_directory_path() / "polargrain_fem_cli_hole";
+  fs::remove_all(dir);
+  const CliRun r = run_cli((source / "configs/fem/hole_elastic.json").string() + " --set output.dir=" + dir.string(), dir);
+  ASSERT_EQ(r.status, 0) << r.err;
+  const nlohmann::json s = nlohmann::json::parse(std::ifstream(dir / "summary.json"));
+  for (const char* key : {"Kc", "P", "mode", "n_elements", "n_dofs", "steps", "iterations", "converged",
+                          "wall_seconds", "material", "run_record"})
+    EXPECT_TRUE(s.contains(key)) << key;
+  for (const char* key : {"lambda", "mu", "kappa", "gamma", "E", "nu", "N", "l"})
+    EXPECT_TRUE(s["material"].contains(key)) << key;
+  for (const char* key : {"config", "config_hash", "version", "dependencies"})
+    EXPECT_TRUE(s["run_record"].contains(key)) << key;
+  EXPECT_EQ(s["mode"], "micropolar_elastic");
+  EXPECT_EQ(s["converged"], true);
+  EXPECT_DOUBLE_EQ(s["P"].get<double>(), 1e6);
+  EXPECT_NEAR(s["material"]["lambda"].get<double>(), 2.000e9, 0.001e9);
+  // Closed form (infinite plate) for Table 1 plus the finite-plate excess of the 1 m plate
+  // (+0.061, measured with converged meshes, docs/fem_driver.md): 2.7151 + 0.061 = 2.776.
+  const EngineeringConstants e = to_engineering(to_eringen(paper_table1()));
+  const double expected = testing::closed_form_hole_kc(e.nu, e.N, e.l, 0.05) + 0.061;
+  EXPECT_NEAR(s["Kc"].get<double>(), expected, 0.01);
+  EXPECT_TRUE(fs::exists(dir / "solution.pvd"));
+  EXPECT_TRUE(fs::exists(dir / "step_0001.vtu"));
+  // results.h5: shapes, conventions, and Kc recomputed from the stored nodal stress.
+  {
+    const Hdf5File h5(dir / "results.h5", Hdf5File::Mode::read_only);
+    std::vector<std::size_t> node_dims, stress_dims, d_dims, gauss_dims;
+    const auto nodes = h5.read_doubles("/mesh/nodes", &node_dims);
+    const auto stress = h5.read_doubles("/steps/0001/nodal_stress", &stress_dims);
+    h5.read_doubles("/steps/0001/d", &d_dims);
+    h5.read_doubles("/steps/0001/gauss_stress", &gauss_dims);
+    ASSERT_EQ(node_dims, (std::vector<std::size_t>{s["n_nodes"].get<std::size_t>(), 2}));
+    EXPECT_EQ(stress_dims, (std::vector<std::size_t>{node_dims[0], 7}));
+    EXPECT_EQ(d_dims, (std::vector<std::size_t>{node_dims[0], 3}));
+    EXPECT_EQ(gauss_dims, (std::vector<std::size_t>{4 * s["n_elements"].get<std::size_t>(), 7}));
+    EXPECT_NE(h5.read_string_attribute("/", "conventions").find("gamma12 = u1,2 + theta"), std::string::npos);
+    EXPECT_EQ(h5.read_number_attribute("/steps/0001", "load_factor"), 1.0);
+    bool found = false;
+    for (std::size_t n = 0; n < node_dims[0]; ++n)
+      if (nodes[2 * n] == 0.0 && std::abs(nodes[2 * n + 1] - 0.05) < 1e-12) {
+        EXPECT_DOUBLE_EQ(stress[7 * n] / 1e6, s["Kc"].get<double>());
+        found = true;
+      }
+    EXPECT_TRUE(found);
+  }
+  fs::remove_all(dir);
+}
+
+TEST(FemDriverCli, BadInputGivesOneLineAndNonZeroExit) {
+  const fs::path dir = fs::temp_directory_path() / "polargrain_fem_cli_bad";
+  fs::remove_all(dir);
+  const std::string config = (source / "configs/fem/hole_elastic.json").string();
+  const std::string out = " --set output.dir=" + (dir / "out").string();
+  struct Case {
+    std::string arguments, expected;
+  };
+  const std::vector<Case> cases = {
+      {config + out + " --set mesh.n_radiall=3", "hole_elastic.json: mesh.n_radiall: unknown key"},
+      {config + out + " --set material.mu=NaN", "hole_elastic.json: material.mu"},
+      {config + out + " --set material.model=dem", "'dem' is not available yet"},
+      {config + out + " --set boundary_conditions.outer={\\\"u1\\\":0}", "unknown boundary 'outer'"},
+      {config + out + " --set mesh={\\\"generator\\\":\\\"gmsh\\\",\\\"file\\\":\\\"" +
+           (source / "tests/fem_driver/data/inverted_quad.msh").string() + "\\\"}",
+       "element 1 (tag 2)"},
+      {(dir / "absent.json").string(), "absent.json"},
+  };
+  for (const Case& c : cases) {
+    const CliRun r = run_cli(c.arguments, dir);
+    EXPECT_EQ(r.status, 1) << c.arguments;
+    EXPECT_NE(r.err.find("fem_driver: error: "), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find(c.expected), std::string::npos) << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  }
+  fs::remove_all(dir);
+}
+
+TEST(FemDriverCli, GmshMeshRunsWithLoadSteps) {
+  const fs::path dir = fs::temp_directory_path() / "polargrain_fem_cli_gmsh";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const fs::path config = dir / "gmsh.json";
+  std::ofstream(config) << R"({
+    "material": {"model": "micropolar_elastic", "E": 5.57e9, "nu": 0.235, "N": 0.362, "l": 0.0359},
+    "mesh": {"generator": "gmsh", "file": ")" << (source / "tests/fem_driver/data/two_quads.msh").string() << R"("},
+    "boundary_conditions": {"left": {"u1": 0, "u2": 0, "theta3": 0}},
+    "loading": {"traction": {"right": [0, -1e5]}, "couple_traction": {"right": 10}, "steps": 3},
+    "solver": {"linear": "umfpack"},
+    "output": {"dir": ")" << (dir / "out").string() << R"("}
+  })";
+  const CliRun r = run_cli(config.string(), dir);
+  ASSERT_EQ(r.status, 0) << r.err;
+  const nlohmann::json s = nlohmann::json::parse(std::ifstream(dir / "out/summary.json"));
+  EXPECT_EQ(s["steps"], 3);
+  EXPECT_EQ(s["iterations"], 3);
+  EXPECT_EQ(s["linear_solver"], "umfpack");
+  EXPECT_EQ(s["factorizations"], 1);
+  EXPECT_TRUE(s["Kc"].is_null());  // no hole
+  std::stringstream pvd;
+  pvd << std::ifstream(dir / "out/solution.pvd").rdbuf();
+  EXPECT_NE(pvd.str().find("step_0003.vtu"), std::string::npos);
+  fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace polargrain::fem

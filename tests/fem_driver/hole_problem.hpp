@@ -1,0 +1,18 @@
+#pragma once
+// The quarter-plate hole problem set up through the library API (tests and benchmarks):
+// symmetry faces u.n = 0 and theta3 = 0, traction [P, 0] on `right`, Kc from the nodal
+// sigma11 at (0, r).
+#include "core/micropolar_constants.hpp"
+#include "fem_driver/mesh_generators.hpp"
+
+namespace polargrain::fem::testing {
+
+struct HoleResult {
+  double Kc = 0.0;
+  std::size_t n_dofs = 0;
+};
+
+HoleResult solve_hole(const PlateWithHoleOptions& mesh_options, const EringenConstants& constants,
+                      double P = 1e6);
+
+}  // namespace polargrain::fem::testing

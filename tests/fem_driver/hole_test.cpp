@@ -1,0 +1,63 @@
+// The hole in tension against the closed-form micropolar Kc (hole_closed_form.hpp), for
+// r/l = 0.5 ... 100 (the required 1, 3, 10, 30 and DESIGN.md §8's range).
+// The plate must be large for the infinite-plate formula: with half-width a = 200 r the
+// finite-width excess is below 0.05 % (docs/fem_driver.md has the study); on the
+// paper's 1 m plate (a = 10 r) it is +0.062 (micropolar, Table 1) and +0.088 (classical).
+#include <gtest/gtest.h>
+
+#include "hole_closed_form.hpp"
+#include "hole_problem.hpp"
+
+namespace polargrain::fem {
+namespace {
+
+constexpr double r = 0.05;
+constexpr double nu = 0.235;
+constexpr double N = 0.362;
+constexpr double G = 2.255e9;
+
+/// Large plate (a = 200 r), first ring r / 500, 64 elements on the quarter circle.
+PlateWithHoleOptions large_plate() { return {200 * r, r, 90, 64, 1.1}; }
+
+EringenConstants constants_for(double r_over_l, double coupling_number) {
+  return to_eringen(EngineeringConstants{2 * G * (1 + nu), nu, coupling_number, r / r_over_l});
+}
+
+class HoleTest : public ::testing::TestWithParam<double> {};
+
+TEST_P(HoleTest, KcMatchesClosedForm) {
+  const double r_over_l = GetParam();
+  const double expected = testing::closed_form_hole_kc(nu, N, r / r_over_l, r);
+  const double kc = testing::solve_hole(large_plate(), constants_for(r_over_l, N)).Kc;
+  std::printf("r/l = %g: Kc FEM %.5f, closed form %.5f, difference %.3f %%\n", r_over_l, kc,
+              expected, 100 * (kc / expected - 1));
+  EXPECT_NEAR(kc / expected, 1.0, 0.02);   // the requirement
+  EXPECT_NEAR(kc / expected, 1.0, 0.002);  // what this mesh achieves (measured 0.04 %)
+}
+
+INSTANTIATE_TEST_SUITE_P(RatiosOfHoleRadiusToLength, HoleTest, ::testing::Values(0.5, 1.0, 3.0, 10.0, 30.0, 100.0));
+
+TEST(HoleTest, ClassicalLimitIsThree) {
+  // kappa, gamma -> 0: N = 0.01, l = r / 100.
+  const double kc = testing::solve_hole(large_plate(), constants_for(100.0, 0.01)).Kc;
+  std::printf("classical limit: Kc FEM %.5f\n", kc);
+  EXPECT_NEAR(testing::closed_form_hole_kc(nu, 0.01, r / 100, r), 3.0, 1e-3);
+  EXPECT_NEAR(kc, 3.0, 0.01);
+}
+
+TEST(HoleTest, FinitePaperPlateRaisesKc) {
+  // The paper's 1 m x 1 m plate (a = 10 r) with Table 1's moduli: the finite width raises Kc
+  // above the infinite-plate closed form 2.7146 by about 0.06 (DESIGN.md §8 says ~0.05).
+  const EringenConstants table1 = to_eringen(paper_table1());
+  const EngineeringConstants e = to_engineering(table1);
+  const double infinite = testing::closed_form_hole_kc(e.nu, e.N, e.l, r);
+  EXPECT_NEAR(infinite, 2.715, 0.002);
+  const double kc = testing::solve_hole({10 * r, r, 90, 64, 1.06}, table1).Kc;
+  std::printf("1 m plate, Table 1: Kc FEM %.5f, infinite-plate closed form %.5f, excess %.4f\n",
+              kc, infinite, kc - infinite);
+  EXPECT_GT(kc - infinite, 0.04);
+  EXPECT_LT(kc - infinite, 0.08);
+}
+
+}  // namespace
+}  // namespace polargrain::fem

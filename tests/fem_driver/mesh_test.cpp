@@ -1,0 +1,148 @@
+// Built-in meshes, Gmsh import and the rejection of bad elements.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <numbers>
+
+#include "core/error.hpp"
+#include "fem_driver/gmsh_reader.hpp"
+#include "fem_driver/mesh_generators.hpp"
+#include "fem_driver/quad4.hpp"
+
+namespace polargrain::fem {
+namespace {
+
+const std::filesystem::path data = std::filesystem::path(POLARGRAIN_SOURCE_DIR) / "tests/fem_driver/data";
+
+std::string error_of(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "";
+}
+
+double total_area(const Mesh& mesh) {
+  double area = 0.0;
+  for (const auto& el : mesh.elements) {
+    ElementCoordinates x;
+    for (int a = 0; a < 4; ++a) x.col(a) = mesh.nodes[el[a]];
+    for (const auto& k : element_kinematics(x)) area += k.weight;
+  }
+  return area;
+}
+
+TEST(PlateWithHoleMesh, GeometryAndBoundaries) {
+  const PlateWithHoleOptions o{0.5, 0.05, 20, 16, 1.2};
+  const Mesh mesh = plate_with_hole_mesh(o);
+  validate_mesh(mesh, "hole");
+  EXPECT_EQ(mesh.element_count(), 20u * 16u);
+  for (int n : mesh.boundary_nodes("hole")) EXPECT_NEAR(mesh.nodes[n].norm(), 0.05, 1e-15);
+  for (int n : mesh.boundary_nodes("left")) EXPECT_EQ(mesh.nodes[n].x(), 0.0);
+  for (int n : mesh.boundary_nodes("bottom")) EXPECT_EQ(mesh.nodes[n].y(), 0.0);
+  for (int n : mesh.boundary_nodes("right")) EXPECT_NEAR(mesh.nodes[n].x(), 0.5, 1e-15);
+  for (int n : mesh.boundary_nodes("top")) EXPECT_NEAR(mesh.nodes[n].y(), 0.5, 1e-15);
+  // The hole is the polygon through 17 points on the quarter circle (16 chords).
+  const double exact = 0.25 - 0.5 * 0.05 * 0.05 * 16 * std::sin(std::numbers::pi / 32);
+  EXPECT_NEAR(total_area(mesh), exact, 1e-14);
+  // Geometric grading: first ring thickness (a - r)(q - 1)/(q^n - 1).
+  EXPECT_NEAR(first_ring_thickness(o), 0.45 * 0.2 / (std::pow(1.2, 20) - 1), 1e-15);
+  EXPECT_NEAR(mesh.nodes[mesh.boundary_nodes("bottom")[1]].x() - 0.05, first_ring_thickness(o), 1e-15);
+}
+
+TEST(RectangleMesh, BoundariesAndArea) {
+  const Mesh mesh = rectangle_mesh({2.0, 0.5, 8, 3, Eigen::Vector2d(1, 1)});
+  EXPECT_EQ(mesh.node_count(), 9u * 4u);
+  EXPECT_NEAR(total_area(mesh), 1.0, 1e-14);
+  EXPECT_EQ(mesh.boundary_nodes("top").size(), 9u);
+  EXPECT_EQ(mesh.boundary_nodes("left").size(), 4u);
+}
+
+TEST(Gmsh, ReadsQuadsAndPhysicalCurves) {
+  const Mesh mesh = read_gmsh(data / "two_quads.msh");
+  EXPECT_EQ(mesh.node_count(), 6u);
+  EXPECT_EQ(mesh.element_count(), 2u);
+  EXPECT_EQ(mesh.boundary_names(), "bottom, left, right, top");
+  EXPECT_EQ(mesh.boundary_nodes("bottom").size(), 3u);
+  EXPECT_EQ(mesh.boundary_nodes("right").size(), 2u);
+  EXPECT_NEAR(total_area(mesh), 2.0, 1e-15);
+}
+
+TEST(Gmsh, InvertedElementIsRejectedWithItsNumber) {
+  const std::string message = error_of([] { read_gmsh(data / "inverted_quad.msh"); });
+  EXPECT_NE(message.find("inverted_quad.msh: element 1 (tag 2)"), std::string::npos) << message;
+  EXPECT_NE(message.find("inverted"), std::string::npos) << message;
+  EXPECT_EQ(message.find('\n'), std::string::npos);
+}
+
+TEST(Gmsh, TruncatedAndMissingFilesAreErrors) {
+  EXPECT_NE(error_of([] { read_gmsh(data / "truncated.msh"); }).find("truncated.msh: gmsh:"), std::string::npos);
+  EXPECT_NE(error_of([] { read_gmsh(data / "absent.msh"); }).find("cannot open"), std::string::npos);
+}
+
+TEST(ValidateMesh, DegenerateElementIsRejected) {
+  Mesh mesh = rectangle_mesh({1, 1, 2, 2, Eigen::Vector2d::Zero()});
+  mesh.nodes[4] = mesh.nodes[0];  // collapses element 0 into a triangle-like sliver
+  const std::string message = error_of([&] { validate_mesh(mesh, "m"); });
+  EXPECT_NE(message.find("m: element 0"), std::string::npos) << message;
+  mesh = rectangle_mesh({1, 1, 2, 2, Eigen::Vector2d::Zero()});
+  mesh.elements[3] = {4, 5, 5, 7};
+  EXPECT_NE(error_of([&] { validate_mesh(mesh, "m"); }).find("element 3 (nodes 4 5 5 7) is degenerate"),
+            std::string::npos);
+}
+
+/// Writes a mesh as Gmsh 4.1 ASCII (one surface, one curve per boundary).
+void write_gmsh(const Mesh& mesh, const std::filesystem::path& path) {
+  std::ofstream out(path);
+  out.precision(17);
+  std::vector<std::string> names;
+  for (const auto& [name, edges] : mesh.boundaries) names.push_back(name);
+  const std::size_t nb = names.size();
+  out << "$MeshFormat\n4.1 0 8\n$EndMeshFormat\n$PhysicalNames\n" << nb << "\n";
+  for (std::size_t b = 0; b < nb; ++b) out << "1 " << b + 1 << " \"" << names[b] << "\"\n";
+  out << "$EndPhysicalNames\n$Entities\n0 " << nb << " 1 0\n";
+  for (std::size_t b = 0; b < nb; ++b) out << b + 1 << " 0 0 0 1 1 0 1 " << b + 1 << " 0\n";
+  out << "1 0 0 0 1 1 0 0 0\n$EndEntities\n$Nodes\n1 " << mesh.node_count() << " 1 " << mesh.node_count()
+      << "\n2 1 0 " << mesh.node_count() << "\n";
+  for (std::size_t n = 0; n < mesh.node_count(); ++n) out << 10 + n << "\n";  // non-trivial tags
+  for (const auto& x : mesh.nodes) out << x.x() << " " << x.y() << " 0\n";
+  std::size_t n_lines = 0;
+  for (const auto& [name, edges] : mesh.boundaries) n_lines += edges.size();
+  out << "$EndNodes\n$Elements\n" << nb + 1 << " " << n_lines + mesh.element_count() << " 1 "
+      << n_lines + mesh.element_count() << "\n";
+  std::size_t tag = 1;
+  for (std::size_t b = 0; b < nb; ++b) {
+    const auto& edges = mesh.boundaries.at(names[b]);
+    out << "1 " << b + 1 << " 1 " << edges.size() << "\n";
+    for (const auto& e : edges) out << tag++ << " " << 10 + e.first << " " << 10 + e.second << "\n";
+  }
+  out << "2 1 3 " << mesh.element_count() << "\n";
+  for (const auto& el : mesh.elements)
+    out << tag++ << " " << 10 + el[0] << " " << 10 + el[1] << " " << 10 + el[2] << " " << 10 + el[3] << "\n";
+  out << "$EndElements\n";
+}
+
+TEST(Gmsh, RoundTripOfTheHoleMeshGivesTheSameMesh) {
+  const Mesh mesh = plate_with_hole_mesh({0.5, 0.05, 12, 8, 1.2});
+  const auto path = std::filesystem::temp_directory_path() / "polargrain_fem_roundtrip.msh";
+  write_gmsh(mesh, path);
+  const Mesh read = read_gmsh(path);
+  std::filesystem::remove(path);
+  ASSERT_EQ(read.node_count(), mesh.node_count());
+  ASSERT_EQ(read.element_count(), mesh.element_count());
+  for (std::size_t n = 0; n < mesh.node_count(); ++n) EXPECT_EQ(read.nodes[n], mesh.nodes[n]);
+  for (std::size_t e = 0; e < mesh.element_count(); ++e) EXPECT_EQ(read.elements[e], mesh.elements[e]);
+  for (const auto& [name, edges] : mesh.boundaries) EXPECT_EQ(read.boundary_nodes(name), mesh.boundary_nodes(name));
+}
+
+TEST(MeshBoundaries, UnknownBoundaryNamesTheKnownOnes) {
+  const Mesh mesh = rectangle_mesh({1, 1, 1, 1, Eigen::Vector2d::Zero()});
+  EXPECT_EQ(error_of([&] { mesh.boundary_nodes("hole"); }),
+            "mesh: unknown boundary 'hole' (the mesh has: bottom, left, right, top)");
+}
+
+}  // namespace
+}  // namespace polargrain::fem

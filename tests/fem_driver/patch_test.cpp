@@ -1,0 +1,200 @@
+// Patch tests on a distorted mesh (DESIGN.md §8 step 2).
+//
+// Any linear field u = A x + u0, theta = theta0 + k . x lies in the Q4 space. Its strains
+// (gamma_ij = u_i,j + eps_ij3 theta) are gamma11 = A11, gamma22 = A22,
+// gamma12 = A12 + theta(x), gamma21 = A21 - theta(x), kappa3j = k_j: constant kappa forces a
+// linearly varying skew part of gamma (compatibility), so "homogeneous kappa" patches are
+// only homogeneous in kappa. With the isotropic law
+//   sigma12 - sigma21 = kappa (gamma12 - gamma21) = kappa (A12 - A21 + 2 theta),
+//   sigma12 = (mu+kappa) gamma12 + mu gamma21,  sigma21 = mu gamma12 + (mu+kappa) gamma21,
+// equilibrium sigma_ij,j + b_i = 0 and mu3j,j + sigma21 - sigma12 + c = 0 needs
+//   b1 = -sigma12,2 = -kappa k2,   b2 = -sigma21,1 = kappa k1,
+//   c = sigma12 - sigma21 = kappa (A12 - A21 + 2 theta(x))        (linear in x),
+// and on a Neumann boundary t_i = sigma_ij n_j (linear along an edge), m = mu3j n_j.
+// These loads are integrated exactly by the 2x2 (element) and 2-point (edge) Gauss rules,
+// and so are the element integrals of the exact stress (polynomial of degree <= 3 per
+// direction), so the FE solution must equal the exact field to round-off.
+#include <gtest/gtest.h>
+
+#include "core/isotropic_law.hpp"
+#include "fem_driver/micropolar_elastic_model.hpp"
+#include "fem_driver/static_solver.hpp"
+#include "test_support.hpp"
+
+namespace polargrain::fem {
+namespace {
+
+const EringenConstants constants{1.3e9, 1.9e9, 0.7e9, 1.1e7};
+
+struct LinearField {
+  Eigen::Matrix2d A = Eigen::Matrix2d::Zero();
+  Eigen::Vector2d u0 = Eigen::Vector2d::Zero();
+  double theta0 = 0.0;
+  Eigen::Vector2d k = Eigen::Vector2d::Zero();
+
+  Eigen::Vector3d d(const Eigen::Vector2d& x) const {
+    const Eigen::Vector2d u = A * x + u0;
+    return {u.x(), u.y(), theta0 + k.dot(x)};
+  }
+  Vector7 strain(const Eigen::Vector2d& x) const {
+    const double theta = theta0 + k.dot(x);
+    Vector7 E;
+    E << A(0, 0), A(1, 1), 0.0, A(0, 1) + theta, A(1, 0) - theta, k.x(), k.y();
+    return E;
+  }
+  Vector7 stress(const Eigen::Vector2d& x) const { return isotropic_elastic_matrix(constants) * strain(x); }
+  /// [b1, b2, c] from the derivation above.
+  Eigen::Vector3d body_load(const Eigen::Vector2d& x) const {
+    const double theta = theta0 + k.dot(x);
+    return {-constants.kappa * k.y(), constants.kappa * k.x(),
+            constants.kappa * (A(0, 1) - A(1, 0) + 2.0 * theta)};
+  }
+};
+
+enum class Boundary { dirichlet, neumann };
+
+/// Solves the patch and returns the max errors (relative) of d and of the Gauss strains.
+std::pair<double, double> solve_patch(const LinearField& field, Boundary kind) {
+  const Mesh mesh = testing::distorted_rectangle(5, 4, 2.0, 1.5, 0.3);
+  validate_mesh(mesh, "patch");
+  LoadCase loads;
+  auto component_of = [&](int c) {
+    return [field, c](const Eigen::Vector2d& x) { return field.d(x)[c]; };
+  };
+  const std::pair<const char*, Eigen::Vector2d> sides[] = {
+      {"left", {-1, 0}}, {"right", {1, 0}}, {"bottom", {0, -1}}, {"top", {0, 1}}};
+  Mesh patched = mesh;
+  if (kind == Boundary::dirichlet) {
+    for (const auto& [name, normal] : sides)
+      for (int c = 0; c < 3; ++c)
+        loads.dirichlet.push_back({name, static_cast<NodalComponent>(c), component_of(c)});
+  } else {
+    for (const auto& [name, normal] : sides) {
+      loads.boundary_loads.push_back({name, [field, n = normal](const Eigen::Vector2d& x) {
+                                        const GeneralizedStress S(field.stress(x));
+                                        const Eigen::Vector2d t = S.sigma() * n;
+                                        return Eigen::Vector3d(t.x(), t.y(), S.couple_stress().dot(n));
+                                      }});
+    }
+    // One fully fixed node removes the three rigid motions (a rigid rotation has theta = omega).
+    patched.boundaries["anchor"] = {{0, 0}};
+    for (int c = 0; c < 3; ++c)
+      loads.dirichlet.push_back({"anchor", static_cast<NodalComponent>(c), component_of(c)});
+  }
+  loads.body_load = [field](const Eigen::Vector2d& x) { return field.body_load(x); };
+  MicropolarElasticModel model(constants, patched.element_count() * gauss_points_per_element);
+  StaticSolver solver(patched, loads, model, SolverOptions{});
+  const auto reports = solver.run();
+  EXPECT_TRUE(reports.back().converged);
+
+  double d_scale = 0.0, d_error = 0.0;
+  for (std::size_t n = 0; n < patched.node_count(); ++n) {
+    const Eigen::Vector3d exact = field.d(patched.nodes[n]);
+    d_scale = std::max(d_scale, exact.cwiseAbs().maxCoeff());
+    d_error = std::max(d_error, (solver.displacement().segment<3>(3 * n) - exact).cwiseAbs().maxCoeff());
+  }
+  const auto positions = solver.assembler().gauss_point_positions();
+  double e_scale = 0.0, e_error = 0.0;
+  for (std::size_t g = 0; g < positions.size(); ++g) {
+    const Vector7 exact = field.strain(positions[g]);
+    e_scale = std::max(e_scale, exact.cwiseAbs().maxCoeff());
+    e_error = std::max(e_error, (solver.strains()[g].values - exact).cwiseAbs().maxCoeff());
+  }
+  return {d_error / d_scale, e_error / e_scale};
+}
+
+/// One patch per in-plane generalized strain component.
+LinearField field_for(int component) {
+  LinearField f;
+  f.u0 = {1e-4, -2e-4};
+  switch (component) {
+    case component::gamma11: f.A(0, 0) = 1e-3; break;
+    case component::gamma22: f.A(1, 1) = 1e-3; break;
+    case component::gamma12: f.A(0, 1) = 1e-3; break;  // sigma12 != sigma21: needs body couple
+    case component::gamma21: f.A(1, 0) = 1e-3; break;
+    case component::kappa31: f.k.x() = 1e-3; f.theta0 = 2e-4; break;
+    case component::kappa32: f.k.y() = 1e-3; f.theta0 = -1e-4; break;
+  }
+  return f;
+}
+
+class PatchTest : public ::testing::TestWithParam<int> {};
+
+std::string component_label(const ::testing::TestParamInfo<int>& info) {
+  static const char* const names[] = {"gamma11", "gamma22", "gamma33", "gamma12",
+                                      "gamma21", "kappa31", "kappa32"};
+  return names[info.param];
+}
+
+TEST_P(PatchTest, DirichletPatchIsReproducedExactly) {
+  const auto [d_error, e_error] = solve_patch(field_for(GetParam()), Boundary::dirichlet);
+  EXPECT_LT(d_error, 1e-10);
+  EXPECT_LT(e_error, 1e-9);
+}
+
+TEST_P(PatchTest, NeumannPatchIsReproducedExactly) {
+  const auto [d_error, e_error] = solve_patch(field_for(GetParam()), Boundary::neumann);
+  EXPECT_LT(d_error, 1e-9);
+  EXPECT_LT(e_error, 1e-8);
+}
+
+INSTANTIATE_TEST_SUITE_P(InPlaneComponents, PatchTest,
+                         ::testing::Values(component::gamma11, component::gamma22, component::gamma12,
+                                           component::gamma21, component::kappa31, component::kappa32),
+                         component_label);
+
+TEST(PatchTest, AllComponentsTogether) {
+  LinearField f;
+  f.A << 1e-3, -4e-4, 7e-4, -2e-3;
+  f.u0 = {3e-4, 1e-4};
+  f.theta0 = 5e-4;
+  f.k = {2e-3, -1e-3};
+  const auto [d_error, e_error] = solve_patch(f, Boundary::neumann);
+  EXPECT_LT(d_error, 1e-9);
+  EXPECT_LT(e_error, 1e-8);
+}
+
+TEST(PatchTest, MissingBodyCoupleBreaksTheGamma12Patch) {
+  // Control: without the body couple kappa (gamma12 - gamma21) the homogeneous gamma12 state
+  // is not an equilibrium state, so the same Dirichlet data must give a different solution.
+  const LinearField f = field_for(component::gamma12);
+  const Mesh mesh = testing::distorted_rectangle(5, 4, 2.0, 1.5, 0.3);
+  LoadCase loads;
+  for (const char* side : {"left", "right", "bottom", "top"})
+    for (int c = 0; c < 3; ++c)
+      loads.dirichlet.push_back({side, static_cast<NodalComponent>(c),
+                                 [f, c](const Eigen::Vector2d& x) { return f.d(x)[c]; }});
+  MicropolarElasticModel model(constants, mesh.element_count() * 4);
+  StaticSolver solver(mesh, loads, model, SolverOptions{});
+  solver.run();
+  double error = 0.0;
+  for (std::size_t n = 0; n < mesh.node_count(); ++n)
+    error = std::max(error, std::abs(solver.displacement()[3 * n + 2] - f.d(mesh.nodes[n])[2]));
+  EXPECT_GT(error, 1e-6);  // theta departs from 0 by O(gamma12)
+}
+
+TEST(RigidMotion, GivesZeroStress) {
+  // u = c + omega (-y, x), theta = omega: gamma12 = -omega + omega = 0, gamma21 = omega - omega = 0.
+  const double omega = 2e-3;
+  const Eigen::Vector2d c(1e-3, -5e-4);
+  const Mesh mesh = testing::distorted_rectangle(6, 5, 1.0, 1.0, 0.35, 11);
+  LoadCase loads;
+  auto value = [&](int comp) {
+    return [=](const Eigen::Vector2d& x) {
+      const Eigen::Vector3d d(c.x() - omega * x.y(), c.y() + omega * x.x(), omega);
+      return d[comp];
+    };
+  };
+  for (const char* side : {"left", "right", "bottom", "top"})
+    for (int k = 0; k < 3; ++k) loads.dirichlet.push_back({side, static_cast<NodalComponent>(k), value(k)});
+  MicropolarElasticModel model(constants, mesh.element_count() * 4);
+  StaticSolver solver(mesh, loads, model, SolverOptions{});
+  EXPECT_TRUE(solver.run().back().converged);
+  const double stress_scale = constants.mu * omega;  // what a non-rigid rotation would produce
+  for (const auto& s : solver.stresses()) EXPECT_LT(s.values.cwiseAbs().maxCoeff(), 1e-10 * stress_scale);
+  for (std::size_t n = 0; n < mesh.node_count(); ++n)
+    EXPECT_NEAR(solver.displacement()[3 * n + 2], omega, 1e-14);
+}
+
+}  // namespace
+}  // namespace polargrain::fem
