@@ -1,0 +1,9 @@
+add_library(polargrain_dem_bench_support STATIC packing_file.cpp dense_packing.cpp)
+target_link_libraries(polargrain_dem_bench_support PUBLIC polargrain::dem PRIVATE polargrain_warnings)
+
+add_executable(dem_explicit_throughput dem_explicit_throughput.cpp)
+target_link_libraries(dem_explicit_throughput PRIVATE polargrain_dem_bench_support CLI11::CLI11 polargrain_warnings)
+add_executable(dem_make_packing dem_make_packing.cpp)
+target_link_libraries(dem_make_packing PRIVATE polargrain_dem_bench_support CLI11::CLI11 polargrain_warnings)
+
+polargrain_add_benchmark(dem_benchmarks SOURCES dem_benchmarks.cpp LIBRARIES polargrain_dem_bench_support)

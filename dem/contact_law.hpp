@@ -1,0 +1,89 @@
+#pragma once
+// A contact law ("style" in LAMMPS terms): force-displacement of one pair, with its history
+// in ContactState. Laws are chosen by name (contact_law_registry.hpp); solvers see only
+// this interface, whose calls each process ALL pairs of a list (one virtual call per
+// evaluation, not per contact; the per-pair code is inlined by ContactLawModel<Law>).
+//
+//   auto law = make_contact_law({{"law", "linear_frictional"}, {"kn", 1e8}}, "config: contact");
+//   ForceInput in{...};  ForceOutput out{...};
+//   law->compute(in, contacts, trial_states, out);
+//
+// Kinematics:
+//  - large_displacement: geometry (normal, arms, distance) from the current positions x, y
+//    (minimum image in a periodic box); increments of shear and rolling from the particle
+//    increments. Used for dynamics, packing generation and the throughput benchmark.
+//  - small_displacement: geometry frozen at the reference positions X (x, y hold X), the
+//    normal elongation is n0.(u_b - u_a) from the total displacements; exactly the linear
+//    (small-strain) RVE problem solved by the quasi-static solver.
+#include <Eigen/Core>
+#include <array>
+#include <nlohmann/json.hpp>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "dem/contact_detection.hpp"
+#include "dem/contact_state.hpp"
+#include "dem/periodic_box.hpp"
+
+namespace polargrain::dem {
+
+enum class Kinematics { large_displacement, small_displacement };
+
+struct ForceInput {
+  Kinematics kinematics = Kinematics::large_displacement;
+  std::span<const double> x, y;  ///< large: current positions; small: reference positions X
+  std::span<const double> displacement_x, displacement_y;  ///< small only: u from reference
+  /// Particle increments since the committed contact state, multiplied by increment_scale
+  /// (explicit: velocities and dt; implicit: trial minus committed displacement and 1).
+  std::span<const double> increment_x, increment_y, increment_rotation;
+  double increment_scale = 1.0;
+  /// Velocities for viscous damping; empty spans mean "quasi-static" (no viscous force).
+  std::span<const double> velocity_x, velocity_y, angular_velocity;
+  std::span<const double> radius, mass;
+  const PeriodicBox* box = nullptr;  ///< large_displacement only
+};
+
+/// Everything a solver or homogenization needs of one pair after an evaluation.
+struct PairResponse {
+  ContactOutput q;                 ///< (N, T, M)
+  double normal_x = 0, normal_y = 0;  ///< n (a to b)
+  double arm_a = 0, arm_b = 0;     ///< contact point arms [m]
+  double distance = 0;             ///< |x_b - x_a| (reference distance in small kinematics)
+  std::array<double, 9> tangent{}; ///< dQ/dq, row-major 3x3 (consistent; may be non-symmetric)
+};
+
+struct ForceOutput {
+  /// Forces [N/m] and moments [N] ON the particles, accumulated (+=); sized to the particles.
+  std::span<double> force_x, force_y, moment;
+  /// When set, resized to contacts.size() and filled for every pair (zero when inactive).
+  std::vector<PairResponse>* pairs = nullptr;
+  bool want_energy = false;
+  double energy = 0.0;              ///< stored elastic energy [J/m], when want_energy
+  bool want_force_sum = true;       ///< compute sum_force_magnitude (a sqrt per contact)
+  std::size_t active = 0;           ///< pairs transmitting force
+  std::size_t touching = 0;         ///< pairs with overlap > 0 (throughput statistics)
+  double sum_force_magnitude = 0.0; ///< sum over active pairs of |N n + T t| [N/m]
+};
+
+class ContactLaw {
+ public:
+  virtual ~ContactLaw() = default;
+  virtual const std::string& name() const = 0;
+  /// Parameters with defaults filled in (for run records and content hashes).
+  virtual nlohmann::json parameters() const = 0;
+  /// Range of detection as a multiple of R_a + R_b (bond creation range; 1 for contacts).
+  virtual double range_factor() const { return 1.0; }
+  /// Marks bonded the pairs the law bonds in the current (reference) configuration.
+  /// Called once when an RVE or assembly is set up; the default law creates none.
+  virtual void create_bonds(ContactList& contacts, std::span<const double> radius) const;
+  /// Upper bounds of (k_n, k_s, k_r) of a pair [N/m/m, N/m/m, N m/m], for time steps.
+  virtual Eigen::Vector3d stiffness_bound(const ContactState& state, double radius_a,
+                                          double radius_b) const = 0;
+  /// Evaluates every pair of `contacts` from its committed state into `trial` (may alias
+  /// contacts.state for explicit time stepping) and accumulates particle loads.
+  virtual void compute(const ForceInput& in, const ContactList& contacts,
+                       std::span<ContactState> trial, ForceOutput& out) const = 0;
+};
+
+}  // namespace polargrain::dem

@@ -1,0 +1,214 @@
+#pragma once
+// ContactLawModel<Law>: turns a per-pair law into a ContactLaw whose compute() runs one
+// tight loop over all pairs (kinematics -> Law::evaluate -> scatter), specialised at
+// compile time on the kinematics, the periodic box, viscous terms and whether per-pair
+// records are wanted. Included by the headers of the laws (never by solvers).
+//
+// A Law provides
+//   static constexpr bool uses_velocity;      // may need normal/shear velocities (damping)
+//   bool needs_velocity() const;              // does, with these parameters
+//   void evaluate(const ContactInput&, ContactState& s, ContactOutput& q, double* tangent) const;
+//     s: in the committed state, out the trial state (sets s.active, s.sliding, ...);
+//     tangent: null, or 3x3 row-major dQ/dq to fill (consistent with the return mapping).
+//   double energy(const ContactInput&, const ContactState&, const ContactOutput&) const;
+// Rule shared by all laws of this model (no long-range attraction): a pair that is neither
+// bonded nor overlapping carries no force and its history is reset.
+#include <cmath>
+
+#include "dem/contact_law.hpp"
+
+namespace polargrain::dem {
+
+template <class Law>
+class ContactLawModel : public ContactLaw {
+ public:
+  void compute(const ForceInput& in, const ContactList& contacts, std::span<ContactState> trial,
+               ForceOutput& out) const final {
+    const bool full = out.pairs != nullptr || out.want_energy;
+    const bool small = in.kinematics == Kinematics::small_displacement;
+    const bool periodic = in.box != nullptr && !small;
+    const bool velocity = Law::uses_velocity && static_cast<const Law&>(*this).needs_velocity() &&
+                          !in.velocity_x.empty();
+    dispatch<0>(in, contacts, trial, out, full, small, periodic, velocity);
+  }
+
+ private:
+  // Expands the four runtime switches into template arguments.
+  template <int Level, bool... Flags>
+  void dispatch(const ForceInput& in, const ContactList& c, std::span<ContactState> t,
+                ForceOutput& out, bool full, bool small, bool periodic, bool velocity) const {
+    if constexpr (Level == 4) {
+      run<Flags...>(in, c, t, out);
+    } else {
+      const bool flag = Level == 0 ? full : Level == 1 ? small : Level == 2 ? periodic : velocity;
+      if (flag)
+        dispatch<Level + 1, Flags..., true>(in, c, t, out, full, small, periodic, velocity);
+      else
+        dispatch<Level + 1, Flags..., false>(in, c, t, out, full, small, periodic, velocity);
+    }
+  }
+
+  template <bool Full, bool Small, bool Periodic, bool Velocity>
+  void run(const ForceInput& in, const ContactList& contacts, std::span<ContactState> trial,
+           ForceOutput& out) const {
+    const Law& law = static_cast<const Law&>(*this);
+    const std::size_t n = contacts.size();
+    if (out.pairs != nullptr) out.pairs->assign(n, PairResponse{});
+    const std::uint32_t* first = contacts.first.data();
+    const std::uint32_t* second = contacts.second.data();
+    const ContactState* committed = contacts.state.data();
+    ContactState* next = trial.data();
+    const double* x = in.x.data();
+    const double* y = in.y.data();
+    const double* ux = in.displacement_x.data();
+    const double* uy = in.displacement_y.data();
+    const double* ix = in.increment_x.data();
+    const double* iy = in.increment_y.data();
+    const double* ir = in.increment_rotation.data();
+    const double* vx = in.velocity_x.data();
+    const double* vy = in.velocity_y.data();
+    const double* w = in.angular_velocity.data();
+    const double* radius = in.radius.data();
+    const double* mass = in.mass.data();
+    const double scale = in.increment_scale;
+    double* fx = out.force_x.data();
+    double* fy = out.force_y.data();
+    double* moment = out.moment.data();
+    const PeriodicBox box = in.box != nullptr ? *in.box : PeriodicBox{};
+    std::size_t active = 0, touching = 0;
+    double sum_force = 0.0, energy = 0.0;
+    const bool force_sum = out.want_force_sum;
+
+    // Pairs are sorted by a (and b > a): the loads on a are summed in registers while a
+    // repeats and written once, which halves the read-modify-write traffic on the
+    // particle arrays.
+    std::uint32_t current = n > 0 ? first[0] : 0;
+    double sum_fx = 0.0, sum_fy = 0.0, sum_m = 0.0;
+    for (std::size_t k = 0; k < n; ++k) {
+      const std::uint32_t a = first[k], b = second[k];
+      if (a != current) {
+        fx[current] += sum_fx;
+        fy[current] += sum_fy;
+        moment[current] += sum_m;
+        sum_fx = sum_fy = sum_m = 0.0;
+        current = a;
+      }
+      ContactState s = committed[k];
+      const double ra = radius[a], rb = radius[b];
+      double dx = x[b] - x[a], dy = y[b] - y[a];
+      double d, distance_change;
+      if constexpr (Small) {
+        d = std::sqrt(dx * dx + dy * dy);
+        dx /= d;
+        dy /= d;
+        distance_change = dx * (ux[b] - ux[a]) + dy * (uy[b] - uy[a]);
+        if (!s.bonded && (s.reference_distance - ra - rb) + distance_change >= 0.0) {
+          release(s, next, committed, k);
+          continue;
+        }
+      } else {
+        if constexpr (Periodic) box.minimum_image(dx, dy);
+        const double d2 = dx * dx + dy * dy;
+        const double reach = ra + rb;
+        if (!s.bonded && d2 >= reach * reach) {
+          release(s, next, committed, k);
+          continue;
+        }
+        d = std::sqrt(d2);
+        const double inv = 1.0 / d;
+        dx *= inv;
+        dy *= inv;
+        distance_change = d - s.reference_distance;
+      }
+      const double nx = dx, ny = dy, tx = -ny, ty = nx;
+      const double arm_a = d * ra / (ra + rb), arm_b = d - arm_a;
+
+      ContactInput ci;
+      ci.distance_change = distance_change;
+      ci.reference_gap = s.reference_distance - ra - rb;
+      const double dxa = ix[a] * scale, dya = iy[a] * scale, dra = ir[a] * scale;
+      const double dxb = ix[b] * scale, dyb = iy[b] * scale, drb = ir[b] * scale;
+      ci.shear_increment = tx * (dxb - dxa) + ty * (dyb - dya) - arm_a * dra - arm_b * drb;
+      ci.rolling_increment = drb - dra;
+      if constexpr (Velocity) {
+        const double rvx = vx[b] - vx[a], rvy = vy[b] - vy[a];
+        ci.normal_velocity = nx * rvx + ny * rvy;
+        ci.shear_velocity = tx * rvx + ty * rvy - arm_a * w[a] - arm_b * w[b];
+      }
+      ci.radius_a = ra;
+      ci.radius_b = rb;
+      if constexpr (Velocity) ci.effective_mass = mass[a] * mass[b] / (mass[a] + mass[b]);
+
+      ContactOutput q;
+      double tangent[9];
+      law.evaluate(ci, s, q, Full ? tangent : nullptr);
+      store(next[k], s);
+      if (ci.reference_gap + ci.distance_change < 0.0) ++touching;
+      if (!s.active) continue;
+      const double force_x = q.normal_force * nx + q.shear_force * tx;
+      const double force_y = q.normal_force * ny + q.shear_force * ty;
+      sum_fx += force_x;
+      sum_fy += force_y;
+      sum_m += arm_a * q.shear_force + q.rolling_moment;
+      fx[b] -= force_x;
+      fy[b] -= force_y;
+      moment[b] += arm_b * q.shear_force - q.rolling_moment;
+      ++active;
+      if (force_sum) sum_force += std::sqrt(force_x * force_x + force_y * force_y);
+      if constexpr (Full) {
+        if (out.pairs != nullptr) {
+          PairResponse& p = (*out.pairs)[k];
+          p.q = q;
+          p.normal_x = nx;
+          p.normal_y = ny;
+          p.arm_a = arm_a;
+          p.arm_b = arm_b;
+          p.distance = d;
+          for (int i = 0; i < 9; ++i) p.tangent[i] = tangent[i];
+        }
+        if (out.want_energy) energy += law.energy(ci, s, q);
+      }
+    }
+    if (n > 0) {
+      fx[current] += sum_fx;
+      fy[current] += sum_fy;
+      moment[current] += sum_m;
+    }
+    out.active += active;
+    out.touching += touching;
+    out.sum_force_magnitude += sum_force;
+    out.energy += energy;
+  }
+
+  // A separated pair: reset its history; skip the store when evaluating in place and the
+  // state is already reset (most candidate pairs of a dense packing, every step).
+  static void release(ContactState& s, ContactState* next, const ContactState* committed, std::size_t k) {
+    if (next == committed && !s.active && s.shear == 0.0 && s.rolling == 0.0) return;
+    reset(s);
+    store(next[k], s);
+  }
+
+  // Field-wise copy: the law has just written single flag bytes of `s`; a whole-struct copy
+  // reads them back as one wide load, which stalls store-to-load forwarding (measured:
+  // half of the kernel time).
+  static void store(ContactState& to, const ContactState& from) {
+    to.reference_distance = from.reference_distance;
+    to.shear = from.shear;
+    to.rolling = from.rolling;
+    to.bonded = from.bonded;
+    to.broken = from.broken;
+    to.sliding = from.sliding;
+    to.rolling_sliding = from.rolling_sliding;
+    to.active = from.active;
+  }
+
+  static void reset(ContactState& s) {
+    s.shear = 0.0;
+    s.rolling = 0.0;
+    s.sliding = 0;
+    s.rolling_sliding = 0;
+    s.active = 0;
+  }
+};
+
+}  // namespace polargrain::dem

@@ -1,0 +1,425 @@
+#include "dem/explicit_solver.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <string>
+
+#include "core/error.hpp"
+#include "dem/rve_evaluation.hpp"
+
+namespace polargrain::dem {
+namespace {
+
+/// Gershgorin bounds: per particle, the largest absolute row sum of the contact stiffness
+/// over its translational rows and over its rotational row (upper bound of each row by
+/// the triangle inequality on K_c = kn r1 r1^T + ks r2 r2^T + kr r3 r3^T).
+void stiffness_row_sums(const ContactLaw& law, const ContactList& contacts,
+                        std::span<const double> x, std::span<const double> y,
+                        std::span<const double> radius, const PeriodicBox* box,
+                        std::vector<double>& translation, std::vector<double>& rotation) {
+  translation.assign(x.size(), 0.0);
+  rotation.assign(x.size(), 0.0);
+  for (std::size_t k = 0; k < contacts.size(); ++k) {
+    const auto a = contacts.first[k], b = contacts.second[k];
+    double dx = x[b] - x[a], dy = y[b] - y[a];
+    if (box != nullptr) box->minimum_image(dx, dy);
+    const double d = std::max(std::sqrt(dx * dx + dy * dy), 1e-300);
+    const double nx = std::abs(dx / d), ny = std::abs(dy / d);
+    const double arm_a = d * radius[a] / (radius[a] + radius[b]), arm_b = d - arm_a;
+    const Eigen::Vector3d k_bound = law.stiffness_bound(contacts.state[k], radius[a], radius[b]);
+    const double s1 = 2.0 * (nx + ny), s2 = 2.0 * (nx + ny) + arm_a + arm_b, s3 = 2.0;
+    const double trans = std::max(k_bound[0] * nx * s1 + k_bound[1] * ny * s2,
+                                  k_bound[0] * ny * s1 + k_bound[1] * nx * s2);
+    translation[a] += trans;
+    translation[b] += trans;
+    rotation[a] += k_bound[1] * arm_a * s2 + k_bound[2] * s3;
+    rotation[b] += k_bound[1] * arm_b * s2 + k_bound[2] * s3;
+  }
+}
+
+/// omega_max^2 <= max row sum of |M^-1/2 K_ff M^-1/2| (Gershgorin on the symmetric
+/// mass-scaled stiffness of the free DOFs; K per pair from B and the stiffness bounds).
+double omega2_bound(const ContactLaw& law, const ContactList& contacts, const Particles& p,
+                    const PeriodicBox* box) {
+  std::vector<double> rows(3 * p.size(), 0.0);
+  for (std::size_t k = 0; k < contacts.size(); ++k) {
+    const auto a = contacts.first[k], b = contacts.second[k];
+    double dx = p.x[b] - p.x[a], dy = p.y[b] - p.y[a];
+    if (box != nullptr) box->minimum_image(dx, dy);
+    const double d = std::max(std::sqrt(dx * dx + dy * dy), 1e-300);
+    PairResponse pair;
+    pair.normal_x = dx / d;
+    pair.normal_y = dy / d;
+    pair.arm_a = d * p.radius[a] / (p.radius[a] + p.radius[b]);
+    pair.arm_b = d - pair.arm_a;
+    const Eigen::Vector3d kb = law.stiffness_bound(contacts.state[k], p.radius[a], p.radius[b]);
+    pair.tangent = {kb[0], 0, 0, 0, kb[1], 0, 0, 0, kb[2]};
+    const Eigen::Matrix<double, 6, 6> kc = pair_stiffness(pair);
+    const std::size_t particle[2] = {a, b};
+    double scale[6];
+    for (int i = 0; i < 6; ++i) {
+      const std::size_t q = particle[i / 3];
+      scale[i] = p.driven[q] ? 0.0 : 1.0 / std::sqrt(i % 3 == 2 ? p.inertia[q] : p.mass[q]);
+    }
+    for (int i = 0; i < 6; ++i)
+      for (int j = 0; j < 6; ++j)
+        rows[3 * particle[i / 3] + static_cast<std::size_t>(i % 3)] += std::abs(kc(i, j)) * scale[i] * scale[j];
+  }
+  return rows.empty() ? 0.0 : *std::max_element(rows.begin(), rows.end());
+}
+
+double sign(double v) { return v > 0.0 ? 1.0 : (v < 0.0 ? -1.0 : 0.0); }
+
+double mean_radius(const Particles& p) {
+  double sum = 0.0;
+  for (double r : p.radius) sum += r;
+  return p.size() > 0 ? sum / static_cast<double>(p.size()) : 0.0;
+}
+
+}  // namespace
+
+ExplicitSolver::ExplicitSolver(const ContactLaw& law, ExplicitOptions options)
+    : law_(&law), options_(options) {
+  const auto& o = options_;
+  if (!(o.local_damping >= 0.0 && o.local_damping < 1.0))
+    throw Error("explicit solver: local_damping must be in [0, 1), got " + std::to_string(o.local_damping));
+  if (!(o.time_step >= 0.0) || !std::isfinite(o.time_step))
+    throw Error("explicit solver: time_step must be >= 0, got " + std::to_string(o.time_step));
+  if (!(o.time_step_safety > 0.0 && o.time_step_safety <= 1.0))
+    throw Error("explicit solver: time_step_safety must be in (0, 1]");
+  if (!(o.skin >= 0.0)) throw Error("explicit solver: skin must be >= 0");
+  if (!(o.unbalanced_tolerance > 0.0)) throw Error("explicit solver: unbalanced_tolerance must be > 0");
+  if (o.check_interval == 0) throw Error("explicit solver: check_interval must be > 0");
+}
+
+double ExplicitSolver::critical_time_step(const Assembly& assembly) {
+  const PeriodicBox* box = assembly.box ? &*assembly.box : nullptr;
+  const double omega2 = omega2_bound(*law_, assembly.contacts, assembly.particles, box);
+  return omega2 > 0.0 ? 2.0 / std::sqrt(omega2) : std::numeric_limits<double>::infinity();
+}
+
+ExplicitReport ExplicitSolver::advance(Assembly& assembly, std::size_t steps) {
+  Particles& p = assembly.particles;
+  const std::size_t n = p.size();
+  const PeriodicBox* box = assembly.box ? &*assembly.box : nullptr;
+  const DetectionSettings settings{.range_factor = law_->range_factor(),
+                                   .skin = options_.skin > 0.0 ? options_.skin : 0.2 * mean_radius(p)};
+  ExplicitReport report;
+  const auto rebuild = [&] {
+    if (box != nullptr)
+      for (std::size_t i = 0; i < n; ++i) box->wrap(p.x[i], p.y[i]);
+    detect_contacts(p.x, p.y, p.radius, box, settings, assembly.contacts);
+    ++report.rebuilds;
+  };
+  if (assembly.contacts.settings.range_factor != settings.range_factor ||
+      assembly.contacts.settings.skin != settings.skin ||
+      assembly.contacts.needs_rebuild(p.x, p.y, p.radius, box))
+    rebuild();
+
+  // Time step and (possibly scaled) inverse inertia.
+  std::vector<double> translation, rotation;
+  stiffness_row_sums(*law_, assembly.contacts, p.x, p.y, p.radius, box, translation, rotation);
+  double dt = options_.time_step;
+  if (options_.density_scaling) {
+    if (dt == 0.0) dt = 1.0;
+  } else if (dt == 0.0) {
+    dt = options_.time_step_safety * critical_time_step(assembly);
+    if (!std::isfinite(dt))  // no contact at all: any step is stable; take one from geometry
+      dt = 1e-3 * mean_radius(p);
+  }
+  report.time_step = dt;
+  inverse_mass_.resize(n);
+  inverse_inertia_.resize(n);
+  const double scaling = dt * dt / (4.0 * options_.time_step_safety * options_.time_step_safety);
+  for (std::size_t i = 0; i < n; ++i) {
+    double m = p.mass[i], inertia = p.inertia[i];
+    if (options_.density_scaling) {
+      m = std::max(m, translation[i] * scaling);
+      inertia = std::max(inertia, rotation[i] * scaling);
+    }
+    inverse_mass_[i] = p.driven[i] ? 0.0 : 1.0 / m;
+    inverse_inertia_[i] = p.driven[i] ? 0.0 : 1.0 / inertia;
+  }
+
+  const double alpha = options_.local_damping;
+  std::size_t touching_total = 0;
+  ForceInput in;
+  in.kinematics = Kinematics::large_displacement;
+  in.box = box;
+  const auto evaluate = [&](double scale, bool energy, bool statistics) {
+    std::fill(p.force_x.begin(), p.force_x.end(), 0.0);
+    std::fill(p.force_y.begin(), p.force_y.end(), 0.0);
+    std::fill(p.moment.begin(), p.moment.end(), 0.0);
+    in.x = p.x;
+    in.y = p.y;
+    in.increment_x = p.velocity_x;
+    in.increment_y = p.velocity_y;
+    in.increment_rotation = p.angular_velocity;
+    in.increment_scale = scale;
+    in.velocity_x = p.velocity_x;
+    in.velocity_y = p.velocity_y;
+    in.angular_velocity = p.angular_velocity;
+    in.radius = p.radius;
+    in.mass = p.mass;
+    ForceOutput out{.force_x = p.force_x, .force_y = p.force_y, .moment = p.moment};
+    out.want_energy = energy;
+    out.want_force_sum = statistics;
+    law_->compute(in, assembly.contacts, assembly.contacts.state, out);
+    return out;
+  };
+
+  ForceOutput last{};
+  // Skin bookkeeping without an O(N) scan per step: `measure` bounds the rebuild measure
+  // by adding 2 max|v| dt per step; the exact measure is computed only when the bound
+  // reaches the skin.
+  const double skin = assembly.contacts.settings.skin;
+  double measure = assembly.contacts.rebuild_measure(p.x, p.y, p.radius, box);
+  double max_speed2 = 0.0;
+  for (std::size_t step = 0; step < steps; ++step) {
+    if (step > 0) {
+      measure += 2.0 * std::sqrt(max_speed2) * dt;
+      if (measure >= skin) {
+        measure = assembly.contacts.rebuild_measure(p.x, p.y, p.radius, box);
+        if (measure >= skin) {
+          rebuild();
+          measure = 0.0;
+        }
+      }
+    }
+    max_speed2 = 0.0;
+    // The contact states are consistent with the positions at entry (scale 0); afterwards
+    // the increment is the last position update v_{n-1/2} dt.
+    // The unbalanced ratio (a sqrt per contact and per particle) only at the last step.
+    const bool statistics = step + 1 == steps;
+    last = evaluate(step == 0 ? 0.0 : dt, options_.record_energy, statistics);
+    touching_total += last.touching;
+    double kinetic = 0.0, resultant = 0.0;
+    std::size_t free_count = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      if (p.driven[i]) {
+        p.x[i] += dt * p.velocity_x[i];
+        p.y[i] += dt * p.velocity_y[i];
+        p.rotation[i] += dt * p.angular_velocity[i];
+        max_speed2 = std::max(max_speed2, p.velocity_x[i] * p.velocity_x[i] + p.velocity_y[i] * p.velocity_y[i]);
+        continue;
+      }
+      const double fx = p.force_x[i], fy = p.force_y[i], m = p.moment[i];
+      if (options_.record_energy) {  // velocity at the full step, v_n = v_{n-1/2} + a_n dt/2
+        const double vx = p.velocity_x[i] + 0.5 * dt * fx * inverse_mass_[i];
+        const double vy = p.velocity_y[i] + 0.5 * dt * fy * inverse_mass_[i];
+        const double w = p.angular_velocity[i] + 0.5 * dt * m * inverse_inertia_[i];
+        kinetic += 0.5 * (p.mass[i] * (vx * vx + vy * vy) + p.inertia[i] * w * w);
+      }
+      if (statistics) resultant += std::sqrt(fx * fx + fy * fy);
+      ++free_count;
+      double dfx = fx, dfy = fy, dm = m;
+      if (alpha > 0.0) {
+        dfx -= alpha * std::abs(fx) * sign(p.velocity_x[i]);
+        dfy -= alpha * std::abs(fy) * sign(p.velocity_y[i]);
+        dm -= alpha * std::abs(m) * sign(p.angular_velocity[i]);
+      }
+      p.velocity_x[i] += dt * dfx * inverse_mass_[i];
+      p.velocity_y[i] += dt * dfy * inverse_mass_[i];
+      p.angular_velocity[i] += dt * dm * inverse_inertia_[i];
+      p.x[i] += dt * p.velocity_x[i];
+      p.y[i] += dt * p.velocity_y[i];
+      p.rotation[i] += dt * p.angular_velocity[i];
+      max_speed2 = std::max(max_speed2, p.velocity_x[i] * p.velocity_x[i] + p.velocity_y[i] * p.velocity_y[i]);
+    }
+    if (options_.record_energy) report.energy.push_back(kinetic + last.energy);
+    ++report.steps;
+    if (!statistics) continue;
+    const double mean_contact = last.active > 0 ? last.sum_force_magnitude / static_cast<double>(last.active) : 0.0;
+    const double mean_resultant = free_count > 0 ? resultant / static_cast<double>(free_count) : 0.0;
+    report.unbalanced_ratio = mean_contact > 0.0 ? mean_resultant / mean_contact : (mean_resultant > 0.0 ? 1.0 : 0.0);
+  }
+  if (steps > 0) {  // commit the states to the final positions
+    if (assembly.contacts.needs_rebuild(p.x, p.y, p.radius, box)) rebuild();
+    evaluate(dt, false, false);
+  }
+  double kinetic = 0.0;
+  for (std::size_t i = 0; i < n; ++i)
+    kinetic += 0.5 * (p.mass[i] * (p.velocity_x[i] * p.velocity_x[i] + p.velocity_y[i] * p.velocity_y[i]) +
+                      p.inertia[i] * p.angular_velocity[i] * p.angular_velocity[i]);
+  report.kinetic_energy = kinetic;
+  report.mean_touching = report.steps > 0 ? static_cast<double>(touching_total) / static_cast<double>(report.steps) : 0.0;
+  return report;
+}
+
+ExplicitReport ExplicitSolver::relax(Assembly& assembly) {
+  ExplicitReport total;
+  double touching = 0.0;
+  while (total.steps < options_.max_steps) {
+    const std::size_t chunk = std::min(options_.check_interval, options_.max_steps - total.steps);
+    ExplicitReport r = advance(assembly, chunk);
+    touching += r.mean_touching * static_cast<double>(r.steps);
+    total.steps += r.steps;
+    total.rebuilds += r.rebuilds;
+    total.time_step = r.time_step;
+    total.unbalanced_ratio = r.unbalanced_ratio;
+    total.kinetic_energy = r.kinetic_energy;
+    if (r.unbalanced_ratio < options_.unbalanced_tolerance) {
+      total.converged = true;
+      break;
+    }
+  }
+  total.mean_touching = total.steps > 0 ? touching / static_cast<double>(total.steps) : 0.0;
+  return total;
+}
+
+AssemblyStress ExplicitSolver::stress(const Assembly& assembly) const {
+  const Particles& p = assembly.particles;
+  const PeriodicBox* box = assembly.box ? &*assembly.box : nullptr;
+  std::vector<ContactState> trial = assembly.contacts.state;
+  std::vector<double> fx(p.size()), fy(p.size()), m(p.size()), zero(p.size(), 0.0);
+  std::vector<PairResponse> pairs;
+  ForceInput in;
+  in.kinematics = Kinematics::large_displacement;
+  in.x = p.x;
+  in.y = p.y;
+  in.increment_x = in.increment_y = in.increment_rotation = zero;
+  in.increment_scale = 0.0;
+  in.radius = p.radius;
+  in.mass = p.mass;
+  in.box = box;
+  ForceOutput out{.force_x = fx, .force_y = fy, .moment = m, .pairs = &pairs};
+  law_->compute(in, assembly.contacts, trial, out);
+  AssemblyStress result;
+  if (box != nullptr) {
+    result.area = box->area();
+  } else if (p.size() > 0) {
+    double lx = std::numeric_limits<double>::infinity(), hx = -lx, ly = lx, hy = -lx;
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      lx = std::min(lx, p.x[i] - p.radius[i]);
+      hx = std::max(hx, p.x[i] + p.radius[i]);
+      ly = std::min(ly, p.y[i] - p.radius[i]);
+      hy = std::max(hy, p.y[i] + p.radius[i]);
+    }
+    result.area = (hx - lx) * (hy - ly);
+  }
+  for (std::size_t k = 0; k < pairs.size(); ++k) {
+    if (!trial[k].active) continue;
+    const PairResponse& r = pairs[k];
+    const Eigen::Vector2d n(r.normal_x, r.normal_y), t(-r.normal_y, r.normal_x);
+    const Eigen::Vector2d f = r.q.normal_force * n + r.q.shear_force * t;  // on a from b
+    result.sigma += f * (r.distance * n).transpose();
+  }
+  if (result.area > 0.0) result.sigma /= result.area;
+  result.pressure = -0.5 * result.sigma.trace();
+  return result;
+}
+
+double ExplicitSolver::elastic_energy(const Assembly& assembly) const {
+  const Particles& p = assembly.particles;
+  std::vector<ContactState> trial = assembly.contacts.state;
+  std::vector<double> fx(p.size()), fy(p.size()), m(p.size()), zero(p.size(), 0.0);
+  ForceInput in;
+  in.kinematics = Kinematics::large_displacement;
+  in.x = p.x;
+  in.y = p.y;
+  in.increment_x = in.increment_y = in.increment_rotation = zero;
+  in.increment_scale = 0.0;
+  in.radius = p.radius;
+  in.mass = p.mass;
+  in.box = assembly.box ? &*assembly.box : nullptr;
+  ForceOutput out{.force_x = fx, .force_y = fy, .moment = m};
+  out.want_energy = true;
+  law_->compute(in, assembly.contacts, trial, out);
+  return out.energy;
+}
+
+void ExplicitSolver::resize_box(Assembly& assembly, const PeriodicBox& box) {
+  if (!assembly.box) throw Error("explicit solver: resize_box on an assembly without a periodic box");
+  if (!(box.length_x() > 0.0 && box.length_y() > 0.0))
+    throw Error("explicit solver: the new periodic box has a non-positive size");
+  const PeriodicBox old = *assembly.box;
+  Particles& p = assembly.particles;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    p.x[i] = box.x_low + (p.x[i] - old.x_low) * box.length_x() / old.length_x();
+    p.y[i] = box.y_low + (p.y[i] - old.y_low) * box.length_y() / old.length_y();
+  }
+  assembly.box = box;
+}
+
+ExplicitReport ExplicitSolver::relax(RveState& rve) {
+  Particles& p = rve.particles;
+  const std::size_t n = p.size();
+  // Inertia and time step on the reference geometry (small displacements).
+  std::vector<double> translation, rotation;
+  stiffness_row_sums(*law_, rve.contacts, rve.reference_x, rve.reference_y, p.radius, nullptr,
+                     translation, rotation);
+  double dt = options_.time_step;
+  ExplicitReport report;
+  inverse_mass_.assign(n, 0.0);
+  inverse_inertia_.assign(n, 0.0);
+  if (options_.density_scaling && dt == 0.0) dt = 1.0;
+  double omega2 = 0.0;
+  const double scaling = dt * dt / (4.0 * options_.time_step_safety * options_.time_step_safety);
+  for (std::uint32_t i : rve.free_indices) {
+    double m = p.mass[i], inertia = p.inertia[i];
+    if (options_.density_scaling) {
+      m = std::max(m, translation[i] * scaling);
+      inertia = std::max(inertia, rotation[i] * scaling);
+    }
+    inverse_mass_[i] = 1.0 / m;
+    inverse_inertia_[i] = 1.0 / inertia;
+    omega2 = std::max({omega2, translation[i] / m, rotation[i] / inertia});
+  }
+  if (dt == 0.0) dt = omega2 > 0.0 ? options_.time_step_safety * 2.0 / std::sqrt(omega2) : 1.0;
+  report.time_step = dt;
+
+  std::vector<double> ix(n), iy(n), ir(n);
+  std::vector<double> vx(n, 0.0), vy(n, 0.0), w(n, 0.0);
+  const double alpha = options_.local_damping;
+  std::vector<double> fx(n), fy(n), fm(n);
+  ForceOutput last{};
+  for (std::size_t step = 0; step < options_.max_steps; ++step) {
+    for (std::size_t i = 0; i < n; ++i) {
+      ix[i] = rve.displacement_x[i] - rve.committed_x[i];
+      iy[i] = rve.displacement_y[i] - rve.committed_y[i];
+      ir[i] = p.rotation[i] - rve.committed_rotation[i];
+    }
+    std::fill(fx.begin(), fx.end(), 0.0);
+    std::fill(fy.begin(), fy.end(), 0.0);
+    std::fill(fm.begin(), fm.end(), 0.0);
+    ForceInput in = rve_force_input(rve, rve.displacement_x, rve.displacement_y, ix, iy, ir);
+    last = ForceOutput{.force_x = fx, .force_y = fy, .moment = fm};
+    law_->compute(in, rve.contacts, rve.contacts.state, last);
+    rve.committed_x = rve.displacement_x;
+    rve.committed_y = rve.displacement_y;
+    rve.committed_rotation = p.rotation;
+    double resultant = 0.0;
+    for (std::uint32_t i : rve.free_indices) resultant += std::sqrt(fx[i] * fx[i] + fy[i] * fy[i]);
+    const double mean_contact = last.active > 0 ? last.sum_force_magnitude / static_cast<double>(last.active) : 0.0;
+    const double mean_resultant = rve.free_indices.empty() ? 0.0 : resultant / static_cast<double>(rve.free_indices.size());
+    report.unbalanced_ratio = mean_contact > 0.0 ? mean_resultant / mean_contact : 0.0;
+    report.steps = step + 1;
+    if (step % options_.check_interval == 0 && report.unbalanced_ratio < options_.unbalanced_tolerance) {
+      report.converged = true;
+      break;
+    }
+    for (std::uint32_t i : rve.free_indices) {
+      const double dfx = fx[i] - alpha * std::abs(fx[i]) * sign(vx[i]);
+      const double dfy = fy[i] - alpha * std::abs(fy[i]) * sign(vy[i]);
+      const double dm = fm[i] - alpha * std::abs(fm[i]) * sign(w[i]);
+      vx[i] += dt * dfx * inverse_mass_[i];
+      vy[i] += dt * dfy * inverse_mass_[i];
+      w[i] += dt * dm * inverse_inertia_[i];
+      rve.displacement_x[i] += dt * vx[i];
+      rve.displacement_y[i] += dt * vy[i];
+      p.rotation[i] += dt * w[i];
+    }
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    p.x[i] = rve.centroid.x() + rve.reference_x[i] + rve.displacement_x[i];
+    p.y[i] = rve.centroid.y() + rve.reference_y[i] + rve.displacement_y[i];
+    p.force_x[i] = fx[i];
+    p.force_y[i] = fy[i];
+    p.moment[i] = fm[i];
+    p.velocity_x[i] = p.velocity_y[i] = p.angular_velocity[i] = 0.0;
+  }
+  return report;
+}
+
+}  // namespace polargrain::dem
