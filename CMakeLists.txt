@@ -19,12 +19,17 @@ include(Warnings)
 
 enable_testing()
 
-# One library per folder of DESIGN.md §1; a folder joins the build when its issue lands.
-foreach(component core dem rve_generator rve_sampler database fem_driver)
-  if(EXISTS ${CMAKE_SOURCE_DIR}/${component}/CMakeLists.txt)
-    add_subdirectory(${component})
-  endif()
-endforeach()
+# One library per folder of DESIGN.md §1, in dependency order; a folder (and its tests/ and
+# bench/ folders) joins the build when its issue lands.
+set(POLARGRAIN_COMPONENTS core dem rve_generator rve_sampler database fem_driver)
+function(polargrain_add_component_folders parent)
+  foreach(component ${POLARGRAIN_COMPONENTS})
+    if(EXISTS ${parent}/${component}/CMakeLists.txt)
+      add_subdirectory(${parent}/${component} ${CMAKE_CURRENT_BINARY_DIR}/${component})
+    endif()
+  endforeach()
+endfunction()
+polargrain_add_component_folders(${CMAKE_SOURCE_DIR})
 
 add_subdirectory(tests)
 if(POLARGRAIN_BENCHMARKS)

@@ -7,3 +7,6 @@ add_executable(dem_make_packing dem_make_packing.cpp)
 target_link_libraries(dem_make_packing PRIVATE polargrain_dem_bench_support CLI11::CLI11 polargrain_warnings)
 
 polargrain_add_benchmark(dem_benchmarks SOURCES dem_benchmarks.cpp LIBRARIES polargrain_dem_bench_support)
+# The physics probe of bench/dem_vs_lammps.sh: the throughput set-up, printing the state.
+add_executable(dem_physics_probe dem_physics_probe.cpp)
+target_link_libraries(dem_physics_probe PRIVATE polargrain_dem_bench_support CLI11::CLI11 polargrain_warnings)

@@ -1,0 +1,4 @@
+polargrain_add_benchmark(rve_generator_bench
+  SOURCES random_packing_bench.cpp
+  LIBRARIES polargrain::rve_generator)
+target_compile_definitions(rve_generator_bench PRIVATE POLARGRAIN_SOURCE_DIR="${CMAKE_SOURCE_DIR}")

@@ -1,0 +1,44 @@
+// Time and memory of the random packing generator (configs/rve/random_400.json with
+// n_grains = 400, 4000, 40000): radius growth, friction-lowering relaxation to porosity
+// 0.18, equilibrium at unbalanced-force ratio 1e-4, then RVE assembly (pairs, statistics,
+// key). Run in increasing size: peak RSS is then that of the largest run so far.
+//   cd build && ./bin/rve_generator_bench --benchmark_counters_tabular=true
+#include <benchmark/benchmark.h>
+#include <sys/resource.h>
+
+#include <string>
+
+#include "core/config.hpp"
+#include "rve_generator/generator.hpp"
+
+namespace {
+
+double peak_rss_megabytes() {
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  return static_cast<double>(usage.ru_maxrss) / 1024.0;  // Linux: kilobytes
+}
+
+void RandomPacking(benchmark::State& state) {
+  const std::string config = std::string(POLARGRAIN_SOURCE_DIR) + "/configs/rve/random_400.json";
+  const std::string overrides[] = {"packing.n_grains=" + std::to_string(state.range(0))};
+  std::size_t steps = 0, particles = 0;
+  for (auto _ : state) {
+    const auto document = polargrain::load_config(config, overrides);
+    const auto run = polargrain::rve::generate_rves(document);
+    steps = run.rves.front().generation.at("steps").get<std::size_t>();
+    particles = run.rves.front().size();
+    benchmark::DoNotOptimize(run.rves.front().key);
+  }
+  state.counters["particles"] = static_cast<double>(particles);
+  state.counters["steps"] = static_cast<double>(steps);
+  state.counters["s_per_particle_step"] = benchmark::Counter(
+      static_cast<double>(particles * steps) * static_cast<double>(state.iterations()),
+      benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  state.counters["peak_rss_MB"] = peak_rss_megabytes();
+}
+BENCHMARK(RandomPacking)->Arg(400)->Arg(4000)->Arg(40000)->Iterations(1)->Unit(benchmark::kSecond)->UseRealTime();
+
+}  // namespace
+
+BENCHMARK_MAIN();

@@ -1,0 +1,147 @@
+#include "rve_generator/generator.hpp"
+
+#include <array>
+#include <cmath>
+#include <string_view>
+
+#include "core/error.hpp"
+#include "core/log.hpp"
+#include "rve_generator/assemble.hpp"
+#include "rve_generator/lattice.hpp"
+#include "rve_generator/material_scaling.hpp"
+#include "rve_generator/material_validation.hpp"
+#include "rve_generator/random_packing.hpp"
+
+namespace polargrain::rve {
+namespace {
+
+/// Lattice shape: "count": [nx, ny], or "size": [Lx, Ly] (a whole number of cells).
+std::array<int, 2> lattice_count(const ConfigNode& packing, double radius, double pitch_x, double pitch_y) {
+  if (packing.has("count") == packing.has("size"))
+    packing.fail("count", "give exactly one of \"count\" [nx, ny] or \"size\" [Lx, Ly]");
+  if (packing.has("count")) {
+    const auto count = packing.numbers("count", 2, Positive);
+    std::array<int, 2> n{};
+    for (int k = 0; k < 2; ++k) {
+      if (count[k] != std::floor(count[k]) || count[k] > 100000)
+        packing.fail("count", "must be two whole numbers >= 1");
+      n[k] = static_cast<int>(count[k]);
+    }
+    return n;
+  }
+  const auto size = packing.numbers("size", 2, Positive);
+  const double pitch[2] = {pitch_x * radius, pitch_y * radius};
+  std::array<int, 2> n{};
+  for (int k = 0; k < 2; ++k) {
+    const double cells = size[k] / pitch[k];
+    const double whole = std::round(cells);
+    if (whole < 1.0 || std::abs(cells - whole) > 1e-9 * whole)
+      packing.fail("size", "must be a whole number of lattice cells (" + std::to_string(pitch[k]) +
+                               " m) in each direction");
+    n[k] = static_cast<int>(whole);
+  }
+  return n;
+}
+
+PackingGeometry make_packing(const ConfigNode& packing, const nlohmann::json& material) {
+  static constexpr std::array<std::string_view, 3> types{"square_lattice", "hexagonal_lattice", "random"};
+  const std::string type = packing.choice("type", types);
+  if (type == "random") return random_packing(read_random_packing_settings(packing, material));
+  const double radius = packing.number("radius", Positive);
+  if (type == "square_lattice") {
+    const auto n = lattice_count(packing, radius, 2.0, 2.0);
+    return square_lattice(radius, n[0], n[1]);
+  }
+  const auto n = lattice_count(packing, radius, 2.0, std::sqrt(3.0));
+  if (n[0] < 2 || n[1] < 2) packing.fail(packing.has("count") ? "count" : "size", "hexagonal lattice needs at least 2 x 2");
+  return hexagonal_lattice(radius, n[0], n[1]);
+}
+
+std::vector<nlohmann::json> sweep_variants(const ConfigNode& root, nlohmann::json base) {
+  std::vector<nlohmann::json> variants{std::move(base)};
+  const auto sweep = root.optional_child("sweep");
+  if (!sweep) return variants;
+  root.raw("sweep");
+  for (const std::string& key : sweep->keys()) {
+    const nlohmann::json& values = sweep->json().at(key);
+    if (!values.is_array() || values.empty())
+      root.fail("sweep", "\"" + key + "\" must be a non-empty list of values");
+    if (key == "output" || key == "sweep" || key.rfind("sweep.", 0) == 0 || key.rfind("output.", 0) == 0)
+      root.fail("sweep", "cannot sweep \"" + key + "\"");
+    std::string pointer;
+    for (char c : "/" + key) pointer.push_back(c == '.' ? '/' : c);
+    std::vector<nlohmann::json> next;
+    for (const auto& variant : variants)
+      for (const auto& value : values) {
+        nlohmann::json v = variant;
+        v[nlohmann::json::json_pointer(pointer)] = value;
+        next.push_back(std::move(v));
+      }
+    variants = std::move(next);
+  }
+  return variants;
+}
+
+std::string describe_sweep(const nlohmann::json& variant, const ConfigNode& root) {
+  const auto sweep = root.optional_child("sweep");
+  if (!sweep) return "";
+  std::string text;
+  for (const std::string& key : sweep->keys()) {
+    std::string pointer;
+    for (char c : "/" + key) pointer.push_back(c == '.' ? '/' : c);
+    text += (text.empty() ? "" : ", ") + key + "=" + variant.at(nlohmann::json::json_pointer(pointer)).dump();
+  }
+  return " [" + text + "]";
+}
+
+}  // namespace
+
+std::vector<Rve> generate_variant(const ConfigNode& root) {
+  const nlohmann::json& material = root.raw("material");
+  validate_material(material, root.path_of("material"), root.file());
+  const PackingGeometry geometry = make_packing(root.child("packing"), material);
+  std::vector<double> radii;
+  if (const auto scaling = root.optional_child("scaling")) {
+    radii = scaling->numbers("mean_radii", std::nullopt, Positive);
+    if (radii.empty()) scaling->fail("mean_radii", "must list at least one radius");
+  }
+  root.require_all_read();
+
+  nlohmann::json record = root.json();
+  record.erase("scaling");
+  Rve base = assemble_rve(geometry, material, record);
+  if (radii.empty()) return {std::move(base)};
+  std::vector<Rve> scaled;
+  for (double r : radii) scaled.push_back(scale_rve(base, r));
+  return scaled;
+}
+
+GeneratorRun generate_rves(const ConfigDocument& document) {
+  const ConfigNode root = document.root();
+  GeneratorRun run;
+  run.output = root.string("output");
+  if (run.output.empty()) root.fail("output", "must name the RVE file to write");
+  nlohmann::json base = document.resolved();
+  base.erase("output");
+  base.erase("sweep");
+  const auto variants = sweep_variants(root, base);
+  // The other keys are read, and unknown ones reported, by each variant's own document.
+  for (const auto& variant : variants) {
+    const ConfigDocument variant_document(document.file() + describe_sweep(variant, root), variant);
+    for (Rve& rve : generate_variant(variant_document.root())) {
+      bool duplicate = false;
+      for (const Rve& other : run.rves) duplicate = duplicate || other.key == rve.key;
+      if (duplicate) {
+        log::warn("rve {}: identical to an RVE already in the batch; stored once", rve.key.substr(0, 12));
+        continue;
+      }
+      log::info("rve {}: {} particles, porosity {:.4f}, coordination {:.3f}, V = {:.6g} m^2",
+                rve.key.substr(0, 12), rve.statistics.n_particles, rve.statistics.porosity,
+                rve.statistics.coordination_number, rve.volume);
+      run.rves.push_back(std::move(rve));
+    }
+  }
+  return run;
+}
+
+}  // namespace polargrain::rve

@@ -1,0 +1,11 @@
+#include "rve_generator/material_validation.hpp"
+
+#include "dem/contact_law_registry.hpp"
+
+namespace polargrain::rve {
+
+void validate_material(const nlohmann::json& material, const std::string& path, const std::string& file) {
+  dem::make_contact_law(material, file + ": " + path);
+}
+
+}  // namespace polargrain::rve

@@ -1,0 +1,59 @@
+#pragma once
+// The RVE value type: a 2D disc packing (per unit thickness) with everything that defines it
+// as a representative volume element -- driven boundary particles, reference volume V,
+// interaction pairs and the contact law -- plus summary statistics. This is what the RVE
+// file stores under /rves/<key>/ and what read_rve() returns (docs/rve_generator.md).
+#include <Eigen/Core>
+#include <cstdint>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace polargrain::rve {
+
+/// Summary statistics of a packing (definitions in docs/rve_generator.md).
+struct RveStatistics {
+  std::int64_t n_particles = 0;
+  std::int64_t n_boundary = 0;
+  std::int64_t n_pairs = 0;     ///< interaction pairs (bonds for cohesive_bond, else contacts)
+  std::int64_t n_contacts = 0;  ///< touching or overlapping pairs
+  std::int64_t n_rattlers = 0;  ///< free (interior) particles with fewer than 2 pairs
+  double porosity = 0.0;        ///< 1 - sum(pi R^2) / V
+  double coordination_number = 0.0;          ///< 2 n_pairs / n_particles
+  double contact_coordination_number = 0.0;  ///< 2 n_contacts / n_particles
+  Eigen::Matrix2d fabric = Eigen::Matrix2d::Zero();  ///< (1/n_pairs) sum n (x) n, trace 1
+  double mean_radius = 0.0;
+  double d50_radius = 0.0;  ///< radius with half the solid area (mass) in smaller grains
+  double min_radius = 0.0;
+  double max_radius = 0.0;
+  double max_overlap = 0.0;  ///< max (Ra + Rb - d) / mean_radius over pairs, >= 0
+  bool operator==(const RveStatistics&) const = default;
+};
+
+struct Rve {
+  std::string key;           ///< content hash of the defining data (rve_content_hash)
+  std::string packing_type;  ///< "square_lattice", "hexagonal_lattice", "random"
+  /// Particle centres [m], translated so that the centroid (grain-area weighted centre of
+  /// gravity) is the origin: these are the reference positions X of the boundary control.
+  std::vector<Eigen::Vector2d> positions;
+  std::vector<double> radii;               ///< [m]
+  std::vector<std::int64_t> boundary;      ///< 1 = driven (outer layer), 0 = free
+  std::vector<std::pair<std::int64_t, std::int64_t>> pairs;  ///< i < j, sorted
+  Eigen::Vector2d centroid = Eigen::Vector2d::Zero();  ///< always (0,0) after centring
+  double volume = 0.0;  ///< reference volume V [m^2 per unit thickness]
+  nlohmann::json material;          ///< contact law spec, as taken by dem's registry
+  nlohmann::json generator_config;  ///< the resolved generator config of this RVE
+  nlohmann::json generation;        ///< how it was made (relaxation report); {} for lattices
+  RveStatistics statistics;
+
+  std::size_t size() const { return radii.size(); }
+  bool operator==(const Rve&) const = default;
+};
+
+/// The data that determine an RVE, as canonical JSON (what the key hashes).
+nlohmann::json defining_data(const Rve& rve);
+/// SHA-256 of defining_data: the RVE's key.
+std::string rve_content_hash(const Rve& rve);
+
+}  // namespace polargrain::rve
