@@ -141,3 +141,33 @@ TEST(FemDriverCli, GmshMeshRunsWithLoadSteps) {
 
 }  // namespace
 }  // namespace polargrain::fem
+
+namespace polargrain::fem {
+namespace {
+
+// A mesh written by Gmsh itself (4.8.4, configs/fem/meshes/quarter_plate_hole.geo) with the
+// same layering as the built-in plate_with_hole mesh of hole_elastic.json: the importer,
+// the boundary names and the Kc point must give the same answer as the generator.
+TEST(FemDriverCli, GmshWrittenHoleMeshMatchesTheBuiltInGenerator) {
+  const fs::path dir = fs::temp_directory_path() / "polargrain_fem_cli_hole_gmsh";
+  fs::remove_all(dir);
+  const CliRun gmsh = run_cli((source / "configs/fem/hole_gmsh.json").string() +
+                                  " --set output.dir=" + (dir / "gmsh").string(), dir);
+  ASSERT_EQ(gmsh.status, 0) << gmsh.err;
+  const CliRun built_in = run_cli((source / "configs/fem/hole_elastic.json").string() +
+                                      " --set output.dir=" + (dir / "built_in").string(), dir);
+  ASSERT_EQ(built_in.status, 0) << built_in.err;
+  const auto summary = [&](const char* name) {
+    return nlohmann::json::parse(std::ifstream(dir / name / "summary.json"));
+  };
+  const nlohmann::json a = summary("gmsh"), b = summary("built_in");
+  EXPECT_EQ(a["n_elements"], b["n_elements"]);
+  // Same topology and grading; Gmsh places the nodes on the arc by angle like the generator
+  // but splits the quarter at 45 degrees into two patches, so the meshes differ slightly.
+  EXPECT_NEAR(a["Kc"].get<double>(), b["Kc"].get<double>(), 2e-3);
+  EXPECT_NEAR(a["Kc"].get<double>(), 2.776, 0.01);  // converged 1 m plate value (docs §7.4)
+  fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace polargrain::fem
