@@ -82,6 +82,9 @@ constexpr int growth_stages = 200;
 constexpr double initial_packing_fraction = 0.35;
 /// Fraction of grains with two or more contacts below which a packing is not load-bearing.
 constexpr double minimum_loaded_fraction = 0.75;
+/// Below this fraction of grains with two or more contacts, during the relaxation after a
+/// friction reduction, the packing has unjammed.
+constexpr double unjammed_loaded_fraction = 0.1;
 /// Initial porosity guess of the confining-pressure mode (the servo corrects it).
 constexpr double pressure_mode_initial_porosity = 0.2;
 
@@ -217,19 +220,28 @@ PackingGeometry random_packing(const RandomPackingSettings& s) {
     radii[k] = drawn[order[k]];
     run.assembly.particles.add(centres[order[k]][0], centres[order[k]][1], std::min(1.0, shrink) * radii[k], c.density);
   }
-  // A fixed step from the smallest grain keeps every stage stable whatever the contacts.
-  const double min_radius = *std::min_element(radii.begin(), radii.end());
-  const double min_mass = c.density * std::numbers::pi * min_radius * min_radius;
+  // Inertia is fictitious here (only the static end state is kept): the grains lighter than
+  // a grain of the mean radius get that mass (and inertia 1/2 m R^2), so that one fixed step
+  // from the mean grain keeps every stage stable whatever the contacts, instead of a step
+  // from the smallest grain (about 2x more steps for the same relaxation).
+  const double inertia_mass = c.density * std::numbers::pi * mean_radius * mean_radius;
+  const auto set_grain_radius = [&](std::size_t i, double r) {
+    auto& p = run.assembly.particles;
+    p.set_radius(i, r);
+    p.mass[i] = std::max(c.density * std::numbers::pi * r * r, inertia_mass);
+    p.inertia[i] = 0.5 * p.mass[i] * r * r;
+  };
+  for (std::size_t i = 0; i < n; ++i) set_grain_radius(i, run.assembly.particles.radius[i]);
   dem::ExplicitOptions options;
   options.local_damping = c.local_damping;
-  options.time_step = 0.25 * std::sqrt(min_mass / c.kn);
+  options.time_step = 0.25 * std::sqrt(inertia_mass / c.kn);
   options.skin = 0.3 * mean_radius;
   run.set_friction(c.friction, options);
 
   // 1. Radius growth in the fixed cell.
   for (int stage = 1; stage <= growth_stages && shrink < 1.0; ++stage) {
     const double scale = shrink + (1.0 - shrink) * stage / growth_stages;
-    for (std::size_t i = 0; i < n; ++i) run.assembly.particles.set_radius(i, scale * radii[i]);
+    for (std::size_t i = 0; i < n; ++i) set_grain_radius(i, scale * radii[i]);
     run.advance(chunk_steps);
   }
 
@@ -258,8 +270,16 @@ PackingGeometry random_packing(const RandomPackingSettings& s) {
                                                            b.length_y() * (1.0 + rate)});
       continue;
     }
-    if (run.last_unbalanced >= c.tolerance) continue;
-    std::tie(max_overlap, loaded_fraction) = overlap_and_network(run.assembly, mean_radius);
+    if (run.last_unbalanced >= c.tolerance) {
+      // A packing that unjams after a friction reduction takes long to come to rest (the
+      // grains rattle at fixed volume and cannot re-jam); its network is gone well before:
+      // retreat as soon as almost no grain keeps two contacts.
+      if (!jammed || retreats >= 8) continue;
+      std::tie(max_overlap, loaded_fraction) = overlap_and_network(run.assembly, mean_radius);
+      if (loaded_fraction >= unjammed_loaded_fraction) continue;
+    } else {
+      std::tie(max_overlap, loaded_fraction) = overlap_and_network(run.assembly, mean_radius);
+    }
     const bool loaded = loaded_fraction >= minimum_loaded_fraction && run.pressure() > 0.0;
     log::debug("random packing: step {} friction {:.4g} max overlap {:.4g} loaded {:.3f} pressure {:.4g}",
                run.steps, friction, max_overlap, loaded_fraction, run.pressure());
