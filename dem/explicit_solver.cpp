@@ -77,6 +77,30 @@ double mean_radius(const Particles& p) {
   return p.size() > 0 ? sum / static_cast<double>(p.size()) : 0.0;
 }
 
+/// Evaluates the law on the assembly as it stands (no increments), for read-outs that must
+/// not touch the committed contact state: returns the trial states, fills the per-pair
+/// responses and the elastic energy when asked.
+std::vector<ContactState> forces_at_rest(const ContactLaw& law, const Assembly& assembly,
+                                         std::vector<PairResponse>* pairs, double* energy) {
+  const Particles& p = assembly.particles;
+  std::vector<ContactState> trial = assembly.contacts.state;
+  std::vector<double> fx(p.size()), fy(p.size()), m(p.size()), zero(p.size(), 0.0);
+  ForceInput in;
+  in.kinematics = Kinematics::large_displacement;
+  in.x = p.x;
+  in.y = p.y;
+  in.increment_x = in.increment_y = in.increment_rotation = zero;
+  in.increment_scale = 0.0;
+  in.radius = p.radius;
+  in.mass = p.mass;
+  in.box = assembly.box ? &*assembly.box : nullptr;
+  ForceOutput out{.force_x = fx, .force_y = fy, .moment = m, .pairs = pairs};
+  out.want_energy = energy != nullptr;
+  law.compute(in, assembly.contacts, trial, out);
+  if (energy != nullptr) *energy = out.energy;
+  return trial;
+}
+
 }  // namespace
 
 ExplicitSolver::ExplicitSolver(const ContactLaw& law, ExplicitOptions options)
@@ -271,20 +295,8 @@ ExplicitReport ExplicitSolver::relax(Assembly& assembly) {
 AssemblyStress ExplicitSolver::stress(const Assembly& assembly) const {
   const Particles& p = assembly.particles;
   const PeriodicBox* box = assembly.box ? &*assembly.box : nullptr;
-  std::vector<ContactState> trial = assembly.contacts.state;
-  std::vector<double> fx(p.size()), fy(p.size()), m(p.size()), zero(p.size(), 0.0);
   std::vector<PairResponse> pairs;
-  ForceInput in;
-  in.kinematics = Kinematics::large_displacement;
-  in.x = p.x;
-  in.y = p.y;
-  in.increment_x = in.increment_y = in.increment_rotation = zero;
-  in.increment_scale = 0.0;
-  in.radius = p.radius;
-  in.mass = p.mass;
-  in.box = box;
-  ForceOutput out{.force_x = fx, .force_y = fy, .moment = m, .pairs = &pairs};
-  law_->compute(in, assembly.contacts, trial, out);
+  const std::vector<ContactState> trial = forces_at_rest(*law_, assembly, &pairs, nullptr);
   AssemblyStress result;
   if (box != nullptr) {
     result.area = box->area();
@@ -311,22 +323,9 @@ AssemblyStress ExplicitSolver::stress(const Assembly& assembly) const {
 }
 
 double ExplicitSolver::elastic_energy(const Assembly& assembly) const {
-  const Particles& p = assembly.particles;
-  std::vector<ContactState> trial = assembly.contacts.state;
-  std::vector<double> fx(p.size()), fy(p.size()), m(p.size()), zero(p.size(), 0.0);
-  ForceInput in;
-  in.kinematics = Kinematics::large_displacement;
-  in.x = p.x;
-  in.y = p.y;
-  in.increment_x = in.increment_y = in.increment_rotation = zero;
-  in.increment_scale = 0.0;
-  in.radius = p.radius;
-  in.mass = p.mass;
-  in.box = assembly.box ? &*assembly.box : nullptr;
-  ForceOutput out{.force_x = fx, .force_y = fy, .moment = m};
-  out.want_energy = true;
-  law_->compute(in, assembly.contacts, trial, out);
-  return out.energy;
+  double energy = 0.0;
+  forces_at_rest(*law_, assembly, nullptr, &energy);
+  return energy;
 }
 
 void ExplicitSolver::resize_box(Assembly& assembly, const PeriodicBox& box) {
