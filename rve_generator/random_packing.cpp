@@ -65,6 +65,10 @@ RandomPackingSettings read_random_packing_settings(const ConfigNode& packing, co
     c.overlap_tolerance = compaction->number_or("overlap_tolerance", c.overlap_tolerance, Positive);
     c.max_steps = compaction->integer_or("max_steps", c.max_steps, NumberRange{.at_least = 1});
   }
+  // Servo pressure of the porosity protocol: mean overlaps of about p/kn mean radii and
+  // largest ones of about 10 p/kn, i.e. half the overlap tolerance.
+  c.servo_pressure = 0.05 * c.overlap_tolerance * c.kn;
+  if (compaction) c.servo_pressure = compaction->number_or("servo_pressure", c.servo_pressure, Positive);
   return s;
 }
 
@@ -76,15 +80,19 @@ using dem::PeriodicBox;
 
 /// Steps between checks, box updates and radius-growth increments.
 constexpr std::size_t chunk_steps = 50;
-/// Radius-growth stages from the initial (shrunk) radii to the final ones.
+/// Radius-growth stages from the initial (shrunk) radii to the final ones (the growth rate
+/// while the grains form no network).
 constexpr int growth_stages = 200;
 /// Packing fraction of the shrunk radii at which random placement starts.
 constexpr double initial_packing_fraction = 0.35;
 /// Fraction of grains with two or more contacts below which a packing is not load-bearing.
 constexpr double minimum_loaded_fraction = 0.75;
-/// Below this fraction of grains with two or more contacts, during the relaxation after a
-/// friction reduction, the packing has unjammed.
-constexpr double unjammed_loaded_fraction = 0.1;
+/// Rolling stiffness of the settling law of the porosity target, x kn mean R^2.
+constexpr double settling_rolling_stiffness = 0.5;
+/// Relative decrease of the compaction friction per chunk while the servo holds the pressure.
+constexpr double friction_rate = 0.01;
+/// Largest radius or box strain per chunk under the pressure servo (quasi-static).
+constexpr double servo_strain_cap = 2e-4;
 /// Initial porosity guess of the confining-pressure mode (the servo corrects it).
 constexpr double pressure_mode_initial_porosity = 0.2;
 
@@ -117,9 +125,17 @@ std::vector<double> draw_radii(const RandomPackingSettings& s, RandomStream& ran
   return radii;
 }
 
+/// The packing being compacted: the assembly, its compaction law and solver, and the radius
+/// scale (current radii = scale x final radii).
 struct Compaction {
+  explicit Compaction(const RandomPackingSettings& s) : settings(s) {}
   const RandomPackingSettings& settings;
   Assembly assembly;
+  std::vector<double> final_radii;
+  double scale = 1.0;
+  double inertia_mass = 0.0;   ///< fictitious mass of the grains lighter than the mean grain
+  double inertia_floor = 0.0;  ///< and its rotational inertia (1/2 m R^2 of the mean grain)
+  dem::ExplicitOptions options;
   std::unique_ptr<dem::ContactLaw> law;
   std::unique_ptr<ExplicitSolver> solver;
   std::size_t steps = 0;
@@ -135,13 +151,27 @@ struct Compaction {
     last_unbalanced = report.unbalanced_ratio;
   }
   double pressure() const { return solver->stress(assembly).pressure; }
-  /// Same law and solver settings with another friction (contact states carry over).
-  void set_friction(double friction, const dem::ExplicitOptions& options) {
+  /// The compaction law (ks = kn/2) with this friction and rolling stiffness; contact states
+  /// carry over.
+  void set_law(double friction, double kr = 0.0) {
     const double kn = settings.compaction.kn;
-    auto next = dem::make_contact_law({{"law", "linear_frictional"}, {"kn", kn}, {"ks", 0.5 * kn}, {"friction", friction}},
-                                      settings.where + ".compaction");
+    auto next = dem::make_contact_law(
+        {{"law", "linear_frictional"}, {"kn", kn}, {"ks", 0.5 * kn}, {"friction", friction}, {"kr", kr}},
+        settings.where + ".compaction");
     solver = std::make_unique<ExplicitSolver>(*next, options);
     law = std::move(next);
+  }
+  /// All radii to `next` x their final value, masses with them.
+  void grow_to(double next) {
+    scale = next;
+    auto& p = assembly.particles;
+    const double density = settings.compaction.density;
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      const double r = scale * final_radii[i];
+      p.set_radius(i, r);
+      p.mass[i] = std::max(density * std::numbers::pi * r * r, inertia_mass);
+      p.inertia[i] = std::max(0.5 * p.mass[i] * r * r, inertia_floor);
+    }
   }
 };
 
@@ -165,6 +195,79 @@ std::pair<double, double> overlap_and_network(const Assembly& a, double mean_rad
   std::size_t loaded = 0;
   for (int t : touching) loaded += t >= 2 ? 1 : 0;
   return {max_overlap, static_cast<double>(loaded) / static_cast<double>(p.size())};
+}
+
+/// Porosity target, in the fixed cell of that porosity: radius growth under a pressure servo
+/// with the friction lowered while the servo holds (the radius-expansion / friction-decrease
+/// idea). The radii grow fast while the grains form no network, then as the servo that holds
+/// the servo pressure p_s; whenever the pressure is near p_s short of the final radii the
+/// friction is lowered by 1 % (the grains slide into denser arrangements and the servo grows
+/// them on). The packing stays jammed at a finite pressure all the way, so no stage ends in
+/// the slow creep of a packing near unjamming, and the steps hardly depend on the size.
+/// At the final radii the packing settles at fixed volume under the initial friction plus a
+/// rolling spring: wider Coulomb cones and no free rolling keep it jammed, and it comes to
+/// rest in a few thousand steps (without the spring, free rolling lets it creep: 21 000
+/// settling steps instead of 3 200 at 16 000 grains; keeping the lowered friction unjams it).
+/// Frictionless and still short, p_s is raised until the overlaps reach the tolerance: then
+/// the porosity is out of reach.
+/// Returns the lowest friction reached.
+double grow_to_porosity(Compaction& run, const std::string& where, double porosity, double solid_fraction_at_full_size,
+                        double mean_radius) {
+  const CompactionSettings& c = run.settings.compaction;
+  double servo_pressure = c.servo_pressure, friction = c.friction;
+  const double free_growth = (1.0 - run.scale) / growth_stages;  // radius strain per chunk
+  const auto porosity_now = [&] { return 1.0 - run.scale * run.scale * solid_fraction_at_full_size; };
+  while (run.scale < 1.0) {
+    run.advance(chunk_steps);
+    const double p = run.pressure();
+    // Radius strain per chunk: the free rate, scaled down as p nears p_s; above p_s,
+    // shrinkage from the error against a stiffness of order kn, capped to stay quasi-static.
+    const double strain = p < servo_pressure ? free_growth * (1.0 - p / servo_pressure)
+                                             : -std::min(servo_strain_cap, 0.5 * (p - servo_pressure) / c.kn);
+    run.grow_to(std::min(1.0, run.scale * (1.0 + strain)));
+    if (run.scale >= 1.0 || p < 0.8 * servo_pressure) continue;
+    if (friction > 0.0) {
+      friction = friction > 0.01 ? (1.0 - friction_rate) * friction : 0.0;
+      run.set_law(friction);
+      continue;
+    }
+    // Frictionless: raise p_s once the servo has stalled in equilibrium.
+    if (run.last_unbalanced >= 10.0 * c.tolerance || std::abs(strain) > 1e-6) continue;
+    const double overlap = overlap_and_network(run.assembly, mean_radius).first;
+    if (overlap > c.overlap_tolerance)
+      throw Error(where + ".target.porosity: " + std::to_string(porosity) +
+                  " is out of reach: frictionless, the grains jam at porosity " + std::to_string(porosity_now()) +
+                  " with overlaps of " + std::to_string(overlap) + " mean radii (tolerance " +
+                  std::to_string(c.overlap_tolerance) + "); raise the porosity");
+    servo_pressure *= 1.5;
+  }
+  log::debug("random packing: porosity reached at step {}, friction {:.4g}, servo pressure {:.4g}", run.steps, friction,
+             servo_pressure);
+  run.set_law(c.friction, settling_rolling_stiffness * c.kn * mean_radius * mean_radius);
+  do run.advance(chunk_steps);
+  while (run.last_unbalanced >= c.tolerance);
+  return friction;
+}
+
+/// Confining-pressure target: radius growth to the final radii in the initial cell, then
+/// servo-controlled isotropic compression (or expansion) of the box until the pressure is
+/// within 1 % at equilibrium.
+void compress_to_pressure(Compaction& run, double target_pressure) {
+  const CompactionSettings& c = run.settings.compaction;
+  const double shrink = run.scale;
+  for (int stage = 1; stage <= growth_stages && run.scale < 1.0; ++stage) {
+    run.grow_to(std::min(1.0, shrink + (1.0 - shrink) * stage / growth_stages));
+    run.advance(chunk_steps);
+  }
+  for (;;) {
+    run.advance(chunk_steps);
+    const double p = run.pressure();
+    if (std::abs(p - target_pressure) < 1e-2 * target_pressure && run.last_unbalanced < c.tolerance) return;
+    const double strain = std::clamp(0.5 * (p - target_pressure) / c.kn, -servo_strain_cap, servo_strain_cap);
+    const auto& b = *run.assembly.box;
+    ExplicitSolver::resize_box(run.assembly, PeriodicBox{0.0, b.length_x() * (1.0 + strain), 0.0,
+                                                         b.length_y() * (1.0 + strain)});
+  }
 }
 
 }  // namespace
@@ -195,9 +298,8 @@ PackingGeometry random_packing(const RandomPackingSettings& s) {
                 " m; use more grains or a larger size");
 
   const CompactionSettings& c = s.compaction;
-  Compaction run{s, Assembly{}, nullptr, nullptr};
+  Compaction run(s);
   run.assembly.box = PeriodicBox{0.0, lx, 0.0, ly};
-  const double shrink = std::sqrt(initial_packing_fraction * lx * ly / solid);
   // Centres drawn in grain order, then the grains stored in row-major order of cells of two
   // mean radii: neighbours sit close in memory, which keeps the contact loops in cache.
   std::vector<std::array<double, 2>> centres(n);
@@ -213,121 +315,48 @@ PackingGeometry random_packing(const RandomPackingSettings& s) {
   std::vector<std::size_t> order(n);
   std::iota(order.begin(), order.end(), std::size_t{0});
   std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return cell_of(a) < cell_of(b); });
-  std::vector<double> drawn = std::move(radii);
-  radii.assign(n, 0.0);
+  run.final_radii.resize(n);
   run.assembly.particles.reserve(n);
   for (std::size_t k = 0; k < n; ++k) {
-    radii[k] = drawn[order[k]];
-    run.assembly.particles.add(centres[order[k]][0], centres[order[k]][1], std::min(1.0, shrink) * radii[k], c.density);
+    run.final_radii[k] = radii[order[k]];
+    run.assembly.particles.add(centres[order[k]][0], centres[order[k]][1], run.final_radii[k], c.density);
   }
   // Inertia is fictitious here (only the static end state is kept): the grains lighter than
-  // a grain of the mean radius get that mass (and inertia 1/2 m R^2), so that one fixed step
+  // a grain of the mean radius get its mass and rotational inertia, so that one fixed step
   // from the mean grain keeps every stage stable whatever the contacts, instead of a step
   // from the smallest grain (about 2x more steps for the same relaxation).
-  const double inertia_mass = c.density * std::numbers::pi * mean_radius * mean_radius;
-  const auto set_grain_radius = [&](std::size_t i, double r) {
-    auto& p = run.assembly.particles;
-    p.set_radius(i, r);
-    p.mass[i] = std::max(c.density * std::numbers::pi * r * r, inertia_mass);
-    p.inertia[i] = 0.5 * p.mass[i] * r * r;
-  };
-  for (std::size_t i = 0; i < n; ++i) set_grain_radius(i, run.assembly.particles.radius[i]);
-  dem::ExplicitOptions options;
-  options.local_damping = c.local_damping;
-  options.time_step = 0.25 * std::sqrt(inertia_mass / c.kn);
-  options.skin = 0.3 * mean_radius;
-  run.set_friction(c.friction, options);
+  run.inertia_mass = c.density * std::numbers::pi * mean_radius * mean_radius;
+  run.inertia_floor = 0.5 * run.inertia_mass * mean_radius * mean_radius;
+  // Radii shrunk to the initial packing fraction for the random placement.
+  run.grow_to(std::min(1.0, std::sqrt(initial_packing_fraction * lx * ly / solid)));
+  run.options.local_damping = c.local_damping;
+  run.options.time_step = 0.25 * std::sqrt(run.inertia_mass / c.kn);
+  run.options.skin = 0.3 * mean_radius;
+  run.set_law(c.friction);
 
-  // 1. Radius growth in the fixed cell.
-  for (int stage = 1; stage <= growth_stages && shrink < 1.0; ++stage) {
-    const double scale = shrink + (1.0 - shrink) * stage / growth_stages;
-    for (std::size_t i = 0; i < n; ++i) set_grain_radius(i, scale * radii[i]);
-    run.advance(chunk_steps);
-  }
-
-  // 2. Confining pressure: servo-controlled isotropic compression (or expansion) of the box.
-  //    Porosity: relaxation at the fixed cell; while the overlaps exceed the tolerance the
-  //    compaction friction is lowered step by step (the grains slide into denser
-  //    arrangements), the usual way of reaching a target porosity between the frictional
-  //    and the frictionless jamming porosities.
-  const double target_pressure = s.confining_pressure.value_or(0.0);
   double friction = c.friction;
-  double max_overlap = 0.0, loaded_fraction = 0.0;
-  std::optional<Assembly> jammed;  // last state that was jammed with too large overlaps
-  double jammed_friction = friction, jammed_overlap = 0.0, reduction = 0.7;
-  int retreats = 0;
-  for (;;) {
-    run.advance(chunk_steps);
-    if (s.confining_pressure) {
-      const double p = run.pressure();
-      const double error = (p - target_pressure) / target_pressure;
-      if (std::abs(error) < 1e-2 && run.last_unbalanced < c.tolerance) break;
-      // Box strain per chunk from the pressure error against a stiffness of order kn,
-      // capped so that the packing stays near equilibrium.
-      const double rate = std::clamp(0.5 * (p - target_pressure) / c.kn, -2e-4, 2e-4);
-      const auto& b = *run.assembly.box;
-      ExplicitSolver::resize_box(run.assembly, PeriodicBox{0.0, b.length_x() * (1.0 + rate), 0.0,
-                                                           b.length_y() * (1.0 + rate)});
-      continue;
-    }
-    if (run.last_unbalanced >= c.tolerance) {
-      // A packing that unjams after a friction reduction takes long to come to rest (the
-      // grains rattle at fixed volume and cannot re-jam); its network is gone well before:
-      // retreat as soon as almost no grain keeps two contacts.
-      if (!jammed || retreats >= 8) continue;
-      std::tie(max_overlap, loaded_fraction) = overlap_and_network(run.assembly, mean_radius);
-      if (loaded_fraction >= unjammed_loaded_fraction) continue;
-    } else {
-      std::tie(max_overlap, loaded_fraction) = overlap_and_network(run.assembly, mean_radius);
-    }
-    const bool loaded = loaded_fraction >= minimum_loaded_fraction && run.pressure() > 0.0;
-    log::debug("random packing: step {} friction {:.4g} max overlap {:.4g} loaded {:.3f} pressure {:.4g}",
-               run.steps, friction, max_overlap, loaded_fraction, run.pressure());
-    if (!loaded && jammed && retreats < 8) {
-      // Lowered too far: the packing unjammed (at fixed volume it cannot re-jam). Back to
-      // the last jammed state and a smaller reduction of the friction.
-      run.assembly = *jammed;
-      reduction = std::sqrt(reduction);
-      ++retreats;
-      friction = jammed_friction * reduction;
-      run.set_friction(friction, options);
-      continue;
-    }
-    if (loaded && max_overlap > c.overlap_tolerance && friction > 0.0) {
-      jammed = run.assembly;
-      jammed_friction = friction;
-      jammed_overlap = max_overlap;
-      friction = friction > 0.01 ? reduction * friction : 0.0;
-      run.set_friction(friction, options);
-      continue;
-    }
-    break;
-  }
-  std::tie(max_overlap, loaded_fraction) = overlap_and_network(run.assembly, mean_radius);
+  if (s.porosity)
+    friction = grow_to_porosity(run, s.where, *s.porosity, solid / (lx * ly), mean_radius);
+  else
+    compress_to_pressure(run, *s.confining_pressure);
+  const auto [max_overlap, loaded_fraction] = overlap_and_network(run.assembly, mean_radius);
   const Assembly& a = run.assembly;
   const double pressure = run.pressure();
   const double cell_area = a.box->area();
   const double porosity = 1.0 - solid / cell_area;
   if (max_overlap > c.overlap_tolerance)
     throw Error(s.where + (s.porosity ? ".target.porosity: " + std::to_string(*s.porosity) +
-                                            " is out of reach: even frictionless, the relaxed packing keeps overlaps of " +
+                                            " is out of reach: the packing settles there with overlaps of " +
                                             std::to_string(max_overlap) + " mean radii (tolerance " +
                                             std::to_string(c.overlap_tolerance) + "); raise the porosity"
                                       : ".target.confining_pressure: overlaps of " + std::to_string(max_overlap) +
                                             " mean radii exceed compaction.overlap_tolerance; lower the pressure or raise kn"));
-  if (jammed && (!(pressure > 0.0) || loaded_fraction < minimum_loaded_fraction))
-    throw Error(s.where + ".target.porosity: " + std::to_string(porosity) +
-                " is out of reach for this packing: it stays jammed with overlaps of " +
-                std::to_string(jammed_overlap) + " mean radii (tolerance " + std::to_string(c.overlap_tolerance) +
-                ") down to compaction friction " + std::to_string(jammed_friction) + " and unjams below " +
-                std::to_string(friction) + " (a finite-size jump); change the seed or the porosity, or "
-                "raise compaction.overlap_tolerance");
   if (!(pressure > 0.0) || loaded_fraction < minimum_loaded_fraction)
     throw Error(s.where + (s.porosity ? ".target.porosity: " : ".target.confining_pressure: porosity ") +
                 std::to_string(porosity) +
                 " is out of reach: the grains do not form a load-bearing network at this porosity (" +
                 std::to_string(100.0 * loaded_fraction) + " % with two or more contacts, compaction friction " +
-                std::to_string(friction) + "); lower the porosity or raise compaction.friction");
+                std::to_string(c.friction) + "); lower the porosity or raise compaction.friction");
 
   // 3. The RVE: the grains whose centres lie in the cell (wrapped), V = cell area, outer layer driven.
   PackingGeometry g;
@@ -344,19 +373,24 @@ PackingGeometry random_packing(const RandomPackingSettings& s) {
     g.boundary.push_back(edge < r + layer ? 1 : 0);
   }
   g.volume = cell_area;
-  g.generation = {{"method", s.confining_pressure ? "radius growth + servo isotropic compression"
-                                                  : "radius growth at fixed cell"},
+  nlohmann::json compaction = {{"kn", c.kn},          {"initial_friction", c.friction}, {"lowest_friction", friction},
+                                {"local_damping", c.local_damping}, {"tolerance", c.tolerance}, {"density", c.density}};
+  if (s.porosity) {
+    compaction["servo_pressure"] = c.servo_pressure;
+    compaction["settling_rolling_stiffness"] = settling_rolling_stiffness * c.kn * mean_radius * mean_radius;
+  }
+  g.generation = {{"method", s.porosity ? "radius growth under a pressure servo with decreasing friction, fixed cell"
+                                        : "radius growth + servo isotropic compression"},
                   {"seed", s.seed},
                   {"steps", run.steps},
-                  {"time_step", options.time_step},
+                  {"time_step", run.options.time_step},
                   {"unbalanced_ratio", run.last_unbalanced},
                   {"pressure", pressure},
                   {"cell", {b.length_x(), b.length_y()}},
                   {"periodic_porosity", porosity},
                   {"max_overlap", max_overlap},
                   {"loaded_fraction", loaded_fraction},
-                  {"compaction", {{"kn", c.kn}, {"initial_friction", c.friction}, {"final_friction", friction}, {"local_damping", c.local_damping},
-                                  {"tolerance", c.tolerance}, {"density", c.density}}}};
+                  {"compaction", compaction}};
   return g;
 }
 

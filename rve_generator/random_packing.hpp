@@ -3,10 +3,11 @@
 //   1. radii drawn from the grain-size distribution with a seeded stream;
 //   2. centres placed uniformly at random in a periodic box, radii shrunk so that the
 //      initial overlaps are small;
-//   3. radius growth to the target porosity (cell fixed) and relaxation, lowering the
-//      compaction friction while the overlaps exceed the tolerance (backing off when the
-//      packing unjams); or servo-controlled isotropic compression of the cell to the
-//      confining pressure (frictionless by default);
+//   3. porosity target: radius growth in the fixed cell of that porosity under a pressure
+//      servo (servo pressure from the overlap tolerance), the compaction friction lowered
+//      while the servo holds, until the final radii; then settling at fixed volume under
+//      the initial friction with a rolling spring. Confining pressure: radius growth, then
+//      servo-controlled isotropic compression of the cell (frictionless by default);
 //   4. equilibrium (unbalanced-force ratio below tolerance); the packing is refused when
 //      the overlaps exceed the tolerance even frictionless (porosity too low to reach) or
 //      the grains do not form a load-bearing network (porosity too high);
@@ -30,6 +31,7 @@ struct CompactionSettings {
   double density = 2650.0;           ///< [kg/m^3]; sets the time scale only
   double local_damping = 0.7;        ///< Cundall's non-viscous damping
   double tolerance = 1e-4;           ///< unbalanced-force ratio of equilibrium
+  double servo_pressure = 0.0;       ///< [Pa] growth servo of the porosity target (set from kn)
   double overlap_tolerance = 0.02;   ///< max overlap / mean radius accepted
   std::int64_t max_steps = 2000000;  ///< steps allowed in all
 };

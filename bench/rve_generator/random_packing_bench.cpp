@@ -1,7 +1,8 @@
 // Time and memory of the random packing generator (configs/rve/random_400.json with
-// n_grains = 400, 4000, 40000): radius growth, friction-lowering relaxation to porosity
-// 0.18, equilibrium at unbalanced-force ratio 1e-4, then RVE assembly (pairs, statistics,
-// key). Run in increasing size: peak RSS is then that of the largest run so far.
+// n_grains = 400, 4000, 16000, 40000): radius growth under the pressure servo with
+// decreasing friction to porosity 0.18, settling to unbalanced-force ratio 1e-4, then RVE
+// assembly (pairs, statistics, key). Run in increasing size: peak RSS is then that of the
+// largest run so far. 16000 shows where the cost per particle-step levels off.
 //   cd build && ./bin/rve_generator_bench --benchmark_counters_tabular=true
 #include <benchmark/benchmark.h>
 #include <sys/resource.h>
@@ -37,7 +38,7 @@ void RandomPacking(benchmark::State& state) {
       benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
   state.counters["peak_rss_MB"] = peak_rss_megabytes();
 }
-BENCHMARK(RandomPacking)->Arg(400)->Arg(4000)->Arg(40000)->Iterations(1)->Unit(benchmark::kSecond)->UseRealTime();
+BENCHMARK(RandomPacking)->Arg(400)->Arg(4000)->Arg(16000)->Arg(40000)->Iterations(1)->Unit(benchmark::kSecond)->UseRealTime();
 
 }  // namespace
 

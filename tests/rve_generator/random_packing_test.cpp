@@ -73,6 +73,27 @@ TEST(RandomPacking, PorosityTargetIsMetWithoutOverlapAndInEquilibrium) {
   EXPECT_LT(rve.statistics.n_boundary, 100);
 }
 
+TEST(RandomPacking, PorosityWindowFromFrictionalToFrictionlessJamming) {
+  // The servo protocol reaches both ends of the window of the uniform 0.03-0.06 m
+  // distribution at compaction friction 0.5: a loose packing (the friction hardly lowered)
+  // and a dense one (close to frictionless jamming), each on target, load-bearing, in
+  // equilibrium and within the overlap tolerance.
+  for (const double target : {0.21, 0.16}) {
+    const std::string overrides[] = {"packing.target.porosity=" + std::to_string(target)};
+    const Rve rve = generate_one(random_config(""), overrides);
+    SCOPED_TRACE(target);
+    EXPECT_NEAR(rve.statistics.porosity, target, 1e-12);
+    EXPECT_LE(brute_force_max_overlap(rve), 0.02);
+    EXPECT_LT(rve.generation.at("unbalanced_ratio").get<double>(), 1e-4);
+    EXPECT_GE(rve.generation.at("loaded_fraction").get<double>(), 0.75);
+    const auto& compaction = rve.generation.at("compaction");
+    EXPECT_LE(compaction.at("lowest_friction").get<double>(), 0.5);
+    if (target < 0.2) {
+      EXPECT_LT(compaction.at("lowest_friction").get<double>(), 0.25);  // slid into it
+    }
+  }
+}
+
 TEST(RandomPacking, DrivenLayerIsTheOutside) {
   const Rve rve = generate_one(random_config(""));
   // The cell edge lies beyond the outermost centres; a free particle must be deeper
