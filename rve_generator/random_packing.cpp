@@ -4,7 +4,6 @@
 #include <cmath>
 #include <memory>
 #include <numeric>
-#include <tuple>
 #include <numbers>
 #include <vector>
 
@@ -216,7 +215,6 @@ double grow_to_porosity(Compaction& run, const std::string& where, double porosi
   const CompactionSettings& c = run.settings.compaction;
   double servo_pressure = c.servo_pressure, friction = c.friction;
   const double free_growth = (1.0 - run.scale) / growth_stages;  // radius strain per chunk
-  const auto porosity_now = [&] { return 1.0 - run.scale * run.scale * solid_fraction_at_full_size; };
   while (run.scale < 1.0) {
     run.advance(chunk_steps);
     const double p = run.pressure();
@@ -236,7 +234,8 @@ double grow_to_porosity(Compaction& run, const std::string& where, double porosi
     const double overlap = overlap_and_network(run.assembly, mean_radius).first;
     if (overlap > c.overlap_tolerance)
       throw Error(where + ".target.porosity: " + std::to_string(porosity) +
-                  " is out of reach: frictionless, the grains jam at porosity " + std::to_string(porosity_now()) +
+                  " is out of reach: frictionless, the grains jam at porosity " +
+                  std::to_string(1.0 - run.scale * run.scale * solid_fraction_at_full_size) +
                   " with overlaps of " + std::to_string(overlap) + " mean radii (tolerance " +
                   std::to_string(c.overlap_tolerance) + "); raise the porosity");
     servo_pressure *= 1.5;
