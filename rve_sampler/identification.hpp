@@ -1,0 +1,69 @@
+#pragma once
+// Identification of the micropolar moduli of one RVE by perturbation (docs/identification.md):
+// from the reference (or a prestrained) state, +-delta of each of the six in-plane strain
+// components, each solved to equilibrium by dem::QuasiStaticSolver, homogenized; central
+// differences give the 6x6 tangent D (order gamma11 gamma22 gamma12 gamma21 kappa31 kappa32),
+// which is checked against dem::condensed_tangent and fitted (moduli_fit.hpp).
+//
+//   IdentificationOptions options;  options.boundary = Boundary::relaxed;
+//   Identification id = identify(rve, options);       // rve::Rve (material from rve.material)
+//   id.isotropic.engineering.N; id.to_json();
+//
+// Boundary modes:
+//   relaxed  the RVE's driven (outer) particles follow the second-order map, the interior
+//            relaxes to equilibrium (the paper's uniform-displacement BC, DESIGN.md §3);
+//   affine   every particle follows the map (no relaxation): the Voigt-type upper bound.
+// A solve that does not converge makes the identification `converged = false` with the
+// reason; D and the fits are then not meaningful and to_json() stores no moduli.
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "core/generalized_vectors.hpp"
+#include "dem/contact_law.hpp"
+#include "dem/quasi_static_solver.hpp"
+#include "dem/rve_state.hpp"
+#include "rve_generator/rve.hpp"
+#include "rve_sampler/moduli_fit.hpp"
+
+namespace polargrain::sampler {
+
+enum class Boundary { relaxed, affine };
+/// "relaxed" or "affine"; anything else is a polargrain::Error naming `where`.
+Boundary parse_boundary(const std::string& text, const std::string& where);
+std::string to_string(Boundary boundary);
+
+struct IdentificationOptions {
+  Boundary boundary = Boundary::relaxed;
+  double delta = 1e-6;  ///< perturbation of each component (kappa components: delta / R mean)
+  GeneralizedStrain prestrain;  ///< state about which D is measured (gamma33 must be 0)
+  dem::QuasiStaticOptions solver;
+  double density = 2650.0;  ///< grain density [kg/m^3] (no effect on a quasi-static D)
+  nlohmann::json to_json() const;
+};
+
+struct Identification {
+  Boundary boundary = Boundary::relaxed;
+  dem::Matrix6 D = dem::Matrix6::Zero();            ///< perturbation tangent [Pa, Pa m, Pa m^2]
+  dem::Matrix6 D_condensed = dem::Matrix6::Zero();  ///< dem::condensed_tangent, same boundary
+  /// max |D - D_condensed| / max |D_condensed|.
+  double condensed_difference = 0.0;
+  /// ||W (D - D^T) W||_F / ||W D W||_F (W of moduli_fit.hpp): 0 for a hyperelastic response.
+  double asymmetry = 0.0;
+  IsotropicFit isotropic;
+  CubicFit cubic;
+  double mean_radius = 0.0;  ///< [m], the fits' length scale
+  int solver_iterations = 0; ///< Newton iterations over the prestrain and the 12 solves
+  bool converged = false;
+  std::string reason;        ///< why not converged; empty when converged
+  nlohmann::json to_json() const;
+};
+
+/// From an RVE value: builds the dem state (driven flags from rve.boundary, or all driven
+/// for affine) and the law from rve.material.
+Identification identify(const rve::Rve& rve, const IdentificationOptions& options);
+/// From a dem state and its law. For affine a copy with every particle driven is used.
+/// The kappa perturbations are delta / mean_radius so that all six are of the same size.
+Identification identify(const dem::RveState& state, const dem::ContactLaw& law, double mean_radius,
+                        const IdentificationOptions& options);
+
+}  // namespace polargrain::sampler
