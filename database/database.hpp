@@ -1,0 +1,131 @@
+#pragma once
+// An RVE response database: a directory with
+//   catalog.sqlite       the catalog (RVEs, jobs, moduli, campaigns, schema version; WAL)
+//   shards/rves/K.h5     one HDF5 file per RVE  (/rves/K/, rve_generator/rve_file.hpp layout)
+//   shards/jobs/K.h5     one HDF5 file per done job (/jobs/K/: E, S, D, micro_state, ...)
+//   responses.h5         an index of external links /rves/K and /jobs/K to the shards
+//   .lock                flock'ed by the one writer
+// Every shard is written under a temporary name, fsync'ed and renamed into place before the
+// catalog transaction that names it commits, so a kill -9 loses at most the job in flight
+// and never leaves a half-written HDF5 file under a final name. Schema: docs/database.md.
+//
+// Errors throw polargrain::Error with one line naming the directory, e.g.
+//   "database DIR: no RVE KEY", "database DIR: no relaxed moduli for RVE KEY".
+#include <filesystem>
+#include <memory>
+#include <optional>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "database/records.hpp"
+#include "rve_generator/rve.hpp"
+
+namespace polargrain::database {
+
+/// Version of the catalog and shard schema this code reads and writes; a catalog with a
+/// newer version is refused.
+inline constexpr int schema_version = 1;
+/// Sign and ordering conventions of the stored data (docs/conventions.md), an attribute of
+/// every shard and of responses.h5.
+inline constexpr const char* conventions_version = "polargrain.conventions/1";
+
+struct OpenOptions {
+  /// Writers only: wait for another writer's lock instead of failing at once.
+  bool wait_for_lock = false;
+};
+
+/// Result of verify(): ok() when catalog and HDF5 agree.
+struct VerifyReport {
+  std::vector<std::string> problems;  ///< one line each; empty = consistent
+  std::vector<std::string> notes;     ///< e.g. leftover temporary shards (gc removes them)
+  std::int64_t rves_checked = 0;
+  std::int64_t jobs_checked = 0;
+  bool ok() const { return problems.empty(); }
+};
+
+struct GcReport {
+  std::vector<std::string> removed;  ///< paths relative to the database directory
+  bool index_rebuilt = false;
+};
+
+class Database {
+ public:
+  enum class Mode {
+    read_only,  ///< the directory must be a database; never blocks or is blocked by a writer
+    write,      ///< creates the directory when absent; takes <dir>/.lock (one writer)
+  };
+
+  Database(const std::filesystem::path& directory, Mode mode, OpenOptions options = {});
+  ~Database();  ///< a writer rewrites responses.h5 when it has stored anything since
+  Database(Database&&) noexcept;
+  Database& operator=(Database&&) noexcept;
+  Database(const Database&) = delete;
+  Database& operator=(const Database&) = delete;
+
+  /// True when `directory` holds a catalog.sqlite (no other check).
+  static bool exists(const std::filesystem::path& directory);
+
+  const std::filesystem::path& directory() const;
+  bool writable() const;
+
+  // ---- writing (Mode::write) -------------------------------------------------------------
+  /// Stores the RVE (shard + catalog row) under rve.key (non-empty; the caller's key, not
+  /// recomputed here); a no-op when that key is already stored.
+  void store_rve(const rve::Rve& rve);
+  /// Stores one finished job durably: its shard (done jobs) is renamed into place and
+  /// fsync'ed, then one catalog transaction commits the job row (and its moduli row).
+  /// Storing a key again replaces the earlier record (no duplicates). The job's RVE must be
+  /// stored. Throws on an invalid record (names the key and the field).
+  void store_job(const JobRecord& job);
+  /// Same for several jobs: every shard is durable before one transaction commits all rows.
+  void store_jobs(std::span<const JobRecord> jobs);
+  /// Starts a campaign row (started = now); returns its id.
+  std::int64_t begin_campaign(const std::string& name, const nlohmann::json& config);
+  /// Records that campaign `id` used job `job_key` (run now, or reused from the catalog).
+  void add_campaign_job(std::int64_t id, const std::string& job_key, bool reused);
+  /// Sets finished = now and the campaign's summary JSON.
+  void finish_campaign(std::int64_t id, const nlohmann::json& summary);
+  /// Rewrites responses.h5 from the catalog now (the destructor does it too; after a kill,
+  /// the next writer's open or gc does it).
+  void write_index();
+
+  // ---- reading -----------------------------------------------------------------------------
+  bool has_rve(const std::string& rve_key) const;
+  /// True when the job is stored with status "done" (a failed job is not "had": rerun it).
+  bool has_job(const std::string& job_key) const;
+
+  std::vector<RveSummary> list_rves() const;  ///< sorted by key
+  RveSummary rve_summary(const std::string& rve_key) const;
+  rve::Rve read_rve(const std::string& rve_key) const;
+
+  /// Catalog rows (no data) of every job, or of one RVE's jobs; sorted by key.
+  std::vector<JobSummary> list_jobs(const std::optional<std::string>& rve_key = std::nullopt) const;
+  std::optional<JobSummary> find_job(const std::string& job_key) const;
+  /// The whole record with its data read back from the shard.
+  JobRecord read_job(const std::string& job_key) const;
+
+  /// The moduli of the RVE's done perturbation job with this boundary mode (the most
+  /// recently finished one when several, e.g. different delta).
+  ModuliRecord moduli(const std::string& rve_key, const std::string& boundary = boundary_relaxed) const;
+  /// Every done path job of the RVE, concatenated in job-key order.
+  PathSamples path_samples(const std::string& rve_key) const;
+
+  std::vector<CampaignRecord> list_campaigns() const;
+
+  // ---- maintenance ----------------------------------------------------------------------
+  /// Checks that catalog and HDF5 agree: every done job and RVE has its shard with the
+  /// catalog's key and SHA-256, no shard without a catalog row, responses.h5 links exactly
+  /// the catalog. Temporary files are notes, not problems.
+  VerifyReport verify() const;
+  /// Writers only: removes temporary shards and shards without a catalog row (what a kill
+  /// between rename and commit leaves), then rebuilds responses.h5. Opening a writer does
+  /// the same first.
+  GcReport gc();
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace polargrain::database
