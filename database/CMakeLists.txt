@@ -1,0 +1,14 @@
+add_library(polargrain_database
+  database.cpp
+  durable_file.cpp
+  job_shard.cpp
+  response_index.cpp
+  sqlite_connection.cpp
+)
+add_library(polargrain::database ALIAS polargrain_database)
+target_link_libraries(polargrain_database
+  PUBLIC polargrain::core polargrain::rve_generator
+  PRIVATE polargrain_warnings SQLite::SQLite3)
+
+add_executable(rvedb main.cpp)
+target_link_libraries(rvedb PRIVATE polargrain::database polargrain_warnings)

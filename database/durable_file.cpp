@@ -1,0 +1,83 @@
+#include "database/durable_file.hpp"
+
+#include <fcntl.h>
+#include <sys/file.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
+#include <fstream>
+#include <iterator>
+#include <utility>
+
+#include "core/error.hpp"
+#include "core/run_record.hpp"
+
+namespace polargrain::database {
+namespace {
+
+[[noreturn]] void fail_errno(const std::string& what, const std::filesystem::path& path) {
+  throw Error(path.string() + ": " + what + ": " + std::strerror(errno));
+}
+
+void fsync_open(const std::filesystem::path& path, int flags) {
+  const int fd = ::open(path.c_str(), flags | O_CLOEXEC);
+  if (fd < 0) fail_errno("cannot open for fsync", path);
+  const int rc = ::fsync(fd);
+  const int saved = errno;
+  ::close(fd);
+  errno = saved;
+  if (rc != 0) fail_errno("fsync failed", path);
+}
+
+}  // namespace
+
+void fsync_path(const std::filesystem::path& path) { fsync_open(path, O_RDONLY); }
+
+void fsync_directory(const std::filesystem::path& directory) {
+  fsync_open(directory.empty() ? std::filesystem::path(".") : directory, O_RDONLY | O_DIRECTORY);
+}
+
+void durable_rename(const std::filesystem::path& from, const std::filesystem::path& to) {
+  if (::rename(from.c_str(), to.c_str()) != 0) fail_errno("cannot rename to " + to.string(), from);
+  fsync_directory(to.parent_path());
+}
+
+std::string file_sha256(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw Error(path.string() + ": cannot read");
+  const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  return sha256_hex(bytes);
+}
+
+WriterLock::WriterLock(const std::filesystem::path& path, bool wait, const std::string& context) {
+  fd_ = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+  if (fd_ < 0) throw Error(context + ": cannot open " + path.string() + ": " + std::strerror(errno));
+  if (::flock(fd_, LOCK_EX | (wait ? 0 : LOCK_NB)) != 0) {
+    const int saved = errno;
+    char buffer[32] = {};
+    const auto n = ::pread(fd_, buffer, sizeof buffer - 1, 0);
+    ::close(fd_);
+    fd_ = -1;
+    if (saved == EWOULDBLOCK) {
+      std::string pid = n > 0 ? std::string(buffer, static_cast<std::size_t>(n)) : "?";
+      while (!pid.empty() && (pid.back() == '\n' || pid.back() == ' ')) pid.pop_back();
+      throw Error(context + ": another writer (pid " + pid + ") holds " + path.string());
+    }
+    throw Error(context + ": cannot lock " + path.string() + ": " + std::strerror(saved));
+  }
+  // The pid is only for the message above; the flock itself is the lock (released by the
+  // kernel when the process dies, so a kill -9 never leaves a stale lock).
+  const std::string pid = std::to_string(::getpid()) + "\n";
+  if (::ftruncate(fd_, 0) == 0) {
+    [[maybe_unused]] const auto written = ::pwrite(fd_, pid.data(), pid.size(), 0);
+  }
+}
+
+WriterLock::~WriterLock() {
+  if (fd_ >= 0) ::close(fd_);
+}
+
+WriterLock::WriterLock(WriterLock&& other) noexcept : fd_(std::exchange(other.fd_, -1)) {}
+
+}  // namespace polargrain::database

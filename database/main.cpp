@@ -1,0 +1,231 @@
+// rvedb SUBCOMMAND --db DIR ...: reads and maintains an RVE response database
+// (docs/database.md §5). Exit 0 on success, 1 with one line on stderr on any error.
+#include <CLI/CLI.hpp>
+#include <fmt/format.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+
+#include "core/command_line.hpp"
+#include "core/error.hpp"
+#include "core/log.hpp"
+#include "database/database.hpp"
+
+namespace {
+
+using polargrain::Error;
+using namespace polargrain::database;
+using nlohmann::json;
+
+json matrix_json(const auto& m) {
+  json rows = json::array();
+  for (Eigen::Index i = 0; i < m.rows(); ++i) {
+    json row = json::array();
+    for (Eigen::Index j = 0; j < m.cols(); ++j) row.push_back(m(i, j));
+    rows.push_back(std::move(row));
+  }
+  return rows;
+}
+
+json moduli_json(const ModuliRecord& m) {
+  json out = {{"lambda", m.isotropic.lambda}, {"mu", m.isotropic.mu}, {"kappa", m.isotropic.kappa},
+              {"gamma", m.isotropic.gamma}, {"E", m.engineering.E}, {"nu", m.engineering.nu},
+              {"G", m.G}, {"N", m.engineering.N}, {"l", m.engineering.l}, {"l_over_R", m.l_over_R},
+              {"fit_residual", m.fit_residual}, {"D", matrix_json(m.D)}, {"boundary", m.boundary},
+              {"cubic", m.cubic}};
+  if (m.condensed_tangent) out["condensed_tangent"] = matrix_json(*m.condensed_tangent);
+  return out;
+}
+
+json rve_json(const RveSummary& r) {
+  return {{"key", r.key}, {"n_particles", r.n_particles}, {"mean_radius", r.mean_radius},
+          {"packing_type", r.packing_type}, {"volume", r.volume}, {"porosity", r.porosity},
+          {"jobs", r.jobs}};
+}
+
+json job_json(const JobSummary& s) {
+  json out = {{"key", s.key}, {"rve_key", s.rve_key}, {"kind", s.kind}, {"status", s.status},
+              {"definition", s.definition}, {"started", s.timings.started},
+              {"finished", s.timings.finished}, {"wall_seconds", s.timings.wall_seconds},
+              {"n_rows", s.n_rows}};
+  if (!s.failure_reason.empty()) out["failure_reason"] = s.failure_reason;
+  if (!s.boundary.empty()) out["boundary"] = s.boundary;
+  return out;
+}
+
+// Writes to FILE under a temporary name then renames, or to stdout when FILE is empty.
+void emit(const std::string& text, const std::string& out_file) {
+  if (out_file.empty()) {
+    std::cout << text;
+    return;
+  }
+  const std::string temporary = out_file + ".tmp-" + std::to_string(::getpid());
+  {
+    std::ofstream out(temporary, std::ios::binary);
+    if (!out) throw Error(out_file + ": cannot write");
+    out << text;
+    if (!out.flush()) throw Error(out_file + ": write failed");
+  }
+  if (std::rename(temporary.c_str(), out_file.c_str()) != 0) throw Error(out_file + ": cannot rename into place");
+}
+
+std::string csv_field(const std::string& text) {
+  if (text.find_first_of(",\"\n") == std::string::npos) return text;
+  std::string quoted = "\"";
+  for (char c : text) quoted += (c == '"') ? std::string("\"\"") : std::string(1, c);
+  return quoted + "\"";
+}
+
+std::string export_csv(const Database& db) {
+  // One row per job; moduli columns empty for path and failed jobs.
+  std::ostringstream out;
+  out << "job_key,rve_key,kind,status,boundary,lambda,mu,kappa,gamma,E,nu,G,N,l,l_over_R,"
+         "fit_residual,n_rows,wall_seconds,failure_reason\n";
+  for (const auto& s : db.list_jobs()) {
+    out << s.key << ',' << s.rve_key << ',' << s.kind << ',' << s.status << ',' << s.boundary;
+    if (s.kind == job_kind_perturbation && s.status == job_status_done) {
+      const auto m = db.read_job(s.key).moduli.value();
+      for (double v : {m.isotropic.lambda, m.isotropic.mu, m.isotropic.kappa, m.isotropic.gamma,
+                       m.engineering.E, m.engineering.nu, m.G, m.engineering.N, m.engineering.l,
+                       m.l_over_R, m.fit_residual})
+        out << ',' << fmt::format("{}", v);
+    } else {
+      out << ",,,,,,,,,,,";
+    }
+    out << ',' << s.n_rows << ',' << fmt::format("{}", s.timings.wall_seconds) << ','
+        << csv_field(s.failure_reason) << '\n';
+  }
+  return out.str();
+}
+
+json export_json(const Database& db) {
+  json out = {{"schema_version", schema_version}, {"conventions", conventions_version},
+              {"rves", json::array()}, {"jobs", json::array()}, {"campaigns", json::array()}};
+  for (const auto& r : db.list_rves()) out["rves"].push_back(rve_json(r));
+  for (const auto& s : db.list_jobs()) {
+    json job = job_json(s);
+    if (s.kind == job_kind_perturbation && s.status == job_status_done)
+      job["moduli"] = moduli_json(db.read_job(s.key).moduli.value());
+    out["jobs"].push_back(std::move(job));
+  }
+  for (const auto& c : db.list_campaigns())
+    out["campaigns"].push_back({{"id", c.id}, {"name", c.name}, {"config", c.config},
+                                {"started", c.started}, {"finished", c.finished}, {"summary", c.summary}});
+  return out;
+}
+
+json show(const Database& db, const std::string& key) {
+  if (db.has_rve(key)) {
+    const auto rve = db.read_rve(key);
+    json out = rve_json(db.rve_summary(key));
+    const auto& s = rve.statistics;
+    out["statistics"] = {{"n_boundary", s.n_boundary}, {"n_pairs", s.n_pairs},
+                         {"n_contacts", s.n_contacts}, {"porosity", s.porosity},
+                         {"coordination_number", s.coordination_number},
+                         {"d50_radius", s.d50_radius}, {"min_radius", s.min_radius},
+                         {"max_radius", s.max_radius}};
+    out["material"] = rve.material;
+    out["job_keys"] = json::array();
+    for (const auto& j : db.list_jobs(key)) out["job_keys"].push_back(j.key);
+    return out;
+  }
+  const auto summary = db.find_job(key);
+  if (!summary) throw Error("database " + db.directory().string() + ": no RVE or job " + key);
+  const auto job = db.read_job(key);
+  json out = job_json(*summary);
+  if (job.moduli) out["moduli"] = moduli_json(*job.moduli);
+  if (job.path) {
+    out["E"] = matrix_json(job.path->E);
+    out["S"] = matrix_json(job.path->S);
+    out["has_tangent"] = !job.path->tangent.empty();
+    out["micro_state"] = job.path->micro_state;
+  }
+  return out;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"Lists, shows, exports, verifies and cleans an RVE response database (docs/database.md)"};
+  app.require_subcommand(1);
+  std::string directory, key, rve_key, boundary = boundary_relaxed, format, out_file;
+  std::string log_level = "warn";
+  bool as_json = false;
+  app.add_option("--log-level", log_level, "trace, debug, info, warn, error or off")->capture_default_str();
+  auto add_db = [&](CLI::App* sub) { sub->add_option("--db", directory, "database directory")->required(); };
+
+  auto* list = app.add_subcommand("list", "the RVEs (key, n_particles, mean_radius, packing_type, jobs)");
+  add_db(list);
+  list->add_flag("--json", as_json, "JSON array instead of a table");
+  auto* show_command = app.add_subcommand("show", "one RVE or one job, as JSON");
+  add_db(show_command);
+  show_command->add_option("key", key, "RVE or job key")->required();
+  auto* moduli = app.add_subcommand("moduli", "the identified moduli of an RVE");
+  add_db(moduli);
+  moduli->add_option("--rve", rve_key, "RVE key")->required();
+  moduli->add_option("--boundary", boundary, "relaxed or affine")
+      ->check(CLI::IsMember({"relaxed", "affine"}))->capture_default_str();
+  moduli->add_flag("--json", as_json, "JSON object instead of text");
+  auto* export_command = app.add_subcommand("export", "the catalog (jobs with moduli) as CSV or JSON");
+  add_db(export_command);
+  export_command->add_option("--format", format, "csv or json")->required()->check(CLI::IsMember({"csv", "json"}));
+  export_command->add_option("--out", out_file, "output file (default: standard output)");
+  auto* verify = app.add_subcommand("verify", "exit 0 only when catalog and HDF5 agree");
+  add_db(verify);
+  auto* gc = app.add_subcommand("gc", "remove temporary and uncommitted shards, drop jobs whose data is lost, rebuild responses.h5");
+  add_db(gc);
+
+  return polargrain::guarded_main("rvedb", app, argc, argv, [&] {
+    polargrain::log::set_level(log_level);
+    if (*gc) {
+      // gc repairs a database; it never creates one.
+      if (!Database::exists(directory)) throw Error("database " + directory + ": not a database (no catalog.sqlite)");
+      Database db(directory, Database::Mode::write);
+      const auto report = db.gc();
+      for (const auto& removed : report.removed) std::cout << "removed " << removed << '\n';
+      std::cout << fmt::format("gc: removed {} item(s); responses.h5 rebuilt\n", report.removed.size());
+      return 0;
+    }
+    const Database db(directory, Database::Mode::read_only);
+    if (*list) {
+      const auto rves = db.list_rves();
+      if (as_json) {
+        json out = json::array();
+        for (const auto& r : rves) out.push_back(rve_json(r));
+        std::cout << out.dump(2) << '\n';
+      } else {
+        std::cout << fmt::format("{:<66} {:>11} {:>12} {:<18} {:>5}\n", "key", "n_particles", "mean_radius", "packing_type", "jobs");
+        for (const auto& r : rves)
+          std::cout << fmt::format("{:<66} {:>11} {:>12.6g} {:<18} {:>5}\n", r.key, r.n_particles, r.mean_radius, r.packing_type, r.jobs);
+      }
+    } else if (*show_command) {
+      std::cout << show(db, key).dump(2) << '\n';
+    } else if (*moduli) {
+      const auto m = db.moduli(rve_key, boundary);
+      if (as_json) {
+        json out = moduli_json(m);
+        std::cout << out.dump(2) << '\n';
+      } else {
+        std::cout << fmt::format(
+            "boundary {}\nlambda {:.6g} Pa\nmu {:.6g} Pa\nkappa {:.6g} Pa\ngamma {:.6g} N\n"
+            "E {:.6g} Pa\nnu {:.6g}\nG {:.6g} Pa\nN {:.6g}\nl {:.6g} m\nl_over_R {:.6g}\nfit_residual {:.3g}\n",
+            m.boundary, m.isotropic.lambda, m.isotropic.mu, m.isotropic.kappa, m.isotropic.gamma,
+            m.engineering.E, m.engineering.nu, m.G, m.engineering.N, m.engineering.l, m.l_over_R, m.fit_residual);
+      }
+    } else if (*export_command) {
+      emit(format == "csv" ? export_csv(db) : export_json(db).dump(2) + "\n", out_file);
+    } else if (*verify) {
+      const auto report = db.verify();
+      for (const auto& note : report.notes) std::cout << "note: " << note << '\n';
+      for (const auto& problem : report.problems) std::cout << "problem: " << problem << '\n';
+      if (!report.ok())
+        throw Error(fmt::format("database {}: verify found {} problem(s) in {} RVE(s) and {} job(s)",
+                                directory, report.problems.size(), report.rves_checked, report.jobs_checked));
+      std::cout << fmt::format("verify: ok ({} RVE(s), {} job(s))\n", report.rves_checked, report.jobs_checked);
+    }
+    return 0;
+  });
+}
