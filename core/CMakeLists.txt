@@ -3,6 +3,8 @@ configure_file(build_info.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/core/buil
 add_library(polargrain_core
   command_line.cpp
   config.cpp
+  config_sweep.cpp
+  content_key.cpp
   hdf5_file.cpp
   isotropic_law.cpp
   log.cpp

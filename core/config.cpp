@@ -4,6 +4,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "core/config_sweep.hpp"
 #include "core/error.hpp"
 
 namespace polargrain {
@@ -254,31 +255,7 @@ void apply_override(nlohmann::json& json, const std::string& assignment, const s
   nlohmann::json value = nlohmann::json::parse(text, nullptr, /*allow_exceptions=*/false);
   if (value.is_discarded()) value = text;  // not JSON: a plain string
 
-  nlohmann::json* node = &json;
-  std::string walked;
-  std::istringstream segments(key);
-  std::string segment;
-  std::vector<std::string> parts;
-  while (std::getline(segments, segment, '.')) {
-    if (segment.empty()) throw Error(file + ": --set " + key + ": empty key segment");
-    parts.push_back(segment);
-  }
-  for (std::size_t i = 0; i < parts.size(); ++i) {
-    const std::string& part = parts[i];
-    walked = join_path(walked, part);
-    if (node->is_null()) *node = nlohmann::json::object();
-    if (node->is_array()) {
-      const bool numeric = part.find_first_not_of("0123456789") == std::string::npos;
-      if (!numeric || std::stoul(part) >= node->size())
-        throw Error(file + ": --set " + key + ": " + walked + " is not an index of the array");
-      node = &(*node)[std::stoul(part)];
-    } else if (node->is_object()) {
-      node = &(*node)[part];
-    } else {
-      throw Error(file + ": --set " + key + ": cannot set a key inside " + type_name(*node));
-    }
-  }
-  *node = std::move(value);
+  set_dotted(json, key, std::move(value), file + ": --set " + key);
 }
 
 ConfigDocument parse_config(std::string_view text, std::string name,

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <string_view>
 
+#include "core/config_sweep.hpp"
 #include "core/error.hpp"
 #include "core/log.hpp"
 #include "rve_generator/assemble.hpp"
@@ -57,41 +58,16 @@ PackingGeometry make_packing(const ConfigNode& packing, const nlohmann::json& ma
   return hexagonal_lattice(radius, n[0], n[1]);
 }
 
-std::vector<nlohmann::json> sweep_variants(const ConfigNode& root, nlohmann::json base) {
-  std::vector<nlohmann::json> variants{std::move(base)};
+// The sweep semantics are core's (core/config_sweep.hpp), shared with --set and campaigns;
+// only which keys may be swept is the generator's.
+std::vector<SweepVariant> generator_variants(const ConfigNode& root, const nlohmann::json& base) {
   const auto sweep = root.optional_child("sweep");
-  if (!sweep) return variants;
+  if (!sweep) return sweep_variants(base, nullptr, root.file() + ": sweep");
   root.raw("sweep");
-  for (const std::string& key : sweep->keys()) {
-    const nlohmann::json& values = sweep->json().at(key);
-    if (!values.is_array() || values.empty())
-      root.fail("sweep", "\"" + key + "\" must be a non-empty list of values");
+  for (const std::string& key : sweep->keys())
     if (key == "output" || key == "sweep" || key.rfind("sweep.", 0) == 0 || key.rfind("output.", 0) == 0)
       root.fail("sweep", "cannot sweep \"" + key + "\"");
-    std::string pointer;
-    for (char c : "/" + key) pointer.push_back(c == '.' ? '/' : c);
-    std::vector<nlohmann::json> next;
-    for (const auto& variant : variants)
-      for (const auto& value : values) {
-        nlohmann::json v = variant;
-        v[nlohmann::json::json_pointer(pointer)] = value;
-        next.push_back(std::move(v));
-      }
-    variants = std::move(next);
-  }
-  return variants;
-}
-
-std::string describe_sweep(const nlohmann::json& variant, const ConfigNode& root) {
-  const auto sweep = root.optional_child("sweep");
-  if (!sweep) return "";
-  std::string text;
-  for (const std::string& key : sweep->keys()) {
-    std::string pointer;
-    for (char c : "/" + key) pointer.push_back(c == '.' ? '/' : c);
-    text += (text.empty() ? "" : ", ") + key + "=" + variant.at(nlohmann::json::json_pointer(pointer)).dump();
-  }
-  return " [" + text + "]";
+  return sweep_variants(base, sweep->json(), root.file() + ": sweep");
 }
 
 }  // namespace
@@ -124,10 +100,11 @@ GeneratorRun generate_rves(const ConfigDocument& document) {
   nlohmann::json base = document.resolved();
   base.erase("output");
   base.erase("sweep");
-  const auto variants = sweep_variants(root, base);
+  const auto variants = generator_variants(root, base);
   // The other keys are read, and unknown ones reported, by each variant's own document.
   for (const auto& variant : variants) {
-    const ConfigDocument variant_document(document.file() + describe_sweep(variant, root), variant);
+    const std::string name = variant.label.empty() ? document.file() : document.file() + " [" + variant.label + "]";
+    const ConfigDocument variant_document(name, variant.config);
     for (Rve& rve : generate_variant(variant_document.root())) {
       bool duplicate = false;
       for (const Rve& other : run.rves) duplicate = duplicate || other.key == rve.key;
