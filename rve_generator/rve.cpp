@@ -1,23 +1,29 @@
 #include "rve_generator/rve.hpp"
 
+#include "core/content_key.hpp"
 #include "core/run_record.hpp"
+#include "dem/contact_law_registry.hpp"
 
 namespace polargrain::rve {
 
 nlohmann::json defining_data(const Rve& rve) {
   // Everything a DEM run on this RVE depends on; not the generator config (two configs that
-  // give the same packing give the same RVE) nor derived statistics.
+  // give the same packing give the same RVE) nor derived statistics. The material enters as
+  // the law's own parameters() (every default filled, numbers as parsed doubles), so
+  // {"kn": 4e9} and {"kn": 4000000000, "kr": 0} give one key (docs/rve_generator.md §Key).
   nlohmann::json positions = nlohmann::json::array();
   for (const auto& p : rve.positions) positions.push_back({p.x(), p.y()});
   nlohmann::json pairs = nlohmann::json::array();
   for (const auto& [i, j] : rve.pairs) pairs.push_back({i, j});
-  return {{"format", "polargrain.rve/1"},
+  const nlohmann::json law = dem::make_contact_law(rve.material, "rve material")->parameters();
+  return {{"key_version", 2},
+          {"conventions", conventions_version},
           {"positions", positions},
           {"radii", rve.radii},
           {"boundary", rve.boundary},
           {"pairs", pairs},
           {"volume", rve.volume},
-          {"material", rve.material}};
+          {"material", numbers_as_doubles(law)}};
 }
 
 std::string rve_content_hash(const Rve& rve) { return content_hash(defining_data(rve)); }
