@@ -40,11 +40,12 @@ std::string ProgressReporter::line(long long done, double elapsed) const {
   std::snprintf(tail, sizeof tail, "%lld/%lld %s (%.0f%%) %.3g %s/s elapsed %s ETA %s", done,
                 total_, unit_.c_str(), 100.0 * fraction, rate, unit_.c_str(),
                 format_duration(elapsed).c_str(), format_duration(eta).c_str());
-  if (!terminal_) return label_ + ": " + tail;
+  const std::string detail = detail_.empty() ? "" : ", " + detail_;
+  if (!terminal_) return label_ + ": " + tail + detail;
   constexpr int width = 30;
   const int filled = static_cast<int>(std::clamp(fraction, 0.0, 1.0) * width);
   return label_ + " [" + std::string(static_cast<std::size_t>(filled), '#') +
-         std::string(static_cast<std::size_t>(width - filled), '.') + "] " + tail;
+         std::string(static_cast<std::size_t>(width - filled), '.') + "] " + tail + detail;
 }
 
 void ProgressReporter::update(long long done) {

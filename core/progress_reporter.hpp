@@ -16,6 +16,9 @@ class ProgressReporter {
   /// Force the terminal or plain mode (tests); by default detected with isatty.
   void set_terminal(bool terminal) { terminal_ = terminal; }
 
+  /// Extra counters shown after the rate and ETA (e.g. "12 reused, 1 failed"); "" for none.
+  void set_detail(std::string detail) { detail_ = std::move(detail); }
+
   /// Records that `done` units are complete (absolute count) and reports when due.
   void update(long long done);
   /// Final report (always printed).
@@ -34,6 +37,7 @@ class ProgressReporter {
   std::chrono::steady_clock::time_point start_;
   std::chrono::steady_clock::time_point last_report_;
   long long done_ = 0;
+  std::string detail_;
 };
 
 }  // namespace polargrain

@@ -15,6 +15,14 @@ TEST(ProgressReporter, PlainLineHasCountRateAndEta) {
             "campaign: 25/100 jobs (25%) 2.5 jobs/s elapsed 00:10 ETA 00:30");
 }
 
+TEST(ProgressReporter, DetailFollowsTheEta) {
+  ProgressReporter progress("campaign", 100, "jobs", stderr);
+  progress.set_terminal(false);
+  progress.set_detail("3 reused, 1 failed");
+  EXPECT_EQ(progress.line(25, 10.0),
+            "campaign: 25/100 jobs (25%) 2.5 jobs/s elapsed 00:10 ETA 00:30, 3 reused, 1 failed");
+}
+
 TEST(ProgressReporter, TerminalLineHasABar) {
   ProgressReporter progress("steps", 10, "steps", stderr);
   progress.set_terminal(true);
