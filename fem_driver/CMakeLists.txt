@@ -10,6 +10,7 @@ add_library(polargrain_fem_driver
   mesh.cpp
   mesh_generators.cpp
   micropolar_elastic_model.cpp
+  model_registry.cpp
   quad4.cpp
   results_file.cpp
   static_solver.cpp

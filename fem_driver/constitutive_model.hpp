@@ -1,39 +1,90 @@
 #pragma once
-// The seam between the element routines and where stresses come from (DESIGN.md §6).
-// The FEM holds one material state per Gauss point and asks the model, for all Gauss
-// points at once, for the generalized stress S and a 7x7 tangent dS/dE at trial strains.
-// `commit` accepts the trial states as the start of the next load step, `rollback` returns
-// to the last committed ones. The live-DEM mode (one RVE per Gauss point, run in parallel
-// over the span) and the database mode implement this same interface; the element
-// routines never know which one they talk to.
+// The seam between the element routines and where stresses come from (docs/fem_driver.md
+// §"Constitutive models"). The FEM holds one material state per Gauss point and asks the
+// model, for all Gauss points at once, for the generalized stress S at trial strains E.
+//
+//   auto model = make_constitutive_model(root.child("material"), context);  // model_registry.hpp
+//   model->update(strains, stresses, status);             // trial; no tangents
+//   model->update(strains, stresses, status, tangents);   // trial + consistent dS/dE
+//   if (all_converged(status)) model->commit(); else model->rollback();
+//
+// Contract (tests/fem_driver/model_conformance_test.cpp checks it for every registered
+// model):
+//  - update() never changes the committed state: calling it twice with the same strains
+//    gives the same answer, and rollback() followed by update() gives the first answer.
+//    Every trial starts from the committed state (strains are totals, not increments).
+//  - A Gauss point that cannot produce a stress (an RVE that does not converge) reports it
+//    in its PointStatus instead of throwing; the solver decides (cut the step). update()
+//    throws polargrain::Error only for misuse (span sizes) or corrupted input (NaN).
+//  - `tangents` empty: none computed (the semi-implicit scheme never needs them per
+//    iteration). Otherwise tangents[i] = dS/dE at the trial state.
+//  - elastic_tangents(): K^e of eq 28 at every Gauss point, fixed for the whole run (the
+//    driver factors the stiffness once).
+//  - Results do not depend on the number of OpenMP threads.
+//  - write_state/read_state store and restore the committed state under an HDF5 group
+//    (restart); read_state checks that the stored state fits this model.
+#include <cstddef>
+#include <filesystem>
+#include <nlohmann/json.hpp>
 #include <span>
 #include <string>
 
 #include "core/generalized_vectors.hpp"
+#include "core/hdf5_file.hpp"
 
 namespace polargrain::fem {
+
+/// What a model is told about the run when it is created.
+struct ModelContext {
+  std::size_t gauss_points = 0;      ///< states to hold; 0 = validate the config only
+  std::filesystem::path config_dir;  ///< folder of the config file (relative paths)
+  int threads = 0;                   ///< OpenMP threads for update(); 0 = OpenMP's default
+};
+
+/// Outcome of the trial update at one Gauss point.
+struct PointStatus {
+  bool converged = true;
+  int iterations = 0;        ///< inner iterations (RVE Newton); 0 for closed-form models
+  const char* reason = "";   ///< static text, empty when converged
+};
 
 class ConstitutiveModel {
  public:
   virtual ~ConstitutiveModel() = default;
 
-  /// The name used in configs and summaries ("micropolar_elastic", ...).
+  /// The registry name ("micropolar_elastic", "dem", ...).
   virtual std::string name() const = 0;
   /// Number of Gauss-point states the model holds.
   virtual std::size_t state_count() const = 0;
 
-  /// Trial update at every Gauss point: strains[i] -> stresses[i], tangents[i] = dS/dE.
-  /// All spans have state_count() entries.
+  /// Trial update (see the contract above). strains, stresses, status have state_count()
+  /// entries; tangents has state_count() entries or none.
   virtual void update(std::span<const GeneralizedStrain> strains,
-                      std::span<GeneralizedStress> stresses, std::span<Matrix7> tangents) = 0;
-  /// The elastic tangent K^e of eq 28 at every Gauss point (reference state), which the
-  /// driver factors once and keeps.
+                      std::span<GeneralizedStress> stresses, std::span<PointStatus> status,
+                      std::span<Matrix7> tangents = {}) = 0;
+  /// K^e of eq 28 at every Gauss point (state_count() entries).
   virtual void elastic_tangents(std::span<Matrix7> tangents) const = 0;
   /// True when every tangent is symmetric (then CHOLMOD can be used).
   virtual bool symmetric_tangent() const = 0;
 
+  /// The last trial becomes the committed state.
   virtual void commit() = 0;
+  /// Forgets the trial (the next update starts from the committed state again).
   virtual void rollback() = 0;
+
+  /// Committed state under `group` of an open file / back from it.
+  virtual void write_state(Hdf5File& file, const std::string& group) const = 0;
+  virtual void read_state(const Hdf5File& file, const std::string& group) = 0;
+
+  /// What the model is, for summary.json's "material" (moduli, RVE key, ...).
+  virtual nlohmann::json describe() const = 0;
+  /// Bytes held per Gauss point (committed + trial state), for reports.
+  virtual std::size_t bytes_per_point() const = 0;
 };
+
+/// True when every point converged.
+bool all_converged(std::span<const PointStatus> status);
+/// Index of the first point that did not converge, or status.size().
+std::size_t first_failure(std::span<const PointStatus> status);
 
 }  // namespace polargrain::fem

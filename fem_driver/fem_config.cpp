@@ -4,12 +4,13 @@
 #include <string_view>
 
 #include "core/error.hpp"
+#include "fem_driver/micropolar_elastic_model.hpp"
+#include "fem_driver/model_registry.hpp"
 
 namespace polargrain::fem {
 
 namespace {
 
-constexpr std::array<std::string_view, 3> model_names = {"micropolar_elastic", "dem", "database"};
 constexpr std::array<std::string_view, 3> generator_names = {"rectangle", "plate_with_hole", "gmsh"};
 constexpr std::array<std::string_view, 3> linear_solver_names = {"auto", "cholmod", "umfpack"};
 
@@ -20,29 +21,19 @@ int positive_int(const ConfigNode& node, std::string_view key, long long fallbac
 }
 
 MaterialConfig parse_material(const ConfigNode& m) {
+  // The model reads and validates its own keys (model_registry.hpp); here it is built with
+  // no Gauss points, only to fail on bad input before any mesh is made.
   MaterialConfig out;
-  out.model = m.choice("model", model_names);
-  if (out.model != "micropolar_elastic")
-    m.fail("model", "'" + out.model + "' is not available yet (only micropolar_elastic is implemented)");
-  const bool eringen = m.has("lambda") || m.has("mu") || m.has("kappa") || m.has("gamma");
-  const bool engineering = m.has("E") || m.has("nu") || m.has("N") || m.has("l");
-  if (eringen && engineering)
-    m.fail_here("give either {lambda, mu, kappa, gamma} or {E, nu, N, l}, not a mix");
-  if (!eringen && !engineering)
-    m.fail_here("needs the moduli: either {lambda, mu, kappa, gamma} [Pa, Pa, Pa, N] or {E, nu, N, l} [Pa, -, -, m]");
-  if (eringen) {
-    out.given = "eringen";
-    out.eringen = {m.number("lambda"), m.number("mu", Positive), m.number("kappa", Positive),
-                   m.number("gamma", Positive)};
-    require_positive_definite(out.eringen, m.file() + ": material");
+  const std::filesystem::path folder = std::filesystem::path(m.file()).parent_path();
+  const auto model = make_constitutive_model(m, ModelContext{.gauss_points = 0, .config_dir = folder});
+  out.model = model->name();
+  out.spec = m.json();
+  out.file = m.file();
+  out.config_dir = folder;
+  if (const auto* elastic = dynamic_cast<const MicropolarElasticModel*>(model.get())) {
+    out.given = elastic->given();
+    out.eringen = elastic->constants();
     out.engineering = to_engineering(out.eringen);
-  } else {
-    out.given = "engineering";
-    out.engineering = {m.number("E", Positive), m.number("nu", NumberRange{.greater_than = -1.0, .less_than = 0.5}),
-                       m.number("N", NumberRange{.greater_than = 0.0, .less_than = 1.0}),
-                       m.number("l", Positive)};
-    out.eringen = to_eringen(out.engineering);
-    require_positive_definite(out.eringen, m.file() + ": material");
   }
   return out;
 }
@@ -120,6 +111,12 @@ FemConfig parse_fem_config(const ConfigDocument& doc) {
     c.linear_solver = s->choice_or("linear", c.linear_solver, linear_solver_names);
     c.solver.tolerance = s->number_or("tolerance", c.solver.tolerance, Positive);
     c.solver.max_iterations = positive_int(*s, "max_iterations", c.solver.max_iterations);
+    c.solver.max_cuts = static_cast<int>(s->integer_or("max_cuts", c.solver.max_cuts, NumberRange{.at_least = 0, .at_most = 40}));
+    constexpr std::array<std::string_view, 2> accelerations = {"none", "anderson"};
+    c.solver.acceleration = s->choice_or("acceleration", "none", accelerations) == "anderson"
+                                ? Acceleration::anderson : Acceleration::none;
+    c.solver.anderson_depth = positive_int(*s, "anderson_depth", c.solver.anderson_depth);
+    c.threads = static_cast<int>(s->integer_or("threads", c.threads, NumberRange{.at_least = 0, .at_most = 1024}));
   }
   c.solver.steps = c.loading.steps;
   const ConfigNode out = root.child("output");
@@ -129,6 +126,14 @@ FemConfig parse_fem_config(const ConfigDocument& doc) {
   c.output.hdf5 = out.boolean_or("hdf5", c.output.hdf5);
   root.require_all_read();
   return c;
+}
+
+std::unique_ptr<ConstitutiveModel> make_model(const FemConfig& config, std::size_t gauss_points) {
+  const ConfigNode material(&config.material.spec, config.material.file, "material",
+                            std::make_shared<ConfigState>());
+  return make_constitutive_model(material, ModelContext{.gauss_points = gauss_points,
+                                                        .config_dir = config.material.config_dir,
+                                                        .threads = config.threads});
 }
 
 LoadCase make_load_case(const FemConfig& config) {

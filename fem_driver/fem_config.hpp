@@ -4,9 +4,11 @@
 #include <Eigen/Core>
 #include <filesystem>
 #include <map>
+#include <memory>
 #include <string>
 
 #include "core/config.hpp"
+#include "fem_driver/constitutive_model.hpp"
 #include "core/micropolar_constants.hpp"
 #include "fem_driver/boundary_conditions.hpp"
 #include "fem_driver/mesh_generators.hpp"
@@ -16,8 +18,12 @@ namespace polargrain::fem {
 
 struct MaterialConfig {
   std::string model = "micropolar_elastic";
-  EringenConstants eringen;        ///< always filled (converted when E, nu, N, l are given)
-  EngineeringConstants engineering;///< always filled
+  nlohmann::json spec;             ///< the `material` node, validated; the model is made from it
+  std::string file;                ///< config file (messages)
+  std::filesystem::path config_dir;///< its folder (relative paths of the model)
+  // micropolar_elastic only (zero otherwise):
+  EringenConstants eringen;        ///< converted when E, nu, N, l are given
+  EngineeringConstants engineering;
   std::string given = "eringen";   ///< which set the config gave: "eringen" or "engineering"
 };
 
@@ -52,11 +58,15 @@ struct FemConfig {
   LoadingConfig loading;
   std::string linear_solver = "auto";  ///< "auto" (cholmod when the tangent is symmetric), "cholmod", "umfpack"
   SolverOptions solver;
+  int threads = 0;  ///< OpenMP threads of the model's updates (solver.threads); 0 = default
   OutputConfig output;
 };
 
 /// Reads and validates the whole document (unknown keys are errors naming key and file).
 FemConfig parse_fem_config(const ConfigDocument& doc);
+
+/// The configured constitutive model for `gauss_points` states (model_registry.hpp).
+std::unique_ptr<ConstitutiveModel> make_model(const FemConfig& config, std::size_t gauss_points);
 
 /// The load case of the config (constants on named boundaries).
 LoadCase make_load_case(const FemConfig& config);

@@ -11,7 +11,6 @@
 #include "fem_driver/fem_config.hpp"
 #include "fem_driver/field_output.hpp"
 #include "fem_driver/gmsh_reader.hpp"
-#include "fem_driver/micropolar_elastic_model.hpp"
 #include "fem_driver/results_file.hpp"
 #include "fem_driver/static_solver.hpp"
 #include "fem_driver/stress_recovery.hpp"
@@ -74,7 +73,8 @@ nlohmann::json run_fem(const ConfigDocument& doc) {
   const LoadCase loads = make_load_case(config);
   check_boundaries_exist(mesh, loads, doc.file());
 
-  MicropolarElasticModel model(config.material.eringen, mesh.element_count() * gauss_points_per_element);
+  const auto model_owner = make_model(config, mesh.element_count() * gauss_points_per_element);
+  ConstitutiveModel& model = *model_owner;
   SolverOptions options = config.solver;
   options.linear_solver = config.linear_solver == "umfpack" ? LinearSolverKind::umfpack
                           : config.linear_solver == "cholmod" ? LinearSolverKind::cholmod
@@ -122,7 +122,8 @@ nlohmann::json run_fem(const ConfigDocument& doc) {
     iterations += r.iterations;
     step_list.push_back({{"step", r.step}, {"load_factor", r.load_factor},
                          {"iterations", r.iterations}, {"residual", r.residual},
-                         {"converged", r.converged}});
+                         {"force_residual", r.force_residual}, {"moment_residual", r.moment_residual},
+                         {"increments", r.increments}, {"cuts", r.cuts}, {"converged", r.converged}});
   }
   summary["mode"] = model.name();
   summary["n_elements"] = mesh.element_count();
@@ -135,11 +136,7 @@ nlohmann::json run_fem(const ConfigDocument& doc) {
   summary["step_reports"] = step_list;
   summary["linear_solver"] = solver_name(options.linear_solver);
   summary["factorizations"] = solver.linear_solver().factorizations();
-  const auto& e = config.material.eringen;
-  const auto& g = config.material.engineering;
-  summary["material"] = {{"model", config.material.model}, {"given", config.material.given},
-                         {"lambda", e.lambda}, {"mu", e.mu}, {"kappa", e.kappa}, {"gamma", e.gamma},
-                         {"E", g.E}, {"nu", g.nu}, {"G", shear_modulus(e)}, {"N", g.N}, {"l", g.l}};
+  summary["material"] = model.describe();
   // Kc = sigma11 at (0, r) / P with P the x traction on `right` (DESIGN.md §6).
   const auto right = config.loading.traction.find("right");
   summary["P"] = right != config.loading.traction.end() ? nlohmann::json(right->second.x()) : nlohmann::json();
@@ -174,9 +171,7 @@ nlohmann::json run_fem(const ConfigDocument& doc) {
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   write_json(config.output.dir / "summary.json", summary);
   if (!converged)
-    throw Error("fem_driver: step " + std::to_string(reports.back().step) + " did not converge (relative residual " +
-                std::to_string(reports.back().residual) + " after " + std::to_string(reports.back().iterations) +
-                " iterations); summary written with converged = false");
+    throw Error("fem_driver: " + reports.back().failure + "; summary written with converged = false");
   return summary;
 }
 

@@ -1,28 +1,86 @@
 #include "fem_driver/micropolar_elastic_model.hpp"
 
+#include <spdlog/fmt/fmt.h>
+
 #include "core/error.hpp"
 #include "core/isotropic_law.hpp"
 
 namespace polargrain::fem {
 
+EringenConstants read_micropolar_constants(const ConfigNode& m, std::string* given) {
+  const bool eringen = m.has("lambda") || m.has("mu") || m.has("kappa") || m.has("gamma");
+  const bool engineering = m.has("E") || m.has("nu") || m.has("N") || m.has("l");
+  if (eringen && engineering)
+    m.fail_here("give either {lambda, mu, kappa, gamma} or {E, nu, N, l}, not a mix");
+  if (!eringen && !engineering)
+    m.fail_here("needs the moduli: either {lambda, mu, kappa, gamma} [Pa, Pa, Pa, N] or {E, nu, N, l} [Pa, -, -, m]");
+  EringenConstants out;
+  if (eringen) {
+    out = {m.number("lambda"), m.number("mu", Positive), m.number("kappa", Positive),
+           m.number("gamma", Positive)};
+  } else {
+    out = to_eringen(EngineeringConstants{
+        m.number("E", Positive), m.number("nu", NumberRange{.greater_than = -1.0, .less_than = 0.5}),
+        m.number("N", NumberRange{.greater_than = 0.0, .less_than = 1.0}), m.number("l", Positive)});
+  }
+  require_positive_definite(out, m.file() + ": material");
+  if (given) *given = eringen ? "eringen" : "engineering";
+  return out;
+}
+
 MicropolarElasticModel::MicropolarElasticModel(const EringenConstants& constants,
                                                std::size_t gauss_points)
     : constants_(constants), D_(isotropic_elastic_matrix(constants)), count_(gauss_points) {}
 
+std::unique_ptr<ConstitutiveModel> MicropolarElasticModel::from_config(const ConfigNode& material,
+                                                                       const ModelContext& context) {
+  std::string given;
+  const EringenConstants constants = read_micropolar_constants(material, &given);
+  auto model = std::make_unique<MicropolarElasticModel>(constants, context.gauss_points);
+  model->given_ = given;
+  return model;
+}
+
 void MicropolarElasticModel::update(std::span<const GeneralizedStrain> strains,
                                     std::span<GeneralizedStress> stresses,
-                                    std::span<Matrix7> tangents) {
-  if (strains.size() != count_ || stresses.size() != count_ || tangents.size() != count_)
-    throw Error("micropolar_elastic: update called with " + std::to_string(strains.size()) +
-                " strains for " + std::to_string(count_) + " Gauss points");
+                                    std::span<PointStatus> status, std::span<Matrix7> tangents) {
+  if (strains.size() != count_ || stresses.size() != count_ || status.size() != count_ ||
+      (!tangents.empty() && tangents.size() != count_))
+    throw Error(fmt::format("micropolar_elastic: update called with {} strains, {} stresses, {} statuses, "
+                            "{} tangents for {} Gauss points",
+                            strains.size(), stresses.size(), status.size(), tangents.size(), count_));
   for (std::size_t i = 0; i < count_; ++i) {
-    stresses[i].values = D_ * strains[i].values;
-    tangents[i] = D_;
+    stresses[i].values.noalias() = D_ * strains[i].values;
+    status[i] = PointStatus{};
   }
+  for (Matrix7& t : tangents) t = D_;
 }
 
 void MicropolarElasticModel::elastic_tangents(std::span<Matrix7> tangents) const {
   for (Matrix7& t : tangents) t = D_;
+}
+
+void MicropolarElasticModel::write_state(Hdf5File& file, const std::string& group) const {
+  file.create_group(group);
+  file.write_attribute(group, "model", name());
+  file.write_attribute(group, "gauss_points", static_cast<double>(count_));
+}
+
+void MicropolarElasticModel::read_state(const Hdf5File& file, const std::string& group) {
+  const std::string where = file.path().string() + ": " + group;
+  if (!file.exists(group) || file.read_string_attribute(group, "model") != name())
+    throw Error(where + ": no micropolar_elastic state");
+  if (file.read_number_attribute(group, "gauss_points") != static_cast<double>(count_))
+    throw Error(fmt::format("{}: state of {} Gauss points, the model has {}", where,
+                            file.read_number_attribute(group, "gauss_points"), count_));
+}
+
+nlohmann::json MicropolarElasticModel::describe() const {
+  const EngineeringConstants g = to_engineering(constants_);
+  return {{"model", name()}, {"given", given_},
+          {"lambda", constants_.lambda}, {"mu", constants_.mu}, {"kappa", constants_.kappa},
+          {"gamma", constants_.gamma}, {"E", g.E}, {"nu", g.nu}, {"G", shear_modulus(constants_)},
+          {"N", g.N}, {"l", g.l}};
 }
 
 }  // namespace polargrain::fem

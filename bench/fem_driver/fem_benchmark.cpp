@@ -71,11 +71,11 @@ void BM_InternalForce(benchmark::State& state) {
   MicropolarElasticModel model(table1, s.assembler.gauss_point_count());
   std::vector<GeneralizedStrain> strains(s.assembler.gauss_point_count());
   std::vector<GeneralizedStress> stresses(strains.size());
-  std::vector<Matrix7> tangents(strains.size());
+  std::vector<PointStatus> status(strains.size());
   const Eigen::VectorXd d = Eigen::VectorXd::Random(s.dofs.dof_count()) * 1e-4;
   for (auto _ : state) {
     s.assembler.strains(d, strains);
-    model.update(strains, stresses, tangents);
+    model.update(strains, stresses, status);
     Eigen::VectorXd f = s.assembler.internal_force(stresses);
     benchmark::DoNotOptimize(f.data());
   }
