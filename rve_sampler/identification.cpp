@@ -1,0 +1,149 @@
+#include "rve_sampler/identification.hpp"
+
+#include <spdlog/fmt/fmt.h>
+
+#include <cmath>
+#include <numeric>
+
+#include "core/error.hpp"
+#include "dem/contact_law_registry.hpp"
+#include "dem/elastic_tangent.hpp"
+#include "dem/homogenization.hpp"
+
+namespace polargrain::sampler {
+namespace {
+
+nlohmann::json matrix_json(const dem::Matrix6& m) {
+  nlohmann::json rows = nlohmann::json::array();
+  for (int i = 0; i < 6; ++i) {
+    nlohmann::json row = nlohmann::json::array();
+    for (int j = 0; j < 6; ++j) row.push_back(m(i, j));
+    rows.push_back(row);
+  }
+  return rows;
+}
+
+/// Every particle driven: the affine (Voigt-type) mode follows the map everywhere.
+dem::RveState all_driven(const dem::RveState& state) {
+  dem::RveState out = state;
+  out.driven_indices.resize(out.size());
+  std::iota(out.driven_indices.begin(), out.driven_indices.end(), 0u);
+  out.free_indices.clear();
+  std::fill(out.particles.driven.begin(), out.particles.driven.end(), std::uint8_t{1});
+  return out;
+}
+
+dem::Vector6 in_plane(const GeneralizedStress& s) {
+  dem::Vector6 v;
+  for (int i = 0; i < 6; ++i) v[i] = s.values[dem::in_plane_components[i]];
+  return v;
+}
+
+}  // namespace
+
+Boundary parse_boundary(const std::string& text, const std::string& where) {
+  if (text == "relaxed") return Boundary::relaxed;
+  if (text == "affine") return Boundary::affine;
+  throw Error(where + ": boundary must be \"relaxed\" or \"affine\", got \"" + text + "\"");
+}
+
+std::string to_string(Boundary boundary) { return boundary == Boundary::relaxed ? "relaxed" : "affine"; }
+
+nlohmann::json IdentificationOptions::to_json() const {
+  nlohmann::json pre = nlohmann::json::array();
+  for (int i = 0; i < 6; ++i) pre.push_back(prestrain.values[dem::in_plane_components[i]]);
+  return {{"boundary", to_string(boundary)},
+          {"delta", delta},
+          {"prestrain", pre},
+          {"density", density},
+          {"solver",
+           {{"tolerance", solver.tolerance},
+            {"max_iterations", solver.max_iterations},
+            {"max_line_search", solver.max_line_search},
+            {"dense_limit", solver.dense_limit}}}};
+}
+
+nlohmann::json Identification::to_json() const {
+  nlohmann::json j = {{"boundary", to_string(boundary)},
+                      {"converged", converged},
+                      {"reason", reason},
+                      {"solver_iterations", solver_iterations},
+                      {"mean_radius", mean_radius}};
+  if (!converged) return j;  // a failed measurement stores no moduli
+  j["D"] = matrix_json(D);
+  j["D_condensed"] = matrix_json(D_condensed);
+  j["condensed_difference"] = condensed_difference;
+  j["asymmetry"] = asymmetry;
+  j["isotropic"] = isotropic.to_json();
+  j["cubic"] = cubic.to_json();
+  return j;
+}
+
+Identification identify(const dem::RveState& state, const dem::ContactLaw& law, double mean_radius,
+                        const IdentificationOptions& options) {
+  if (!(options.delta > 0.0) || !std::isfinite(options.delta))
+    throw Error(fmt::format("identification: delta must be > 0, got {}", options.delta));
+  if (!(mean_radius > 0.0)) throw Error("identification: the mean radius must be > 0");
+  if (options.prestrain.gamma33() != 0.0) throw Error("identification: prestrain gamma33 must be 0");
+  Identification id;
+  id.boundary = options.boundary;
+  id.mean_radius = mean_radius;
+  dem::RveState reference = options.boundary == Boundary::affine ? all_driven(state) : state;
+  dem::QuasiStaticSolver solver(law, options.solver);
+  if (options.prestrain.values != reference.strain.values) {
+    const dem::QuasiStaticReport report = solver.apply(reference, options.prestrain, reference.theta_bar);
+    id.solver_iterations += report.iterations;
+    if (!report.converged) {
+      id.reason = fmt::format("the prestrain did not converge (residual ratio {:.3g} after {} iterations)",
+                              report.residual_ratio, report.iterations);
+      return id;
+    }
+  }
+  // kappa components are perturbed by delta / R so that the boundary displacements of all
+  // six modes are of order delta x R (a curvature delta would move the boundary by delta x
+  // width^2 / 2, far outside the linear range of a bond for the same delta).
+  for (int j = 0; j < 6; ++j) {
+    const double h = j < 4 ? options.delta : options.delta / mean_radius;
+    dem::Vector6 response[2];
+    for (int side = 0; side < 2; ++side) {
+      dem::RveState trial = reference;
+      GeneralizedStrain e = reference.strain;
+      e.values[dem::in_plane_components[j]] += side == 0 ? h : -h;
+      const dem::QuasiStaticReport report = solver.apply(trial, e, reference.theta_bar);
+      id.solver_iterations += report.iterations;
+      if (!report.converged) {
+        id.reason = fmt::format("mode {} {} did not converge (residual ratio {:.3g} after {} iterations)",
+                                j, side == 0 ? "+delta" : "-delta", report.residual_ratio, report.iterations);
+        return id;
+      }
+      response[side] = in_plane(dem::homogenize(trial, law).boundary_stress);
+    }
+    id.D.col(j) = (response[0] - response[1]) / (2.0 * h);
+  }
+  id.D_condensed = dem::condensed_tangent(reference, law);
+  const double scale = id.D_condensed.cwiseAbs().maxCoeff();
+  id.condensed_difference = scale > 0.0 ? (id.D - id.D_condensed).cwiseAbs().maxCoeff() / scale : 0.0;
+  id.asymmetry = weighted_residual(id.D, id.D.transpose(), mean_radius);
+  id.isotropic = fit_isotropic(id.D, mean_radius);
+  id.cubic = fit_cubic(id.D, mean_radius);
+  id.converged = true;
+  return id;
+}
+
+Identification identify(const rve::Rve& rve, const IdentificationOptions& options) {
+  const auto law = dem::make_contact_law(rve.material, "RVE " + rve.key + ": material");
+  dem::Particles particles;
+  particles.reserve(rve.size());
+  for (std::size_t i = 0; i < rve.size(); ++i) {
+    particles.add(rve.positions[i].x(), rve.positions[i].y(), rve.radii[i], options.density);
+    particles.driven[i] = static_cast<std::uint8_t>(rve.boundary[i] != 0);
+  }
+  const dem::RveState state = dem::make_rve_state(particles, rve.volume, *law);
+  const double mean_radius = rve.statistics.mean_radius > 0.0
+                                 ? rve.statistics.mean_radius
+                                 : std::accumulate(rve.radii.begin(), rve.radii.end(), 0.0) /
+                                       static_cast<double>(rve.size());
+  return identify(state, *law, mean_radius, options);
+}
+
+}  // namespace polargrain::sampler

@@ -1,0 +1,163 @@
+// Perturbation identification (rve_sampler/identification.hpp): D against dem's condensed
+// tangent, the hand-derived lattice tangents of docs/dem.md §10 through the whole pipeline
+// (perturbation + fit), the paper's 5x5 array, and the RVE-size scaling of the couple
+// modulus (docs/identification.md §5).
+#include <gtest/gtest.h>
+
+#include <Eigen/Eigenvalues>
+#include <cmath>
+
+#include "core/config.hpp"
+#include "core/error.hpp"
+#include "rve_generator/assemble.hpp"
+#include "rve_generator/generator.hpp"
+#include "rve_generator/lattice.hpp"
+#include "rve_sampler/identification.hpp"
+
+namespace polargrain::sampler {
+namespace {
+
+constexpr double R = 0.05;
+
+nlohmann::json nearest_neighbour_law(double kn, double ks, double kr) {
+  return {{"law", "cohesive_bond"}, {"interaction_radius_factor", 1.1}, {"kn", kn}, {"ks", ks},
+          {"kr", kr}, {"tensile_strength", 1e12}, {"shear_cohesion", 1e12}, {"friction", 0.5}};
+}
+
+rve::Rve paper_rve() {
+  const auto doc = load_config(std::string(POLARGRAIN_SOURCE_DIR) + "/configs/rve/cubic_5x5.json");
+  return rve::generate_rves(doc).rves.at(0);
+}
+
+IdentificationOptions with_boundary(Boundary b) {
+  IdentificationOptions o;
+  o.boundary = b;
+  return o;
+}
+
+/// Tolerance per block: entries of D are in Pa, Pa m and Pa m^2.
+double block_scale(int i, int j, double length) {
+  return (i >= 4 ? length : 1.0) * (j >= 4 ? length : 1.0);
+}
+
+TEST(Identification, PerturbationTangentEqualsCondensedTangentBothBoundaries) {
+  const rve::Rve rve = paper_rve();
+  for (Boundary b : {Boundary::relaxed, Boundary::affine}) {
+    const Identification id = identify(rve, with_boundary(b));
+    ASSERT_TRUE(id.converged) << id.reason;
+    EXPECT_LT(id.condensed_difference, 1e-8) << to_string(b);
+    for (int i = 0; i < 6; ++i)
+      for (int j = 0; j < 6; ++j)
+        EXPECT_NEAR(id.D(i, j), id.D_condensed(i, j), 1e-8 * 4e9 * block_scale(i, j, R)) << i << "," << j;
+    EXPECT_LT(id.asymmetry, 1e-9) << to_string(b);
+    // The square array is D4-symmetric: the cubic law represents D to the differencing error.
+    EXPECT_LT(id.cubic.residual, 1e-8) << to_string(b);
+    EXPECT_GT(id.isotropic.residual, 1e-3) << to_string(b);
+    EXPECT_TRUE(id.isotropic.admissibility.empty()) << id.isotropic.admissibility;
+  }
+}
+
+TEST(Identification, AffineIsStifferThanRelaxed) {
+  // Relaxation of the interior can only lower the energy of every mode: D_aff - D_rel >= 0.
+  const rve::Rve rve = paper_rve();
+  const Identification relaxed = identify(rve, with_boundary(Boundary::relaxed));
+  const Identification affine = identify(rve, with_boundary(Boundary::affine));
+  const dem::Matrix6 gap = affine.D - relaxed.D;
+  Eigen::SelfAdjointEigenSolver<dem::Matrix6> eig(0.5 * (gap + gap.transpose()));
+  EXPECT_GT(eig.eigenvalues().minCoeff(), -1e-9 * affine.D.norm());
+  EXPECT_GT(affine.isotropic.eringen.gamma, relaxed.isotropic.eringen.gamma);
+}
+
+// docs/dem.md §10: the relaxed 3x3 nearest-neighbour lattice, every entry by hand; its
+// cubic constants are those entries and the isotropic fit follows from the cubic closed form.
+TEST(Identification, RelaxedThreeByThreeLatticeMatchesHandDerivation) {
+  const double kn = 1e10, ks = 2e9, kr = 0.3 * ks * R * R;
+  const rve::Rve rve = rve::assemble_rve(rve::square_lattice(R, 3, 3), nearest_neighbour_law(kn, ks, kr), {});
+  const Identification id = identify(rve, with_boundary(Boundary::relaxed));
+  ASSERT_TRUE(id.converged) << id.reason;
+  const double rho = R * R * ks * ks / (9.0 * (ks * R * R + kr));
+  EXPECT_NEAR(id.cubic.c1111, 2 * kn / 3, 1e-9 * kn);
+  EXPECT_NEAR(id.cubic.c1122, 0.0, 1e-9 * kn);
+  EXPECT_NEAR(id.cubic.c1212, 2 * ks / 3 - rho, 1e-9 * kn);
+  EXPECT_NEAR(id.cubic.c1221, rho, 1e-9 * kn);
+  const double gamma = 4 * (kn + ks) * R * R / 9 + 2 * kr / 3;
+  EXPECT_NEAR(id.cubic.gamma, gamma, 1e-9 * gamma);
+  const double delta = 2 * kn / 3 - 2 * ks / 3;  // (c1111 - c1122) - (c1212 + c1221)
+  EXPECT_NEAR(id.isotropic.eringen.lambda, delta / 4, 1e-9 * kn);
+  EXPECT_NEAR(id.isotropic.eringen.mu, rho + delta / 4, 1e-9 * kn);
+  EXPECT_NEAR(id.isotropic.eringen.kappa, 2 * ks / 3 - 2 * rho, 1e-9 * kn);
+}
+
+/// docs/dem.md §10, affine n x n nearest-neighbour lattice: the couple modulus in closed form.
+double affine_gamma(int n, double kn, double ks, double kr) {
+  const double a = 2 * R, v = std::pow(n * a, 2), s2 = a * a * n * (n * n - 1.0) / 12.0;
+  return (0.25 * kn * a * a * (n - 1) * s2 + ks * R * R * (n - 1) * s2 + kr * a * a * n * (n - 1.0)) / v;
+}
+
+TEST(Identification, AffineLatticeCoupleModulusGrowsWithTheSquareOfTheWidth) {
+  const double kn = 1e10, ks = 2e9, kr = 0.2 * ks * R * R;
+  double gamma[2];
+  const int sizes[2] = {5, 9};
+  for (int k = 0; k < 2; ++k) {
+    const int n = sizes[k];
+    const rve::Rve rve = rve::assemble_rve(rve::square_lattice(R, n, n), nearest_neighbour_law(kn, ks, kr), {});
+    const Identification id = identify(rve, with_boundary(Boundary::affine));
+    ASSERT_TRUE(id.converged) << id.reason;
+    gamma[k] = id.isotropic.eringen.gamma;
+    EXPECT_NEAR(gamma[k], affine_gamma(n, kn, ks, kr), 1e-9 * gamma[k]) << n;
+    EXPECT_NEAR(id.cubic.c1221, 0.0, 1e-9 * kn);  // no gamma12-gamma21 coupling when affine
+  }
+  // Without kr the closed form is proportional to (n-1)^2 (n+1)/n: 3.70 from 5 to 9 (the
+  // bare width^2 ratio is 3.24); the kr term, independent of n, lowers it slightly.
+  EXPECT_NEAR(gamma[1] / gamma[0], affine_gamma(9, kn, ks, kr) / affine_gamma(5, kn, ks, kr), 1e-9);
+  EXPECT_NEAR(gamma[1] / gamma[0], (64.0 * 10 / 9) / (16.0 * 6 / 5), 0.02 * 3.7);
+}
+
+TEST(Identification, PrestrainedElasticStateHasTheSameTangent) {
+  // The bonds are linear below their strength: D about a prestrain equals D at rest.
+  const rve::Rve rve = paper_rve();
+  const Identification at_rest = identify(rve, with_boundary(Boundary::relaxed));
+  IdentificationOptions o = with_boundary(Boundary::relaxed);
+  o.prestrain.gamma11() = 2e-5;
+  o.prestrain.gamma21() = -1e-5;
+  o.prestrain.kappa32() = 1e-4;
+  const Identification pre = identify(rve, o);
+  ASSERT_TRUE(pre.converged) << pre.reason;
+  EXPECT_GT(pre.solver_iterations, at_rest.solver_iterations);
+  for (int i = 0; i < 6; ++i)
+    for (int j = 0; j < 6; ++j)
+      EXPECT_NEAR(pre.D(i, j), at_rest.D(i, j), 1e-7 * 4e9 * block_scale(i, j, R)) << i << "," << j;
+}
+
+TEST(Identification, NonConvergenceIsReportedWithoutModuli) {
+  IdentificationOptions o = with_boundary(Boundary::relaxed);
+  o.solver.tolerance = 1e-300;  // unreachable: round-off stays above it
+  o.solver.max_iterations = 2;
+  o.solver.max_line_search = 0;
+  const Identification id = identify(paper_rve(), o);
+  EXPECT_FALSE(id.converged);
+  EXPECT_NE(id.reason.find("did not converge"), std::string::npos) << id.reason;
+  const nlohmann::json j = id.to_json();
+  EXPECT_FALSE(j.contains("D"));
+  EXPECT_FALSE(j.contains("isotropic"));
+}
+
+TEST(Identification, JsonHoldsTheMatrixAndTheFits) {
+  const Identification id = identify(paper_rve(), with_boundary(Boundary::affine));
+  const nlohmann::json j = id.to_json();
+  EXPECT_EQ(j.at("boundary"), "affine");
+  EXPECT_DOUBLE_EQ(j.at("D").at(4).at(4).get<double>(), id.D(4, 4));
+  EXPECT_DOUBLE_EQ(j.at("isotropic").at("N").get<double>(), id.isotropic.engineering.N);
+  EXPECT_DOUBLE_EQ(j.at("cubic").at("c1111").get<double>(), id.cubic.c1111);
+}
+
+TEST(Identification, BadOptionsAreRefused) {
+  EXPECT_THROW(parse_boundary("periodic", "job 3"), Error);
+  EXPECT_EQ(parse_boundary("affine", "x"), Boundary::affine);
+  IdentificationOptions o;
+  o.delta = 0.0;
+  EXPECT_THROW(identify(paper_rve(), o), Error);
+}
+
+}  // namespace
+}  // namespace polargrain::sampler
