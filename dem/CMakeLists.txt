@@ -12,6 +12,7 @@ add_library(polargrain_dem
   homogenization.cpp
   elastic_tangent.cpp
   solver_settings.cpp
+  rve_definition.cpp
 )
 add_library(polargrain::dem ALIAS polargrain_dem)
 target_include_directories(polargrain_dem PUBLIC ${CMAKE_SOURCE_DIR})

@@ -15,7 +15,7 @@ namespace polargrain::dem {
 namespace {
 
 // Free-DOF residual g_f = -(contact loads on free particles) and its max norm.
-double residual(const RveState& rve, const RveEvaluation& e, Eigen::VectorXd& r) {
+double residual(const RveProblem& rve, const RveEvaluation& e, Eigen::VectorXd& r) {
   const auto& free = rve.free_indices;
   r.resize(static_cast<Eigen::Index>(3 * free.size()));
   for (std::size_t k = 0; k < free.size(); ++k) {
@@ -30,32 +30,35 @@ double residual(const RveState& rve, const RveEvaluation& e, Eigen::VectorXd& r)
 // Assembles K_ff (plus `regularization` x stiffness bound on open candidate pairs and on
 // sliding springs) and solves
 // K_ff delta = -r. DOFs without stiffness are held (delta = 0). False when singular.
-bool newton_direction(const RveState& rve, const RveEvaluation& e, const std::vector<long>& dof_of,
+bool newton_direction(const RveProblem& rve, const ContactList& pairs, const RveEvaluation& e, const std::vector<long>& dof_of,
                       Eigen::Index nf, double regularization, const Eigen::VectorXd& residual_in,
                       Eigen::VectorXd& delta, std::size_t& held, const ContactLaw& law,
-                      std::size_t dense_limit) {
+                      std::size_t dense_limit, QuasiStaticWorkspace& ws) {
   bool symmetric = true;
   const bool dense = static_cast<std::size_t>(nf) <= dense_limit;
-  Eigen::MatrixXd kd;
-  std::vector<Eigen::Triplet<double>> triplets;
+  Eigen::MatrixXd& kd = ws.dense;
+  std::vector<Eigen::Triplet<double>>& triplets = ws.triplets;
+  triplets.clear();
   if (dense) kd.setZero(nf, nf);
-  Eigen::VectorXd diagonal = Eigen::VectorXd::Zero(nf);
-  Eigen::VectorXd r = residual_in;
-  for (std::size_t c = 0; c < rve.contacts.size(); ++c) {
-    const auto a = rve.contacts.first[c], b = rve.contacts.second[c];
+  Eigen::VectorXd& diagonal = ws.diagonal;
+  diagonal.setZero(nf);
+  Eigen::VectorXd& r = ws.rhs;
+  r = residual_in;
+  for (std::size_t c = 0; c < pairs.size(); ++c) {
+    const auto a = pairs.first[c], b = pairs.second[c];
     PairResponse p;
     if (e.trial[c].active) {
       p = e.pairs[c];
       symmetric = symmetric && pair_tangent_symmetric(p);
       if (regularization > 0.0 && (e.trial[c].sliding || e.trial[c].rolling_sliding)) {
         // A sliding spring has no tangent stiffness: give it a trace of the elastic one.
-        const Eigen::Vector3d k = law.stiffness_bound(e.trial[c], rve.particles.radius[a], rve.particles.radius[b]);
+        const Eigen::Vector3d k = law.stiffness_bound(e.trial[c], rve.radius[a], rve.radius[b]);
         if (e.trial[c].sliding) p.tangent[4] += regularization * k[1];
         if (e.trial[c].rolling_sliding) p.tangent[8] += regularization * k[2];
       }
     } else if (regularization > 0.0) {
       const double dx = rve.reference_x[b] - rve.reference_x[a], dy = rve.reference_y[b] - rve.reference_y[a];
-      const double d = std::hypot(dx, dy), ra = rve.particles.radius[a], rb = rve.particles.radius[b];
+      const double d = std::hypot(dx, dy), ra = rve.radius[a], rb = rve.radius[b];
       const Eigen::Vector3d k = law.stiffness_bound(e.trial[c], ra, rb);
       p.normal_x = dx / d;
       p.normal_y = dy / d;
@@ -66,7 +69,7 @@ bool newton_direction(const RveState& rve, const RveEvaluation& e, const std::ve
       continue;
     }
     const Eigen::Matrix<double, 6, 6> k = pair_stiffness(p);
-    const std::size_t base[2] = {3 * std::size_t{a}, 3 * std::size_t{b}};
+    const std::size_t base[2] = {3 * std::size_t{a}, 3 * std::size_t{b}};  // NOLINT(shadow)
     for (int i = 0; i < 6; ++i) {
       const long fi = dof_of[base[i / 3] + static_cast<std::size_t>(i % 3)];
       if (fi < 0) continue;
@@ -90,11 +93,12 @@ bool newton_direction(const RveState& rve, const RveEvaluation& e, const std::ve
   }
   if (dense) {
     if (symmetric) {
-      Eigen::LDLT<Eigen::MatrixXd> ldlt(kd);
-      if (ldlt.info() != Eigen::Success) return false;
-      delta = -ldlt.solve(r);
+      ws.ldlt.compute(kd);
+      if (ws.ldlt.info() != Eigen::Success) return false;
+      delta = -ws.ldlt.solve(r);
     } else {
-      delta = -kd.partialPivLu().solve(r);
+      ws.lu.compute(kd);
+      delta = -ws.lu.solve(r);
     }
   } else {
     Eigen::SparseMatrix<double> ks(nf, nf);
@@ -129,79 +133,160 @@ QuasiStaticReport QuasiStaticSolver::apply(RveState& rve, const GeneralizedStrai
   return solve(rve);
 }
 
+RveProblem rve_problem(const RveState& rve, const ContactLaw& law) {
+  return RveProblem{.law = law,
+                    .reference_x = rve.reference_x,
+                    .reference_y = rve.reference_y,
+                    .radius = rve.particles.radius,
+                    .mass = rve.particles.mass,
+                    .free_indices = rve.free_indices,
+                    .committed_x = rve.committed_x,
+                    .committed_y = rve.committed_y,
+                    .committed_rotation = rve.committed_rotation};
+}
+
 QuasiStaticReport QuasiStaticSolver::solve(RveState& rve) {
   const std::size_t n = rve.size();
+  QuasiStaticWorkspace& ws = workspace_;
+  ws.ux = rve.displacement_x;
+  ws.uy = rve.displacement_y;
+  ws.rotation = rve.particles.rotation;
+  ws.base.first = rve.contacts.first;
+  ws.base.second = rve.contacts.second;
+  ws.base.state = rve.contacts.state;
+  const QuasiStaticReport report = relax(rve_problem(rve, *law_), options_, ws);
+  const RveEvaluation& e = ws.evaluation;
+  rve.displacement_x = ws.ux;
+  rve.displacement_y = ws.uy;
+  rve.particles.rotation = ws.rotation;
+  for (std::size_t i = 0; i < n; ++i) {
+    rve.particles.x[i] = rve.centroid.x() + rve.reference_x[i] + ws.ux[i];
+    rve.particles.y[i] = rve.centroid.y() + rve.reference_y[i] + ws.uy[i];
+    rve.particles.force_x[i] = e.force_x[i];
+    rve.particles.force_y[i] = e.force_y[i];
+    rve.particles.moment[i] = e.moment[i];
+  }
+  if (report.converged) {
+    rve.contacts.state = e.trial;
+    rve.committed_x = ws.ux;
+    rve.committed_y = ws.uy;
+    rve.committed_rotation = ws.rotation;
+  }
+  return report;
+}
+
+void evaluate_rve(const RveProblem& rve, const ContactList& contacts, std::span<const double> ux,
+                  std::span<const double> uy, std::span<const double> rotation, RveEvaluation& e) {
+  const std::size_t n = rve.reference_x.size();
+  e.increment_x.resize(n);
+  e.increment_y.resize(n);
+  e.increment_rotation.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    e.increment_x[i] = ux[i] - rve.committed_x[i];
+    e.increment_y[i] = uy[i] - rve.committed_y[i];
+    e.increment_rotation[i] = rotation[i] - rve.committed_rotation[i];
+  }
+  e.force_x.assign(n, 0.0);
+  e.force_y.assign(n, 0.0);
+  e.moment.assign(n, 0.0);
+  e.trial.resize(contacts.size());
+  ForceInput in;
+  in.kinematics = Kinematics::small_displacement;
+  in.x = rve.reference_x;
+  in.y = rve.reference_y;
+  in.displacement_x = ux;
+  in.displacement_y = uy;
+  in.increment_x = e.increment_x;
+  in.increment_y = e.increment_y;
+  in.increment_rotation = e.increment_rotation;
+  in.increment_scale = 1.0;
+  in.radius = rve.radius;
+  in.mass = rve.mass;
+  ForceOutput out{.force_x = e.force_x, .force_y = e.force_y, .moment = e.moment, .pairs = &e.pairs};
+  rve.law.compute(in, contacts, e.trial, out);
+  e.active = out.active;
+  e.sum_force_magnitude = out.sum_force_magnitude;
+}
+
+QuasiStaticReport relax(const RveProblem& rve, const QuasiStaticOptions& options, QuasiStaticWorkspace& ws) {
+  const std::size_t n = rve.reference_x.size();
   const auto& free = rve.free_indices;
   const auto nf = static_cast<Eigen::Index>(3 * free.size());
-  std::vector<long> dof_of(3 * n, -1);  // global DOF -> free DOF
+  const ContactLaw& law = rve.law;
+  std::vector<long>& dof_of = ws.dof_of;  // global DOF -> free DOF
+  dof_of.assign(3 * n, -1);
   for (std::size_t k = 0; k < free.size(); ++k)
     for (int c = 0; c < 3; ++c) dof_of[3 * free[k] + static_cast<std::size_t>(c)] = static_cast<long>(3 * k) + c;
 
-  std::vector<double> ux = rve.displacement_x, uy = rve.displacement_y, th = rve.particles.rotation;
-  RveEvaluation e;
-  Eigen::VectorXd r;
+  std::vector<double>& ux = ws.ux;
+  std::vector<double>& uy = ws.uy;
+  std::vector<double>& th = ws.rotation;
+  Eigen::VectorXd& r = ws.r;
   QuasiStaticReport report;
   // Bonds that break at some iterate stay broken for the rest of the increment (from their
   // committed deformation), so that breakage cannot flip back and forth between iterates.
-  ContactList base = rve.contacts;
-  const auto evaluate = [&](const std::vector<double>& x, const std::vector<double>& y,
-                            const std::vector<double>& t) {
-    evaluate_rve(*law_, rve, base, x, y, t, e);
+  ContactList& base = ws.base;
+  // Force scale of the criterion: the mean contact force, floored by 1e-3 x (largest
+  // stiffness x largest motion) so that a rigid motion (all forces round-off) converges.
+  // (From the committed states: computed before any breakage is marked in `base`.)
+  double stiffness = 0.0, motion = 0.0;
+  for (std::size_t c = 0; c < base.size(); ++c) {
+    const auto a = base.first[c], b = base.second[c];
+    stiffness = std::max(stiffness, law.stiffness_bound(base.state[c], rve.radius[a], rve.radius[b]).head<2>().maxCoeff());
+  }
+  for (std::size_t i = 0; i < n; ++i)
+    motion = std::max(motion, std::hypot(ux[i], uy[i]) + rve.radius[i] * std::abs(th[i]));
+  const double floor = 1e-3 * stiffness * motion;
+  const auto evaluate = [&](RveEvaluation& e) {
+    evaluate_rve(rve, base, ux, uy, th, e);
     for (std::size_t c = 0; c < base.size(); ++c)
       if (base.state[c].bonded && e.trial[c].broken) {
         base.state[c].bonded = 0;
         base.state[c].broken = 1;
       }
   };
-  evaluate(ux, uy, th);
-  double r_max = residual(rve, e, r);
-  // Force scale of the criterion: the mean contact force, floored by 1e-3 x (largest
-  // stiffness x largest motion) so that a rigid motion (all forces round-off) converges.
-  double stiffness = 0.0, motion = 0.0;
-  for (std::size_t c = 0; c < rve.contacts.size(); ++c) {
-    const auto a = rve.contacts.first[c], b = rve.contacts.second[c];
-    stiffness = std::max(stiffness, law_->stiffness_bound(rve.contacts.state[c], rve.particles.radius[a],
-                                                           rve.particles.radius[b]).head<2>().maxCoeff());
-  }
-  for (std::size_t i = 0; i < n; ++i)
-    motion = std::max(motion, std::hypot(ux[i], uy[i]) + rve.particles.radius[i] * std::abs(th[i]));
-  const double floor = 1e-3 * stiffness * motion;
-  const auto scale = [&] { return std::max({e.mean_contact_force(), floor, 1e-300}); };
+  evaluate(ws.evaluation);
+  double r_max = residual(rve, ws.evaluation, r);
+  const auto scale = [&] { return std::max({ws.evaluation.mean_contact_force(), floor, 1e-300}); };
 
-  const auto converged = [&] { return r_max <= options_.tolerance * scale() || r_max == 0.0; };
-  while (!converged() && report.iterations < options_.max_iterations) {
+  const auto converged = [&] { return r_max <= options.tolerance * scale() || r_max == 0.0; };
+  while (!converged() && report.iterations < options.max_iterations) {
     ++report.iterations;
     // Newton direction; on a singular or useless step (a mechanism of the current active
     // set, e.g. contacts that opened), retried with a Jacobian regularised by 1e-6 of the
     // stiffness on the candidate pairs that are open and on sliding springs (a disc whose
     // contacts all slide spins freely). Only the direction changes: the
     // residual, hence the converged solution, is the unregularised one.
-    Eigen::VectorXd delta;
-    if (!newton_direction(rve, e, dof_of, nf, 0.0, r, delta, report.held_dofs, *law_, options_.dense_limit)) {
-      if (!newton_direction(rve, e, dof_of, nf, 1e-6, r, delta, report.held_dofs, *law_, options_.dense_limit)) break;
+    Eigen::VectorXd& delta = ws.delta;
+    if (!newton_direction(rve, base, ws.evaluation, dof_of, nf, 0.0, r, delta, report.held_dofs, law, options.dense_limit, ws)) {
+      if (!newton_direction(rve, base, ws.evaluation, dof_of, nf, 1e-6, r, delta, report.held_dofs, law, options.dense_limit, ws)) break;
     }
-    // Backtracking line search on the Euclidean residual norm.
+    // Backtracking line search on the Euclidean residual norm. The evaluation at the
+    // start point is kept (swapped, not copied) for the regularised retry.
     const double r0 = r.norm();
-    const Eigen::VectorXd r0_vector = r;
-    const RveEvaluation e0 = e;
+    ws.r0 = r;
+    std::swap(ws.evaluation, ws.start_evaluation);
+    const RveEvaluation& e0 = ws.start_evaluation;
     bool regularized = false;
-    const std::vector<double> ux0 = ux, uy0 = uy, th0 = th;
+    ws.ux0 = ux;
+    ws.uy0 = uy;
+    ws.rotation0 = th;
     double step = 1.0;
     for (int ls = 0;; ++ls) {
       for (std::size_t k = 0; k < free.size(); ++k) {
         const auto p = free[k];
-        ux[p] = ux0[p] + step * delta[static_cast<Eigen::Index>(3 * k)];
-        uy[p] = uy0[p] + step * delta[static_cast<Eigen::Index>(3 * k + 1)];
-        th[p] = th0[p] + step * delta[static_cast<Eigen::Index>(3 * k + 2)];
+        ux[p] = ws.ux0[p] + step * delta[static_cast<Eigen::Index>(3 * k)];
+        uy[p] = ws.uy0[p] + step * delta[static_cast<Eigen::Index>(3 * k + 1)];
+        th[p] = ws.rotation0[p] + step * delta[static_cast<Eigen::Index>(3 * k + 2)];
       }
-      evaluate(ux, uy, th);
-      r_max = residual(rve, e, r);
+      evaluate(ws.evaluation);
+      r_max = residual(rve, ws.evaluation, r);
       if (r.norm() <= (1.0 - 1e-4 * step) * r0 || converged()) break;
-      if (ls >= options_.max_line_search) {
+      if (ls >= options.max_line_search) {
         if (regularized) break;  // accept: the next iteration starts from here
         // No decrease along the plain Newton direction: retry with the regularised one.
         regularized = true;
-        if (!newton_direction(rve, e0, dof_of, nf, 1e-6, r0_vector, delta, report.held_dofs, *law_, options_.dense_limit)) break;
+        if (!newton_direction(rve, base, e0, dof_of, nf, 1e-6, ws.r0, delta, report.held_dofs, law, options.dense_limit, ws)) break;
         step = 1.0;
         ls = -1;
         continue;
@@ -211,22 +296,6 @@ QuasiStaticReport QuasiStaticSolver::solve(RveState& rve) {
   }
   report.converged = converged();
   report.residual_ratio = r_max / scale();
-  rve.displacement_x = ux;
-  rve.displacement_y = uy;
-  rve.particles.rotation = th;
-  for (std::size_t i = 0; i < n; ++i) {
-    rve.particles.x[i] = rve.centroid.x() + rve.reference_x[i] + ux[i];
-    rve.particles.y[i] = rve.centroid.y() + rve.reference_y[i] + uy[i];
-    rve.particles.force_x[i] = e.force_x[i];
-    rve.particles.force_y[i] = e.force_y[i];
-    rve.particles.moment[i] = e.moment[i];
-  }
-  if (report.converged) {
-    rve.contacts.state = e.trial;
-    rve.committed_x = ux;
-    rve.committed_y = uy;
-    rve.committed_rotation = th;
-  }
   return report;
 }
 

@@ -17,11 +17,15 @@
 // Newton step is retried with the Jacobian regularised by 1e-6 x stiffness on open
 // candidate pairs and sliding springs: the direction changes, the residual never does
 // (docs/dem.md §6).
+#include <Eigen/Dense>
+#include <Eigen/SparseCore>
 #include <cstddef>
+#include <span>
 #include <vector>
 
 #include "core/generalized_vectors.hpp"
 #include "dem/contact_law.hpp"
+#include "dem/rve_evaluation.hpp"
 #include "dem/rve_state.hpp"
 
 namespace polargrain::dem {
@@ -41,6 +45,44 @@ struct QuasiStaticReport {
   std::size_t held_dofs = 0;     ///< singular free DOFs held fixed
 };
 
+/// What the Newton relaxation reads of an RVE (non-owning; an RveState or an
+/// RveDefinition + RveHistory provide it): reference geometry, the free particles and the
+/// DOFs at which the pair states were committed.
+struct RveProblem {
+  const ContactLaw& law;
+  std::span<const double> reference_x, reference_y, radius, mass;
+  std::span<const std::uint32_t> free_indices;
+  std::span<const double> committed_x, committed_y, committed_rotation;
+};
+RveProblem rve_problem(const RveState& rve, const ContactLaw& law);
+
+/// Buffers of one relaxation, kept between calls so that a solve allocates nothing once
+/// they have grown to the RVE's size (one per thread).
+struct QuasiStaticWorkspace {
+  /// In: the start iterate (driven DOFs prescribed); out: the last iterate.
+  std::vector<double> ux, uy, rotation;
+  /// In: the pairs with their committed states; out: bonds broken during the solve marked.
+  ContactList base;
+  /// Out: the evaluation at the last iterate (forces, trial pair states).
+  RveEvaluation evaluation;
+  // Internal.
+  RveEvaluation start_evaluation;
+  std::vector<double> ux0, uy0, rotation0;
+  std::vector<long> dof_of;
+  Eigen::VectorXd r, r0, rhs, delta, diagonal;
+  Eigen::MatrixXd dense;
+  Eigen::LDLT<Eigen::MatrixXd> ldlt;
+  Eigen::PartialPivLU<Eigen::MatrixXd> lu;
+  std::vector<Eigen::Triplet<double>> triplets;
+};
+
+/// The Newton relaxation of the free particles (the algorithm above) on `ws`.
+QuasiStaticReport relax(const RveProblem& rve, const QuasiStaticOptions& options, QuasiStaticWorkspace& ws);
+/// One evaluation of all pairs of `contacts` at trial DOFs (increments from the problem's
+/// committed DOFs).
+void evaluate_rve(const RveProblem& rve, const ContactList& contacts, std::span<const double> ux,
+                  std::span<const double> uy, std::span<const double> rotation, RveEvaluation& e);
+
 class QuasiStaticSolver {
  public:
   explicit QuasiStaticSolver(const ContactLaw& law, QuasiStaticOptions options = {});
@@ -54,6 +96,7 @@ class QuasiStaticSolver {
  private:
   const ContactLaw* law_;
   QuasiStaticOptions options_;
+  QuasiStaticWorkspace workspace_;
 };
 
 }  // namespace polargrain::dem

@@ -66,22 +66,31 @@ Eigen::Matrix<double, 3, 6> boundary_map(double X1, double X2) {
   return a;
 }
 
+BoundaryMotion::BoundaryMotion(const GeneralizedStrain& strain, double theta_bar)
+    : h_(strain.gamma() + theta_bar * Eigen::Matrix2d{{0.0, -1.0}, {1.0, 0.0}}),
+      kappa_(strain.kappa()),
+      theta_bar_(theta_bar) {}
+
+Eigen::Vector3d BoundaryMotion::at(double X1, double X2) const {
+  const Eigen::Matrix2d w{{0.0, -1.0}, {1.0, 0.0}};
+  const Eigen::Vector2d X(X1, X2);
+  const double kx = kappa_.dot(X);
+  const Eigen::Vector2d u = h_ * X + 0.5 * kx * (w * X);
+  return {u.x(), u.y(), theta_bar_ + kx};
+}
+
 void apply_boundary(RveState& rve, const GeneralizedStrain& strain, double theta_bar) {
   if (strain.gamma33() != 0.0) throw Error("RVE boundary: gamma33 must be 0 in plane strain");
   if (!strain.values.allFinite() || !std::isfinite(theta_bar))
     throw Error("RVE boundary: macro strain or rotation is not finite");
-  const Eigen::Matrix2d w{{0.0, -1.0}, {1.0, 0.0}};
-  const Eigen::Matrix2d h = strain.gamma() + theta_bar * w;
-  const Eigen::Vector2d kappa = strain.kappa();
+  const BoundaryMotion motion(strain, theta_bar);
   for (std::uint32_t p : rve.driven_indices) {
-    const Eigen::Vector2d X(rve.reference_x[p], rve.reference_y[p]);
-    const double kx = kappa.dot(X);
-    const Eigen::Vector2d u = h * X + 0.5 * kx * (w * X);
+    const Eigen::Vector3d u = motion.at(rve.reference_x[p], rve.reference_y[p]);
     rve.displacement_x[p] = u.x();
     rve.displacement_y[p] = u.y();
-    rve.particles.rotation[p] = theta_bar + kx;
-    rve.particles.x[p] = rve.centroid.x() + X.x() + u.x();
-    rve.particles.y[p] = rve.centroid.y() + X.y() + u.y();
+    rve.particles.rotation[p] = u.z();
+    rve.particles.x[p] = rve.centroid.x() + rve.reference_x[p] + u.x();
+    rve.particles.y[p] = rve.centroid.y() + rve.reference_y[p] + u.y();
   }
   rve.strain = strain;
   rve.theta_bar = theta_bar;

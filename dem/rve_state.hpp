@@ -56,6 +56,19 @@ RveState make_rve_state(const Particles& particles, double volume, const Contact
 /// boundary-control matrix A_p of a driven particle (theta_bar excluded: it does no work).
 Eigen::Matrix<double, 3, 6> boundary_map(double X1, double X2);
 
+/// The second-order boundary map of (strain, theta_bar): (u1, u2, theta) of a driven
+/// particle at X (the formula above; one place, so every path computes the same bits).
+class BoundaryMotion {
+ public:
+  BoundaryMotion(const GeneralizedStrain& strain, double theta_bar = 0.0);
+  Eigen::Vector3d at(double X1, double X2) const;
+
+ private:
+  Eigen::Matrix2d h_;
+  Eigen::Vector2d kappa_;
+  double theta_bar_;
+};
+
 /// Prescribes the driven particles for (strain, theta_bar); free particles are untouched.
 /// strain.gamma33() must be 0 (plane strain), else polargrain::Error.
 void apply_boundary(RveState& rve, const GeneralizedStrain& strain, double theta_bar = 0.0);

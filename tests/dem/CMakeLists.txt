@@ -1,3 +1,3 @@
 polargrain_add_test(dem_tests
-  SOURCES contact_law_test.cpp rve_test.cpp explicit_test.cpp solver_settings_test.cpp
+  SOURCES contact_law_test.cpp rve_test.cpp explicit_test.cpp solver_settings_test.cpp rve_definition_test.cpp
   LIBRARIES polargrain::dem)
