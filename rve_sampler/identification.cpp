@@ -8,7 +8,6 @@
 #include "core/error.hpp"
 #include "dem/contact_law_registry.hpp"
 #include "dem/elastic_tangent.hpp"
-#include "dem/homogenization.hpp"
 
 namespace polargrain::sampler {
 namespace {
@@ -49,6 +48,12 @@ Boundary parse_boundary(const std::string& text, const std::string& where) {
 
 std::string to_string(Boundary boundary) { return boundary == Boundary::relaxed ? "relaxed" : "affine"; }
 
+namespace {
+std::string form_name(dem::CoupleStressForm form) {
+  return form == dem::CoupleStressForm::consistent ? "consistent" : "paper_eq9";
+}
+}  // namespace
+
 nlohmann::json IdentificationOptions::to_json() const {
   nlohmann::json pre = nlohmann::json::array();
   for (int i = 0; i < 6; ++i) pre.push_back(prestrain.values[dem::in_plane_components[i]]);
@@ -56,6 +61,7 @@ nlohmann::json IdentificationOptions::to_json() const {
           {"delta", delta},
           {"prestrain", pre},
           {"density", density},
+          {"couple_stress_form", form_name(couple_stress_form)},
           {"solver",
            {{"tolerance", solver.tolerance},
             {"max_iterations", solver.max_iterations},
@@ -65,6 +71,7 @@ nlohmann::json IdentificationOptions::to_json() const {
 
 nlohmann::json Identification::to_json() const {
   nlohmann::json j = {{"boundary", to_string(boundary)},
+                      {"couple_stress_form", form_name(couple_stress_form)},
                       {"converged", converged},
                       {"reason", reason},
                       {"solver_iterations", solver_iterations},
@@ -87,6 +94,7 @@ Identification identify(const dem::RveState& state, const dem::ContactLaw& law, 
   if (options.prestrain.gamma33() != 0.0) throw Error("identification: prestrain gamma33 must be 0");
   Identification id;
   id.boundary = options.boundary;
+  id.couple_stress_form = options.couple_stress_form;
   id.mean_radius = mean_radius;
   dem::RveState reference = options.boundary == Boundary::affine ? all_driven(state) : state;
   dem::QuasiStaticSolver solver(law, options.solver);
@@ -116,7 +124,9 @@ Identification identify(const dem::RveState& state, const dem::ContactLaw& law, 
                                 j, side == 0 ? "+delta" : "-delta", report.residual_ratio, report.iterations);
         return id;
       }
-      response[side] = in_plane(dem::homogenize(trial, law).boundary_stress);
+      const dem::RveResponse r = dem::homogenize(trial, law, options.couple_stress_form);
+      response[side] = in_plane(options.couple_stress_form == dem::CoupleStressForm::consistent
+                                    ? r.boundary_stress : r.stress);
     }
     id.D.col(j) = (response[0] - response[1]) / (2.0 * h);
   }

@@ -20,6 +20,7 @@
 
 #include "core/generalized_vectors.hpp"
 #include "dem/contact_law.hpp"
+#include "dem/homogenization.hpp"
 #include "dem/quasi_static_solver.hpp"
 #include "dem/rve_state.hpp"
 #include "rve_generator/rve.hpp"
@@ -38,14 +39,20 @@ struct IdentificationOptions {
   GeneralizedStrain prestrain;  ///< state about which D is measured (gamma33 must be 0)
   dem::QuasiStaticOptions solver;
   double density = 2650.0;  ///< grain density [kg/m^3] (no effect on a quasi-static D)
+  /// consistent: S from the boundary forms (= the consistent contact sums at equilibrium),
+  /// the work conjugate of the map, so D = condensed tangent. paper_eq9: the couple stress
+  /// of eq 9 as printed, contact sums (sigma is the same; the kappa rows differ and D is
+  /// then neither symmetric nor the condensed tangent) -- to reproduce the paper.
+  dem::CoupleStressForm couple_stress_form = dem::CoupleStressForm::consistent;
   nlohmann::json to_json() const;
 };
 
 struct Identification {
   Boundary boundary = Boundary::relaxed;
+  dem::CoupleStressForm couple_stress_form = dem::CoupleStressForm::consistent;
   dem::Matrix6 D = dem::Matrix6::Zero();            ///< perturbation tangent [Pa, Pa m, Pa m^2]
   dem::Matrix6 D_condensed = dem::Matrix6::Zero();  ///< dem::condensed_tangent, same boundary
-  /// max |D - D_condensed| / max |D_condensed|.
+  /// max |D - D_condensed| / max |D_condensed| (meaningful for the consistent form only).
   double condensed_difference = 0.0;
   /// ||W (D - D^T) W||_F / ||W D W||_F (W of moduli_fit.hpp): 0 for a hyperelastic response.
   double asymmetry = 0.0;

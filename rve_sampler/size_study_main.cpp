@@ -64,8 +64,8 @@ std::string cell(const nlohmann::json& v, const char* format) {
 }
 
 void print_table(const nlohmann::json& rows) {
-  fmt::print("{:<14} {:>6} {:>8} {:>8} {:>10} {:>10} {:>10} {:>10} {:>7} {:>7} {:>7} {:>7} {:>9} {:>9} {:>7}\n",
-             "rve", "N_p", "mode", "W/R", "lambda", "mu", "kappa", "gamma", "nu", "N", "l/R", "A_cub",
+  fmt::print("{:<14} {:>6} {:>8} {:>10} {:>8} {:>10} {:>10} {:>10} {:>10} {:>7} {:>7} {:>7} {:>7} {:>9} {:>9} {:>7}\n",
+             "rve", "N_p", "mode", "mu_form", "W/R", "lambda", "mu", "kappa", "gamma", "nu", "N", "l/R", "A_cub",
              "res_iso", "res_cub", "t[s]");
   for (const auto& r : rows) {
     if (!r.at("converged").get<bool>()) {
@@ -75,9 +75,10 @@ void print_table(const nlohmann::json& rows) {
       continue;
     }
     const auto& iso = r.at("isotropic");
-    fmt::print("{:<14} {:>6} {:>8} {:>8.2f} {:>10} {:>10} {:>10} {:>10} {:>7} {:>7} {:>7} {:>7} {:>9} {:>9} {:>7.2f}\n",
+    fmt::print("{:<14} {:>6} {:>8} {:>10} {:>8.2f} {:>10} {:>10} {:>10} {:>10} {:>7} {:>7} {:>7} {:>7} {:>9} {:>9} {:>7.2f}\n",
                r.at("rve").get<std::string>(), r.at("n_particles").get<long long>(),
-               r.at("boundary").get<std::string>(), r.at("width_over_R").get<double>(),
+               r.at("boundary").get<std::string>(), r.at("couple_stress_form").get<std::string>(),
+               r.at("width_over_R").get<double>(),
                cell(iso.at("lambda"), "{:.4g}"), cell(iso.at("mu"), "{:.4g}"), cell(iso.at("kappa"), "{:.4g}"),
                cell(iso.at("gamma"), "{:.4g}"), cell(iso.at("nu"), "{:.4f}"), cell(iso.at("N"), "{:.4f}"),
                cell(iso.at("l_over_R"), "{:.3f}"), cell(r.at("cubic").at("anisotropy_ratio"), "{:.3f}"),
@@ -122,20 +123,30 @@ int main(int argc, char** argv) {
                                     [n](nlohmann::json& p) { p["n_grains"] = n; }));
       }
     }
+    std::vector<dem::CoupleStressForm> forms;
+    if (root.has("couple_stress_forms")) {
+      for (const ConfigNode& f : root.array("couple_stress_forms"))
+        forms.push_back(dem::parse_couple_stress_form(f.as_string(), root.path_of("couple_stress_forms")));
+    } else {
+      forms.push_back(dem::CoupleStressForm::consistent);
+    }
     root.require_all_read();
 
     nlohmann::json rows = nlohmann::json::array();
     for (const Variant& v : variants)
-      for (sampler::Boundary b : boundaries) {
-        options.boundary = b;
-        const auto start = std::chrono::steady_clock::now();
-        const sampler::Identification id = sampler::identify(v.rve, options);
-        rows.push_back(row(v, id, seconds_since(start)));
-        log::info("{} {}: {}", v.label, sampler::to_string(b), id.converged ? "done" : id.reason);
-      }
+      for (dem::CoupleStressForm form : forms)
+        for (sampler::Boundary b : boundaries) {
+          options.boundary = b;
+          options.couple_stress_form = form;
+          const auto start = std::chrono::steady_clock::now();
+          const sampler::Identification id = sampler::identify(v.rve, options);
+          rows.push_back(row(v, id, seconds_since(start)));
+          log::info("{} {}: {}", v.label, sampler::to_string(b), id.converged ? "done" : id.reason);
+        }
     print_table(rows);
     nlohmann::json out = {{"rows", rows}, {"options", options.to_json()}, {"run", run_record(document.resolved())}};
     out["options"].erase("boundary");
+    out["options"].erase("couple_stress_form");
     std::ofstream file(output);
     file << out.dump(2) << '\n';
     if (!file) throw Error("cannot write " + output.string());

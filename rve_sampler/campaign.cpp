@@ -1,0 +1,114 @@
+#include "rve_sampler/campaign.hpp"
+
+#include <map>
+#include <set>
+
+#include "core/config_sweep.hpp"
+#include "core/error.hpp"
+#include "core/log.hpp"
+#include "dem/solver_settings.hpp"
+#include "rve_generator/generator.hpp"
+#include "rve_generator/rve_file.hpp"
+
+namespace polargrain::sampler {
+namespace {
+
+std::filesystem::path resolve(const std::filesystem::path& folder, const std::string& path) {
+  const std::filesystem::path p(path);
+  return p.is_absolute() ? p : folder / p;
+}
+
+std::vector<rve::Rve> rves_of_entry(const ConfigNode& entry, const std::filesystem::path& folder) {
+  if (entry.has("file") == entry.has("generator"))
+    entry.fail_here("give exactly one of \"file\" (an RVE file) or \"generator\" (an rve_generator config)");
+  if (entry.has("file")) {
+    const std::string file = entry.string("file");
+    const auto path = resolve(folder, file);
+    if (!std::filesystem::exists(path)) entry.fail("file", "no such file " + path.string());
+    std::vector<rve::Rve> out;
+    for (const std::string& key : rve::list_rve_keys(path)) out.push_back(rve::read_rve(path, key));
+    if (out.empty()) entry.fail("file", path.string() + " holds no RVE");
+    return out;
+  }
+  // The generator's own document: a file (its errors name that file) or the inline object
+  // (its errors name the campaign and the entry).
+  nlohmann::json config;
+  std::string name;
+  if (entry.json().at("generator").is_string()) {
+    const auto path = resolve(folder, entry.string("generator"));
+    const ConfigDocument generator = load_config(path);
+    config = generator.resolved();
+    name = generator.file();
+  } else {
+    config = entry.child("generator").raw_self();
+    name = entry.file() + " (" + entry.path_of("generator") + ")";
+  }
+  if (const auto overrides = entry.optional_child("overrides")) {
+    entry.raw("overrides");
+    for (const std::string& key : overrides->keys())
+      set_dotted(config, key, overrides->json().at(key), entry.file() + ": " + entry.path_of("overrides") + ": " + key);
+  }
+  // The campaign keeps the RVEs in the database; the generator's output file is not written.
+  if (!config.is_object()) entry.fail("generator", "must be an rve_generator config object or a path to one");
+  if (!config.contains("output")) config["output"] = "(campaign)";
+  return rve::generate_rves(ConfigDocument(name, config)).rves;
+}
+
+// One job entry, or its sweep variants, as specs.
+std::vector<JobSpec> specs_of_entry(const ConfigNode& entry) {
+  if (!entry.has("sweep")) return {read_job_spec(entry)};
+  nlohmann::json base = entry.raw_self();
+  const nlohmann::json sweep = base["sweep"];
+  base.erase("sweep");
+  std::vector<JobSpec> specs;
+  for (const SweepVariant& v : sweep_variants(base, sweep, entry.file() + ": " + entry.path_of("sweep"))) {
+    // Each variant is its own document, named by the entry and its assignments.
+    std::string where = entry.path_of("sweep");
+    where.resize(where.size() - std::string(".sweep").size());
+    const ConfigDocument variant(entry.file() + " [" + where + " " + v.label + "]", v.config);
+    const ConfigNode root = variant.root();
+    specs.push_back(read_job_spec(root));
+    root.require_all_read();
+  }
+  return specs;
+}
+
+}  // namespace
+
+Campaign load_campaign(const ConfigDocument& document) {
+  const ConfigNode root = document.root();
+  const std::filesystem::path folder = std::filesystem::path(document.file()).parent_path();
+  Campaign c;
+  c.config = document.resolved();
+  c.name = root.string_or("name", std::filesystem::path(document.file()).stem().string());
+  const std::string database = root.string("database");
+  if (database.empty()) root.fail("database", "must name the database directory");
+  c.database = resolve(folder, database);
+  c.threads = static_cast<int>(root.integer_or("threads", 1, NumberRange{.at_least = 1, .at_most = 1024}));
+  if (const auto solver = root.optional_child("quasi_static")) c.solver = dem::read_quasi_static_options(*solver);
+
+  std::vector<JobSpec> specs;
+  const auto jobs = root.array("jobs");
+  if (jobs.empty()) root.fail("jobs", "must list at least one job");
+  for (const ConfigNode& entry : jobs)
+    for (JobSpec& spec : specs_of_entry(entry)) specs.push_back(std::move(spec));
+
+  const auto entries = root.array("rves");
+  if (entries.empty()) root.fail("rves", "must list at least one RVE source");
+  std::set<std::string> rve_keys;
+  for (const ConfigNode& entry : entries)
+    for (rve::Rve& r : rves_of_entry(entry, folder))
+      if (rve_keys.insert(r.key).second) c.rves.push_back(std::move(r));
+  root.require_all_read();
+
+  std::set<std::string> job_keys;
+  for (std::size_t i = 0; i < c.rves.size(); ++i)
+    for (const JobSpec& spec : specs)
+      for (JobDefinition& job : expand(spec, c.rves[i])) {
+        std::string key = job_key(c.rves[i].key, job, c.solver);
+        if (job_keys.insert(key).second) c.jobs.push_back({i, std::move(job), std::move(key)});
+      }
+  return c;
+}
+
+}  // namespace polargrain::sampler

@@ -1,0 +1,42 @@
+#pragma once
+// A campaign config (docs/rve_sampler.md §Campaign) resolved into RVEs x jobs with keys.
+//
+//   ConfigDocument doc = load_config("configs/campaigns/identify_cubic_5x5.json", overrides);
+//   Campaign c = load_campaign(doc);   // runs rve_generator for {"generator": ...} entries
+//
+// Keys: database (directory), rves (list of {"file": PATH} | {"generator": PATH or object,
+// "overrides": {dotted.key: value}}), jobs (list of job entries, each optionally with
+// "sweep": {dotted.key: [values]} over its own keys), quasi_static (dem solver options),
+// threads, name. Relative paths are taken from the campaign file's folder. Every job entry
+// applies to every RVE; a job written twice (same key) runs once.
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "core/config.hpp"
+#include "dem/quasi_static_solver.hpp"
+#include "rve_generator/rve.hpp"
+#include "rve_sampler/job_definition.hpp"
+
+namespace polargrain::sampler {
+
+struct CampaignJob {
+  std::size_t rve = 0;  ///< index into Campaign::rves
+  JobDefinition definition;
+  std::string key;
+};
+
+struct Campaign {
+  std::string name;  ///< "name" key, else the file's stem
+  std::filesystem::path database;
+  std::vector<rve::Rve> rves;  ///< distinct keys, in order of first appearance
+  std::vector<CampaignJob> jobs;  ///< distinct keys, RVE-major, in the order written
+  dem::QuasiStaticOptions solver;
+  int threads = 1;
+  nlohmann::json config;  ///< the resolved campaign config (recorded in the catalog)
+};
+
+Campaign load_campaign(const ConfigDocument& document);
+
+}  // namespace polargrain::sampler

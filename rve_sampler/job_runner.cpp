@@ -1,0 +1,179 @@
+#include "rve_sampler/job_runner.hpp"
+
+#include <spdlog/fmt/fmt.h>
+
+#include <chrono>
+#include <cmath>
+#include <ctime>
+
+#include "core/error.hpp"
+#include "dem/contact_law_registry.hpp"
+#include "dem/elastic_tangent.hpp"
+#include "dem/homogenization.hpp"
+
+namespace polargrain::sampler {
+namespace {
+
+std::string utc_now() {
+  const std::time_t now = std::time(nullptr);
+  std::tm tm{};
+  gmtime_r(&now, &tm);
+  char buffer[32];
+  std::strftime(buffer, sizeof buffer, "%Y-%m-%dT%H:%M:%SZ", &tm);
+  return buffer;
+}
+
+database::JobRecord started_record(const rve::Rve& rve, const JobDefinition& job, const std::string& key) {
+  database::JobRecord r;
+  r.key = key;
+  r.rve_key = rve.key;
+  r.kind = kind_of(job);
+  r.definition = normalized_definition(job);
+  r.timings.started = utc_now();
+  return r;
+}
+
+void fail(database::JobRecord& r, std::string reason) {
+  r.status = database::job_status_failed;
+  r.failure_reason = std::move(reason);
+  r.moduli.reset();
+  r.path.reset();
+}
+
+bool all_finite(const database::ModuliRecord& m) {
+  const double values[] = {m.isotropic.lambda, m.isotropic.mu, m.isotropic.kappa, m.isotropic.gamma,
+                           m.engineering.E,    m.engineering.nu, m.engineering.N, m.engineering.l,
+                           m.G,                m.l_over_R,       m.fit_residual};
+  for (double v : values)
+    if (!std::isfinite(v)) return false;
+  return m.D.allFinite();
+}
+
+// Central-difference step of the fallback tangent (each of the six components, kappa in
+// 1/m): small enough not to break bonds, large enough for ~1e-9 relative round-off.
+constexpr double tangent_delta = 1e-7;
+
+}  // namespace
+
+dem::RveState make_state(const rve::Rve& rve, const dem::ContactLaw& law, Boundary boundary) {
+  dem::Particles particles;
+  particles.reserve(rve.size());
+  // The density has no effect on a quasi-static response; any positive value will do.
+  constexpr double density = 2650.0;
+  for (std::size_t i = 0; i < rve.size(); ++i) {
+    particles.add(rve.positions[i].x(), rve.positions[i].y(), rve.radii[i], density);
+    particles.driven[i] = static_cast<std::uint8_t>(boundary == Boundary::affine || rve.boundary[i] != 0);
+  }
+  return dem::make_rve_state(particles, rve.volume, law);
+}
+
+database::JobRecord run_path_job(const rve::Rve& rve, const PathJob& job, const std::string& key,
+                                 const dem::QuasiStaticOptions& solver_options) {
+  const auto clock_start = std::chrono::steady_clock::now();
+  database::JobRecord record = started_record(rve, job, key);
+  const auto law = dem::make_contact_law(rve.material, "rve " + rve.key + ": material");
+  dem::RveState state = make_state(rve, *law, job.boundary);
+  dem::QuasiStaticSolver solver(*law, solver_options);
+
+  const std::vector<double> factors = job.load_factors();
+  const auto n = static_cast<Eigen::Index>(factors.size());
+  database::PathData data;
+  data.E.resize(n, 7);
+  data.S.resize(n, 7);
+  static constexpr const char* columns[] = {"coordination",     "active_contacts",  "intact_bonds",
+                                            "broken_bonds",     "sliding_fraction", "unbalanced_ratio",
+                                            "newton_iterations", "residual_ratio", "tangent_method"};
+  for (const char* c : columns) data.micro_state[c].reserve(factors.size());
+  for (Eigen::Index k = 0; k < n; ++k) {
+    const GeneralizedStrain E = job.strain_at(factors[static_cast<std::size_t>(k)]);
+    const dem::QuasiStaticReport report = solver.apply(state, E);
+    if (!report.converged) {
+      fail(record, fmt::format("increment {}/{} (load factor {:.6g}): quasi-static solver did not converge "
+                               "after {} iterations (residual ratio {:.3g})",
+                               k + 1, n, factors[static_cast<std::size_t>(k)], report.iterations,
+                               report.residual_ratio));
+      break;
+    }
+    const dem::RveResponse response = dem::homogenize(state, *law);
+    data.E.row(k) = E.values.transpose();
+    data.S.row(k) = response.stress.values.transpose();
+    double method = 0.0;
+    if (job.tangent != TangentMethod::none) {
+      dem::Matrix6 D;
+      method = 1.0;
+      try {
+        if (job.tangent == TangentMethod::perturbation) throw Error("perturbation requested");
+        D = dem::condensed_tangent(state, *law);
+      } catch (const Error&) {
+        method = 2.0;
+        D = dem::perturbation_tangent(state, *law, tangent_delta, solver_options);
+      }
+      data.tangent.push_back(dem::to_matrix7(D));
+    }
+    const double active = static_cast<double>(response.active_contacts);
+    auto& m = data.micro_state;
+    m["coordination"].push_back(response.coordination_number);
+    m["active_contacts"].push_back(active);
+    m["intact_bonds"].push_back(static_cast<double>(response.bonds_intact));
+    m["broken_bonds"].push_back(static_cast<double>(response.bonds_broken));
+    m["sliding_fraction"].push_back(active > 0 ? static_cast<double>(response.sliding_contacts) / active : 0.0);
+    m["unbalanced_ratio"].push_back(response.unbalanced_ratio);
+    m["newton_iterations"].push_back(report.iterations);
+    m["residual_ratio"].push_back(report.residual_ratio);
+    m["tangent_method"].push_back(method);
+  }
+  if (record.status == database::job_status_done) record.path = std::move(data);
+  record.timings.finished = utc_now();
+  record.timings.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - clock_start).count();
+  return record;
+}
+
+database::JobRecord run_perturbation_job(const rve::Rve& rve, const PerturbationJob& job,
+                                         const std::string& key, const dem::QuasiStaticOptions& solver) {
+  const auto clock_start = std::chrono::steady_clock::now();
+  database::JobRecord record = started_record(rve, job, key);
+  IdentificationOptions options;
+  options.boundary = job.boundary;
+  options.delta = job.delta;
+  options.solver = solver;
+  for (int i = 0; i < 6; ++i) options.prestrain.values[dem::in_plane_components[i]] = job.prestrain[i];
+  const Identification id = identify(rve, options);
+  if (!id.converged) {
+    fail(record, id.reason.empty() ? std::string("identification did not converge") : id.reason);
+  } else {
+    database::ModuliRecord m;
+    m.boundary = to_string(id.boundary);
+    m.D = id.D;
+    m.condensed_tangent = id.D_condensed;
+    m.isotropic = id.isotropic.eringen;
+    m.engineering = id.isotropic.engineering;
+    m.G = id.isotropic.G;
+    m.l_over_R = id.isotropic.l_over_R;
+    m.fit_residual = id.isotropic.residual;
+    m.cubic = id.cubic.to_json();
+    if (all_finite(m))
+      record.moduli = std::move(m);
+    else
+      fail(record, "the isotropic fit is not an admissible law (" + id.isotropic.admissibility + ")");
+  }
+  record.timings.finished = utc_now();
+  record.timings.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - clock_start).count();
+  return record;
+}
+
+database::JobRecord run_job(const rve::Rve& rve, const JobDefinition& job, const std::string& key,
+                            const dem::QuasiStaticOptions& solver) {
+  // A job that throws (e.g. a perturbation solve of the fallback tangent that does not
+  // converge) is a failed job: the campaign goes on.
+  try {
+    if (const auto* p = std::get_if<PerturbationJob>(&job)) return run_perturbation_job(rve, *p, key, solver);
+    return run_path_job(rve, std::get<PathJob>(job), key, solver);
+  } catch (const std::exception& e) {
+    database::JobRecord record = started_record(rve, job, key);
+    fail(record, e.what());
+    record.timings.finished = record.timings.started;
+    return record;
+  }
+}
+
+}  // namespace polargrain::sampler

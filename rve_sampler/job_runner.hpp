@@ -1,0 +1,35 @@
+#pragma once
+// Runs one job of a campaign on one RVE and returns the record the database stores
+// (docs/rve_sampler.md §Jobs). Never throws for a physical failure: a solve that does not
+// converge gives status "failed" with its reason and no data (never a result); only
+// programming or input errors (an invalid law) throw.
+//
+//   database::JobRecord r = run_job(rve, job, key, solver_options);
+#include <string>
+
+#include "database/records.hpp"
+#include "dem/contact_law.hpp"
+#include "dem/quasi_static_solver.hpp"
+#include "dem/rve_state.hpp"
+#include "rve_generator/rve.hpp"
+#include "rve_sampler/job_definition.hpp"
+
+namespace polargrain::sampler {
+
+/// The dem state of an RVE: driven flags from rve.boundary, or every particle driven for
+/// the affine mode (no relaxation).
+dem::RveState make_state(const rve::Rve& rve, const dem::ContactLaw& law, Boundary boundary);
+
+/// Per increment k of the path: E_k, S_k (homogenized, consistent couple stress), the
+/// tangent at the committed state (job.tangent), and the micro state columns coordination,
+/// active_contacts, intact_bonds, broken_bonds, sliding_fraction, unbalanced_ratio,
+/// newton_iterations, residual_ratio, tangent_method (0 none, 1 condensed, 2 perturbation).
+database::JobRecord run_path_job(const rve::Rve& rve, const PathJob& job, const std::string& key,
+                                 const dem::QuasiStaticOptions& solver);
+/// identify() (identification.hpp) with the job's boundary, delta and prestrain.
+database::JobRecord run_perturbation_job(const rve::Rve& rve, const PerturbationJob& job,
+                                         const std::string& key, const dem::QuasiStaticOptions& solver);
+database::JobRecord run_job(const rve::Rve& rve, const JobDefinition& job, const std::string& key,
+                            const dem::QuasiStaticOptions& solver);
+
+}  // namespace polargrain::sampler

@@ -1,0 +1,51 @@
+// rve_sampler CAMPAIGN.json [--set KEY=VALUE]... [--threads N] [--no-progress]:
+// runs the campaign's jobs into its database and writes <database>/summary.json
+// (docs/rve_sampler.md). Under `mpirun -n P` the jobs are spread over the ranks.
+#include <CLI/CLI.hpp>
+
+#include "core/command_line.hpp"
+#include "core/config.hpp"
+#include "core/log.hpp"
+#include "rve_sampler/campaign.hpp"
+#include "rve_sampler/campaign_runner.hpp"
+#include "rve_sampler/mpi_queue.hpp"
+
+int main(int argc, char** argv) {
+  CLI::App app{"Runs RVE identification and loading-path campaigns into an RVE response database"};
+  polargrain::ConfigArguments arguments;
+  polargrain::add_config_arguments(app, arguments);
+  int threads = 0;
+  bool no_progress = false;
+  app.add_option("--threads", threads, "compute threads per rank (default: the campaign's \"threads\", else 1)")
+      ->check(CLI::Range(1, 1024));
+  app.add_flag("--no-progress", no_progress, "no progress lines");
+  try {
+    polargrain::sampler::MpiSession mpi(&argc, &argv);
+    const int status = polargrain::guarded_main("rve_sampler", app, argc, argv, [&] {
+      const auto context = mpi.context();
+      // One rank reports; the others only warn.
+      polargrain::log::set_level(context.rank == 0 ? arguments.log_level : std::string("warn"));
+      const auto document = polargrain::load_config(arguments.config_path, arguments.overrides);
+      const auto campaign = polargrain::sampler::load_campaign(document);
+      polargrain::sampler::RunOptions options;
+      options.threads = threads > 0 ? threads : campaign.threads;
+      options.progress = !no_progress && context.rank == 0;
+      const auto summary = polargrain::sampler::run_campaign(campaign, options);
+      if (context.rank == 0) {
+        polargrain::log::info("{} jobs: {} run, {} reused, {} failed in {:.3f} s; summary in {}",
+                              summary.jobs_total, summary.jobs_run, summary.jobs_reused, summary.jobs_failed,
+                              summary.wall_seconds, (campaign.database / "summary.json").string());
+        if (summary.jobs_failed > 0)
+          polargrain::log::warn("{} job(s) failed (recorded with their reasons; a rerun retries them)",
+                                summary.jobs_failed);
+      }
+      return 0;
+    });
+    // An error on one rank would leave the others waiting for it.
+    if (status != 0 && mpi.context().size > 1) mpi.abort(status);
+    return status;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "rve_sampler: error: %s\n", e.what());
+    return 1;
+  }
+}
