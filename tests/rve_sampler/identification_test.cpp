@@ -113,6 +113,49 @@ TEST(Identification, AffineLatticeCoupleModulusGrowsWithTheSquareOfTheWidth) {
   EXPECT_NEAR(gamma[1] / gamma[0], (64.0 * 10 / 9) / (16.0 * 6 / 5), 0.02 * 3.7);
 }
 
+// docs/identification.md §5: under the second-order map the couple modulus of the cohesive
+// square array grows as (W - w0)^2 with the RVE width W, relaxed and affine: sqrt(gamma) is
+// linear in n, so gamma(9) follows from gamma(5) and gamma(7). The relaxed Eringen kappa
+// (the antisymmetric shear) falls as 1/n, the affine one does not.
+TEST(Identification, CoupleModulusFollowsTheRveWidth) {
+  const nlohmann::json material = paper_rve().material;
+  for (Boundary b : {Boundary::relaxed, Boundary::affine}) {
+    double gamma[3], kappa[3];
+    const int sizes[3] = {5, 7, 9};
+    for (int k = 0; k < 3; ++k) {
+      const rve::Rve rve = rve::assemble_rve(rve::square_lattice(R, sizes[k], sizes[k]), material, {});
+      const Identification id = identify(rve, with_boundary(b));
+      ASSERT_TRUE(id.converged) << id.reason;
+      gamma[k] = id.cubic.gamma;
+      kappa[k] = id.isotropic.eringen.kappa;
+    }
+    const double predicted = std::pow(2 * std::sqrt(gamma[1]) - std::sqrt(gamma[0]), 2);
+    EXPECT_NEAR(gamma[2] / predicted, 1.0, 0.01) << to_string(b);
+    // Much faster than the width^2 ratio alone (w0 > 0): gamma(9)/gamma(5) = 4.4, 81/25 = 3.24.
+    EXPECT_GT(gamma[2] / gamma[0], 4.0) << to_string(b);
+    if (b == Boundary::relaxed) {
+      EXPECT_NEAR(kappa[2] * 9 / (kappa[0] * 5), 1.0, 0.15);
+    } else {
+      EXPECT_NEAR(kappa[2] / kappa[0], 1.0, 0.2);
+      EXPECT_GT(kappa[2], kappa[0]);
+    }
+  }
+}
+
+TEST(Identification, PaperEquation9ChangesOnlyTheCoupleStressRows) {
+  const rve::Rve rve = paper_rve();
+  IdentificationOptions o = with_boundary(Boundary::relaxed);
+  const Identification consistent = identify(rve, o);
+  o.couple_stress_form = dem::CoupleStressForm::paper_eq9;
+  const Identification eq9 = identify(rve, o);
+  ASSERT_TRUE(eq9.converged) << eq9.reason;
+  // sigma by eq 8 equals the boundary sigma at equilibrium: the first four rows agree.
+  EXPECT_LT((eq9.D.topRows<4>() - consistent.D.topRows<4>()).norm(), 1e-8 * consistent.D.topRows<4>().norm());
+  // eq 9 lacks the 1/2 X x f part of the couple stress: a smaller couple modulus.
+  EXPECT_LT(eq9.cubic.gamma, 0.5 * consistent.cubic.gamma);
+  EXPECT_GT(eq9.cubic.gamma, 0.0);
+}
+
 TEST(Identification, PrestrainedElasticStateHasTheSameTangent) {
   // The bonds are linear below their strength: D about a prestrain equals D at rest.
   const rve::Rve rve = paper_rve();
