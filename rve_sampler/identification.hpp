@@ -41,8 +41,8 @@ struct IdentificationOptions {
   double density = 2650.0;  ///< grain density [kg/m^3] (no effect on a quasi-static D)
   /// consistent: S from the boundary forms (= the consistent contact sums at equilibrium),
   /// the work conjugate of the map, so D = condensed tangent. paper_eq9: the couple stress
-  /// of eq 9 as printed, contact sums (sigma is the same; the kappa rows differ and D is
-  /// then neither symmetric nor the condensed tangent) -- to reproduce the paper.
+  /// of eq 9 as printed, contact sums (sigma is the same; the kappa rows differ, and D is
+  /// then not the condensed tangent nor symmetric in general) -- to reproduce the paper.
   dem::CoupleStressForm couple_stress_form = dem::CoupleStressForm::consistent;
   nlohmann::json to_json() const;
 };
