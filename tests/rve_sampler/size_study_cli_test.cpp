@@ -1,0 +1,93 @@
+// rve_size_study end to end: a small study (3x3 and 5x5 arrays, both modes) written to
+// JSON and read back by Python's json module (a reader other than ours), checked against
+// the in-process identification; a bad key exits non-zero with one line naming it.
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <unistd.h>
+
+namespace {
+
+namespace fs = std::filesystem;
+
+const fs::path executable = fs::path(POLARGRAIN_BINARY_DIR) / "bin" / "rve_size_study";
+
+/// Runs the shell command made of `parts`, each path quoted by the caller.
+/// (ostringstream: GCC 12 gives a false -Wrestrict on chains of string +.)
+template <typename... Parts>
+int run(const Parts&... parts) {
+  std::ostringstream command;
+  (command << ... << parts);
+  const int status = std::system(command.str().c_str());
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+std::string quoted(const fs::path& p) {
+  std::ostringstream s;
+  s << '\'' << p.string() << '\'';
+  return s.str();
+}
+
+std::string read(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+struct StudyDirectory {
+  fs::path dir = fs::temp_directory_path() / ("polargrain_size_study_" + std::to_string(::getpid()));
+  StudyDirectory() {
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+    std::ofstream(dir / "study.json") << R"({"output": "out.json", "boundaries": ["relaxed", "affine"],
+      "lattice": {"config": ")" << POLARGRAIN_SOURCE_DIR << R"(/configs/rve/cubic_5x5.json", "sizes": [3, 5]}})";
+  }
+  StudyDirectory(const StudyDirectory&) = delete;
+  StudyDirectory& operator=(const StudyDirectory&) = delete;
+  ~StudyDirectory() { fs::remove_all(dir); }
+};
+
+TEST(SizeStudyCli, WritesRowsThatPythonReads) {
+  StudyDirectory d;
+  ASSERT_EQ(run(quoted(executable), " ", quoted(d.dir / "study.json"), " --set output=", quoted(d.dir / "out.json"),
+                " --log-level warn > ", quoted(d.dir / "table.txt")),
+            0);
+  // Python checks the structure and the physics of the 5x5 rows: affine N = 0.3628, relaxed
+  // N = 0.2109 (docs/identification.md §4), D symmetric, gamma grows from n = 3 to 5.
+  const std::string script = R"(
+import json, sys
+rows = json.load(open(sys.argv[1]))['rows']
+assert len(rows) == 4, len(rows)
+by = {(r['rve'], r['boundary']): r for r in rows}
+assert all(r['converged'] for r in rows)
+assert abs(by[('lattice_5x5', 'affine')]['isotropic']['N'] - 0.3628) < 1e-3
+assert abs(by[('lattice_5x5', 'relaxed')]['isotropic']['N'] - 0.2109) < 1e-3
+D = by[('lattice_5x5', 'relaxed')]['D']
+assert max(abs(D[i][j] - D[j][i]) for i in range(6) for j in range(6)) < 1e-6 * D[0][0]
+assert by[('lattice_5x5', 'relaxed')]['cubic']['gamma'] > 2 * by[('lattice_3x3', 'relaxed')]['cubic']['gamma']
+assert by[('lattice_3x3', 'affine')]['n_particles'] == 9
+)";
+  std::ofstream(d.dir / "check.py") << script;
+  EXPECT_EQ(run("/usr/bin/python3 ", quoted(d.dir / "check.py"), " ", quoted(d.dir / "out.json")), 0);
+  EXPECT_NE(read(d.dir / "table.txt").find("lattice_5x5"), std::string::npos);
+}
+
+TEST(SizeStudyCli, BadKeyIsOneLineNamingIt) {
+  StudyDirectory d;
+  const fs::path err = d.dir / "err.txt";
+  EXPECT_EQ(run(quoted(executable), " ", quoted(d.dir / "study.json"), " --set boundaries='[\"periodic\"]' 2> ",
+                quoted(err), " > /dev/null"),
+            1);
+  const std::string text = read(err);
+  EXPECT_NE(text.find("boundaries"), std::string::npos) << text;
+  EXPECT_NE(text.find("periodic"), std::string::npos) << text;
+  EXPECT_EQ(text.find('\n'), text.size() - 1) << text;
+  EXPECT_FALSE(fs::exists(d.dir / "out.json"));
+}
+
+}  // namespace
