@@ -54,20 +54,39 @@ std::vector<rve::Rve> rves_of_entry(const ConfigNode& entry, const std::filesyst
   return rve::generate_rves(ConfigDocument(name, config)).rves;
 }
 
+struct SolvedSpec {
+  JobSpec spec;
+  dem::QuasiStaticOptions solver;
+};
+
+// A job's own "quasi_static" keys over the campaign's options.
+SolvedSpec solved_spec(const ConfigNode& node, const dem::QuasiStaticOptions& campaign_solver) {
+  SolvedSpec s{read_job_spec(node), campaign_solver};
+  if (const auto own = node.optional_child("quasi_static")) {
+    nlohmann::json merged = dem::to_json(campaign_solver);
+    for (const std::string& key : own->keys()) merged[key] = own->json().at(key);
+    const ConfigDocument doc(node.file() + ": " + node.path_of("quasi_static"), merged);
+    s.solver = dem::read_quasi_static_options(doc.root());
+    doc.root().require_all_read();
+    node.raw("quasi_static");
+  }
+  return s;
+}
+
 // One job entry, or its sweep variants, as specs.
-std::vector<JobSpec> specs_of_entry(const ConfigNode& entry) {
-  if (!entry.has("sweep")) return {read_job_spec(entry)};
+std::vector<SolvedSpec> specs_of_entry(const ConfigNode& entry, const dem::QuasiStaticOptions& solver) {
+  if (!entry.has("sweep")) return {solved_spec(entry, solver)};
   nlohmann::json base = entry.raw_self();
   const nlohmann::json sweep = base["sweep"];
   base.erase("sweep");
-  std::vector<JobSpec> specs;
+  std::vector<SolvedSpec> specs;
   for (const SweepVariant& v : sweep_variants(base, sweep, entry.file() + ": " + entry.path_of("sweep"))) {
     // Each variant is its own document, named by the entry and its assignments.
     std::string where = entry.path_of("sweep");
     where.resize(where.size() - std::string(".sweep").size());
     const ConfigDocument variant(entry.file() + " [" + where + " " + v.label + "]", v.config);
     const ConfigNode root = variant.root();
-    specs.push_back(read_job_spec(root));
+    specs.push_back(solved_spec(root, solver));
     root.require_all_read();
   }
   return specs;
@@ -87,11 +106,11 @@ Campaign load_campaign(const ConfigDocument& document) {
   c.threads = static_cast<int>(root.integer_or("threads", 1, NumberRange{.at_least = 1, .at_most = 1024}));
   if (const auto solver = root.optional_child("quasi_static")) c.solver = dem::read_quasi_static_options(*solver);
 
-  std::vector<JobSpec> specs;
+  std::vector<SolvedSpec> specs;
   const auto jobs = root.array("jobs");
   if (jobs.empty()) root.fail("jobs", "must list at least one job");
   for (const ConfigNode& entry : jobs)
-    for (JobSpec& spec : specs_of_entry(entry)) specs.push_back(std::move(spec));
+    for (SolvedSpec& spec : specs_of_entry(entry, c.solver)) specs.push_back(std::move(spec));
 
   const auto entries = root.array("rves");
   if (entries.empty()) root.fail("rves", "must list at least one RVE source");
@@ -103,10 +122,10 @@ Campaign load_campaign(const ConfigDocument& document) {
 
   std::set<std::string> job_keys;
   for (std::size_t i = 0; i < c.rves.size(); ++i)
-    for (const JobSpec& spec : specs)
-      for (JobDefinition& job : expand(spec, c.rves[i])) {
-        std::string key = job_key(c.rves[i].key, job, c.solver);
-        if (job_keys.insert(key).second) c.jobs.push_back({i, std::move(job), std::move(key)});
+    for (const SolvedSpec& s : specs)
+      for (JobDefinition& job : expand(s.spec, c.rves[i])) {
+        std::string key = job_key(c.rves[i].key, job, s.solver);
+        if (job_keys.insert(key).second) c.jobs.push_back({i, std::move(job), std::move(key), s.solver});
       }
   return c;
 }

@@ -7,7 +7,7 @@
 // Keys: database (directory), rves (list of {"file": PATH} | {"generator": PATH or object,
 // "overrides": {dotted.key: value}}), jobs (list of job entries, each optionally with
 // "sweep": {dotted.key: [values]} over its own keys), quasi_static (dem solver options),
-// threads, name. Relative paths are taken from the campaign file's folder. Every job entry
+// threads, name. A job entry may carry its own "quasi_static" keys (over the campaign's). Relative paths are taken from the campaign file's folder. Every job entry
 // applies to every RVE; a job written twice (same key) runs once.
 #include <filesystem>
 #include <nlohmann/json.hpp>
@@ -25,6 +25,7 @@ struct CampaignJob {
   std::size_t rve = 0;  ///< index into Campaign::rves
   JobDefinition definition;
   std::string key;
+  dem::QuasiStaticOptions solver;  ///< the campaign's, with the job's own "quasi_static" keys
 };
 
 struct Campaign {

@@ -102,7 +102,7 @@ class Writer {
 
 database::JobRecord run_one(const Campaign& c, std::size_t index) {
   const CampaignJob& job = c.jobs[index];
-  return run_job(c.rves[job.rve], job.definition, job.key, c.solver);
+  return run_job(c.rves[job.rve], job.definition, job.key, job.solver);
 }
 
 }  // namespace

@@ -1,0 +1,149 @@
+// rve_sampler end to end: the example campaigns run; a rerun runs zero jobs; two campaigns
+// that share jobs share their results; a job that does not converge is recorded failed and
+// the campaign goes on; bad input is one line and exit status 1. The catalog is read with
+// Python's sqlite3 (a reader other than our code) where it matters.
+#include <gtest/gtest.h>
+
+#include "cli_support.hpp"
+#include "database/database.hpp"
+
+namespace polargrain::sampler {
+namespace {
+
+using namespace testing;
+
+const std::string identify = quoted((campaign_dir / "identify_cubic_5x5.json").string());
+
+std::string python_sql(const fs::path& database, const std::string& query) {
+  const fs::path script = database.parent_path() / "query.py";
+  write_file(script, "import sqlite3, sys\nc = sqlite3.connect('file:' + sys.argv[1] + '?mode=ro', uri=True)\n"
+                     "for row in c.execute(sys.argv[2]): print('|'.join(str(v) for v in row))\n");
+  return run_shell(database.parent_path(), "/usr/bin/python3 " + quoted(script.string()) + " " +
+                                               quoted((database / "catalog.sqlite").string()) + " " + quoted(query))
+      .output;
+}
+
+TEST(CampaignCli, IdentifyCubicRunsBothBoundariesAndARerunRunsNothing) {
+  const fs::path dir = fresh_directory("identify");
+  const fs::path db = dir / "db";
+  const Result first = run_sampler(dir, identify + " --set database=" + quoted(db.string()));
+  ASSERT_EQ(first.status, 0) << first.errors;
+  const auto summary = summary_of(db);
+  EXPECT_EQ(summary["jobs_total"], 2);
+  EXPECT_EQ(summary["jobs_run"], 2);
+  EXPECT_EQ(summary["jobs_reused"], 0);
+  EXPECT_EQ(summary["jobs_failed"], 0);
+  EXPECT_EQ(summary["kinds"]["perturbation"]["run"], 2);
+  EXPECT_GT(summary["wall_seconds"].get<double>(), 0.0);
+  EXPECT_EQ(python_sql(db, "select kind, status, count(*) from jobs group by kind, status"), "perturbation|done|2\n");
+
+  // The paper's RVE through the whole pipeline: the affine (no relaxation) N is Table 1's.
+  database::Database read(db, database::Database::Mode::read_only);
+  const auto rves = read.list_rves();
+  ASSERT_EQ(rves.size(), 1u);
+  EXPECT_EQ(rves[0].n_particles, 25);
+  const auto affine = read.moduli(rves[0].key, "affine");
+  EXPECT_NEAR(affine.engineering.N, 0.363, 0.002);
+  const auto relaxed = read.moduli(rves[0].key, "relaxed");
+  EXPECT_LT(relaxed.engineering.N, affine.engineering.N);
+
+  const Result again = run_sampler(dir, identify + " --set database=" + quoted(db.string()));
+  ASSERT_EQ(again.status, 0) << again.errors;
+  EXPECT_EQ(summary_of(db)["jobs_run"], 0);
+  EXPECT_EQ(summary_of(db)["jobs_reused"], 2);
+  EXPECT_EQ(python_sql(db, "select count(*) from jobs"), "2\n");
+  EXPECT_EQ(run_rvedb(dir, "verify --db " + quoted(db.string())).status, 0);
+  fs::remove_all(dir);
+}
+
+TEST(CampaignCli, TwoCampaignsSharingJobsShareResults) {
+  const fs::path dir = fresh_directory("share");
+  const fs::path db = dir / "db";
+  const std::string rve = R"({"generator": {"packing": {"type": "square_lattice", "radius": 0.05, "count": [4, 4]},
+      "material": {"law": "cohesive_bond", "kn": 4e9, "ks": 4e8, "tensile_strength": 1e9, "shear_cohesion": 1e9, "friction": 0.5}}})";
+  write_file(dir / "a.json", R"({"database": "db", "rves": [)" + rve + R"(],
+      "jobs": [{"type": "perturbation", "sweep": {"delta": [1e-6, 2e-6, 4e-6]}}]})");
+  // The same RVE spelled with integers and a default written out, the same jobs spelled
+  // differently (one of them), plus one new job.
+  write_file(dir / "b.json", R"({"database": "db", "rves": [{"generator": {"packing": {"type": "square_lattice", "radius": 0.05, "count": [4, 4]},
+      "material": {"friction": 0.5, "law": "cohesive_bond", "kn": 4000000000, "ks": 400000000, "kr": 0,
+                   "tensile_strength": 1000000000, "shear_cohesion": 1000000000}}}],
+      "jobs": [{"type": "perturbation", "delta": 0.000002, "boundary": "relaxed", "prestrain": [0, 0, 0, 0, 0, 0]},
+               {"type": "perturbation", "boundary": "affine"}]})");
+  ASSERT_EQ(run_sampler(dir, "a.json").status, 0);
+  EXPECT_EQ(summary_of(db)["jobs_run"], 3);
+  const Result b = run_sampler(dir, "b.json");
+  ASSERT_EQ(b.status, 0) << b.errors;
+  EXPECT_EQ(summary_of(db)["jobs_total"], 2);
+  EXPECT_EQ(summary_of(db)["jobs_reused"], 1);
+  EXPECT_EQ(summary_of(db)["jobs_run"], 1);
+  EXPECT_EQ(python_sql(db, "select count(*) from rves"), "1\n");
+  EXPECT_EQ(python_sql(db, "select count(*) from jobs"), "4\n");
+  EXPECT_EQ(python_sql(db, "select count(*) from campaigns"), "2\n");
+  fs::remove_all(dir);
+}
+
+TEST(CampaignCli, AJobThatDoesNotConvergeIsRecordedFailedAndTheCampaignGoesOn) {
+  const fs::path dir = fresh_directory("failed");
+  // A tolerance below round-off cannot be met: the path job's solve does not converge.
+  write_file(dir / "c.json", R"({"database": "db",
+      "rves": [{"generator": {"packing": {"type": "square_lattice", "radius": 0.05, "count": [5, 5]},
+        "material": {"law": "cohesive_bond", "interaction_radius_factor": 1.5, "kn": 4e9, "ks": 4e8,
+                     "tensile_strength": 1e5, "shear_cohesion": 1e5, "friction": 0.5}}}],
+      "jobs": [{"type": "paths", "directions": [[1, 0, 0, 0, 0, 0]], "amplitude": 1e-3, "increments": 2,
+                "quasi_static": {"tolerance": 1e-30, "max_iterations": 3}},
+               {"type": "perturbation"}]})");
+  const Result r = run_sampler(dir, "c.json");
+  EXPECT_EQ(r.status, 0) << r.errors;  // job failures are data, not a campaign error
+  const auto summary = summary_of(dir / "db");
+  EXPECT_EQ(summary["jobs_run"], 2);
+  EXPECT_EQ(summary["jobs_failed"], 1);
+  EXPECT_EQ(summary["kinds"]["paths"]["failed"], 1);
+  const std::string rows = python_sql(dir / "db", "select kind, status, failure_reason from jobs order by kind");
+  EXPECT_NE(rows.find("paths|failed|increment 1/2"), std::string::npos) << rows;
+  EXPECT_NE(rows.find("did not converge"), std::string::npos) << rows;
+  EXPECT_NE(rows.find("perturbation|done|"), std::string::npos) << rows;
+  EXPECT_EQ(run_rvedb(dir, "verify --db db").status, 0);
+  fs::remove_all(dir);
+}
+
+TEST(CampaignCli, PathsRandom400ConfigRunsReduced) {
+  const fs::path dir = fresh_directory("paths400");
+  const Result r = run_sampler(dir, quoted((campaign_dir / "paths_random_400.json").string()) +
+                                        " --set database=" + quoted((dir / "db").string()) +
+                                        " --set jobs.0.n_directions=2 --set jobs.0.increments=4 --set jobs.0.cycles=0");
+  ASSERT_EQ(r.status, 0) << r.errors;
+  const auto summary = summary_of(dir / "db");
+  EXPECT_EQ(summary["jobs_total"], 2);
+  EXPECT_EQ(summary["jobs_run"], 2);
+  EXPECT_EQ(summary["threads"], 2);
+  // 4 increments per path; E, S and the tangent per row, read by h5py.
+  write_file(dir / "rows.py", "import h5py, sys\nf = h5py.File(sys.argv[1], 'r')\n"
+                              "for k in sorted(f['jobs']):\n  g = f['jobs'][k]\n  print(g['E'].shape[0], g['S'].shape[1], g['D'].shape)\n");
+  const Result rows = run_shell(dir, "/usr/bin/python3 rows.py db/responses.h5");
+  EXPECT_EQ(rows.output, "4 7 (4, 7, 7)\n4 7 (4, 7, 7)\n") << rows.errors;
+  fs::remove_all(dir);
+}
+
+TEST(CampaignCli, BadInputIsOneLineAndExitStatusOne) {
+  const fs::path dir = fresh_directory("bad");
+  const std::map<std::string, std::string> cases{
+      {identify + " --set jobs.0.colour=1", "identify_cubic_5x5.json: jobs[0].colour: unknown key"},
+      {identify + " --set jobs.0.delta=-1", "identify_cubic_5x5.json: jobs[0].delta: must be > 0, got -1"},
+      {identify + R"( --set 'rves=[{"file": "missing.h5"}]')", "identify_cubic_5x5.json: rves[0].file: no such file"},
+      {identify + " --set database=", "identify_cubic_5x5.json: database: must name the database directory"},
+      {identify + " --set rves.0.generator.packing.count=0",
+       "identify_cubic_5x5.json: --set rves.0.generator.packing.count: cannot set a key inside a string"},
+  };
+  for (const auto& [arguments, message] : cases) {
+    const Result r = run_sampler(dir, arguments);
+    EXPECT_EQ(r.status, 1) << arguments;
+    EXPECT_NE(r.errors.find(message), std::string::npos) << arguments << "\n" << r.errors;
+    EXPECT_EQ(std::count(r.errors.begin(), r.errors.end(), '\n'), 1) << r.errors;
+  }
+  EXPECT_FALSE(fs::exists(dir / "db"));
+  fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace polargrain::sampler

@@ -1,0 +1,124 @@
+// Path and perturbation jobs (rve_sampler/job_runner.hpp) against independent values: in the
+// intact-bond (linear) regime S_k = D E_k with D the condensed tangent of the reference
+// state, the recorded tangents are that D, and a closed cycle returns to S = 0; with weak
+// bonds the bonds break along the path and the secant softens; a solve that does not
+// converge is a failed job with its reason and no data.
+#include <gtest/gtest.h>
+
+#include "dem/contact_law_registry.hpp"
+#include "dem/elastic_tangent.hpp"
+#include "rve_generator/assemble.hpp"
+#include "rve_generator/lattice.hpp"
+#include "rve_sampler/job_runner.hpp"
+
+namespace polargrain::sampler {
+namespace {
+
+constexpr double R = 0.05;
+
+rve::Rve bonded_lattice(double strength) {
+  return rve::assemble_rve(rve::square_lattice(R, 5, 5),
+                           {{"law", "cohesive_bond"}, {"interaction_radius_factor", 1.5}, {"kn", 4e9},
+                            {"ks", 4e8}, {"kr", 1e5}, {"tensile_strength", strength},
+                            {"shear_cohesion", strength}, {"friction", 0.5}},
+                           {});
+}
+
+dem::Matrix6 reference_tangent(const rve::Rve& rve, Boundary boundary) {
+  const auto law = dem::make_contact_law(rve.material, "test");
+  return dem::condensed_tangent(make_state(rve, *law, boundary), *law);
+}
+
+dem::Vector6 in_plane(const Eigen::Matrix<double, 1, 7>& row) {
+  dem::Vector6 v;
+  for (int i = 0; i < 6; ++i) v[i] = row[dem::in_plane_components[i]];
+  return v;
+}
+
+PathJob path(double amplitude, int increments, int cycles) {
+  PathJob job;
+  job.direction << 0.3, -0.5, 0.4, 0.2, 0.6, -0.3;
+  job.direction.normalize();
+  job.amplitude = amplitude;
+  job.length = R;
+  job.increments = increments;
+  job.cycles = cycles;
+  return job;
+}
+
+TEST(PathJobRun, LinearRegimeFollowsTheReferenceTangentAndClosesTheCycle) {
+  const rve::Rve rve = bonded_lattice(1e12);
+  for (Boundary boundary : {Boundary::relaxed, Boundary::affine}) {
+    PathJob job = path(1e-4, 3, 1);
+    job.boundary = boundary;
+    const auto record = run_path_job(rve, job, "k", {});
+    ASSERT_EQ(record.status, "done") << record.failure_reason;
+    ASSERT_TRUE(record.path.has_value());
+    const auto& data = *record.path;
+    ASSERT_EQ(data.size(), 12u);
+    ASSERT_EQ(data.tangent.size(), 12u);
+    const dem::Matrix6 D = reference_tangent(rve, boundary);
+    double max_stress = 0.0;
+    for (std::size_t k = 0; k < data.size(); ++k) {
+      const auto r = static_cast<Eigen::Index>(k);
+      const dem::Vector6 E = in_plane(data.E.row(r)), S = in_plane(data.S.row(r));
+      EXPECT_DOUBLE_EQ(data.E(r, 2), 0.0);
+      const dem::Vector6 expected = D * E;
+      max_stress = std::max(max_stress, expected.cwiseAbs().maxCoeff());
+      for (int i = 0; i < 6; ++i) EXPECT_NEAR(S[i], expected[i], 1e-8 * 4e9 * 1e-4 * (i >= 4 ? R : 1.0)) << k << " " << i;
+      EXPECT_NEAR((dem::to_matrix7(D) - data.tangent[k]).cwiseAbs().maxCoeff(), 0.0, 1e-6 * D.cwiseAbs().maxCoeff());
+      EXPECT_EQ(data.micro_state.at("broken_bonds")[k], 0.0);
+      EXPECT_EQ(data.micro_state.at("intact_bonds")[k], 72.0);  // 40 neighbour + 32 diagonal bonds
+    }
+    // After 0 -> +A -> -A -> 0 an elastic RVE is back at rest.
+    const dem::Vector6 last = in_plane(data.S.row(11));
+    EXPECT_LT(last.cwiseAbs().maxCoeff(), 1e-9 * max_stress);
+    EXPECT_EQ(in_plane(data.E.row(11)).cwiseAbs().maxCoeff(), 0.0);
+  }
+}
+
+TEST(PathJobRun, WeakBondsBreakAndTheSecantSoftens) {
+  // Bond tension at gamma11 = 1e-3: about kn x 1e-3 x 2R = 4e5 N/m; strength 1e5 breaks them.
+  const rve::Rve rve = bonded_lattice(1e5);
+  PathJob job = path(1e-3, 10, 0);
+  job.direction << 1, 0, 0, 0, 0, 0;
+  const auto record = run_path_job(rve, job, "k", {});
+  ASSERT_EQ(record.status, "done") << record.failure_reason;
+  const auto& broken = record.path->micro_state.at("broken_bonds");
+  for (std::size_t k = 1; k < broken.size(); ++k) EXPECT_GE(broken[k], broken[k - 1]);
+  EXPECT_GT(broken.back(), 0.0);
+  const dem::Matrix6 D = reference_tangent(rve, Boundary::relaxed);
+  const double secant = record.path->S(9, 0) / record.path->E(9, 0);
+  EXPECT_LT(secant, 0.9 * D(0, 0));
+}
+
+TEST(PathJobRun, NonConvergenceIsAFailedJobWithItsReason) {
+  const rve::Rve rve = bonded_lattice(1e5);
+  PathJob job = path(1e-3, 2, 0);
+  job.direction << 1, 0, 0, 0, 0, 0;
+  // A tolerance below round-off cannot be met.
+  dem::QuasiStaticOptions one_iteration;
+  one_iteration.tolerance = 1e-30;
+  one_iteration.max_iterations = 3;
+  const auto record = run_path_job(rve, job, "k", one_iteration);
+  EXPECT_EQ(record.status, "failed");
+  EXPECT_NE(record.failure_reason.find("did not converge"), std::string::npos) << record.failure_reason;
+  EXPECT_FALSE(record.path.has_value());
+}
+
+TEST(PerturbationJobRun, StoresTheIdentifiedTangentAndFits) {
+  const rve::Rve rve = bonded_lattice(1e12);
+  PerturbationJob job;
+  job.boundary = Boundary::affine;
+  const auto record = run_perturbation_job(rve, job, "k", {});
+  ASSERT_EQ(record.status, "done") << record.failure_reason;
+  ASSERT_TRUE(record.moduli.has_value());
+  const dem::Matrix6 D = reference_tangent(rve, Boundary::affine);
+  EXPECT_LT((record.moduli->D - D).cwiseAbs().maxCoeff(), 1e-8 * D.cwiseAbs().maxCoeff());
+  EXPECT_EQ(record.moduli->boundary, "affine");
+  EXPECT_EQ(record.definition["type"], "perturbation");
+  EXPECT_GT(record.moduli->G, 0.0);
+}
+
+}  // namespace
+}  // namespace polargrain::sampler
