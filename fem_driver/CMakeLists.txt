@@ -6,11 +6,13 @@ add_library(polargrain_fem_driver
   fem_run.cpp
   field_output.cpp
   gmsh_reader.cpp
+  json_file.cpp
   linear_solver.cpp
   mesh.cpp
   mesh_generators.cpp
   micropolar_elastic_model.cpp
   model_registry.cpp
+  probes.cpp
   quad4.cpp
   results_file.cpp
   static_solver.cpp

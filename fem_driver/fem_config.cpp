@@ -81,6 +81,8 @@ NodalComponent parse_component(const ConfigNode& node, const std::string& key) {
 
 FemConfig parse_fem_config(const ConfigDocument& doc) {
   const ConfigNode root = doc.root();
+  if (root.has("compare"))
+    root.fail_here("this config lists modes to compare (key `compare`): run `fem_driver compare " + doc.file() + "`");
   FemConfig c;
   c.material = parse_material(root.child("material"));
   c.mesh = parse_mesh(root.child("mesh"));
@@ -124,6 +126,7 @@ FemConfig parse_fem_config(const ConfigDocument& doc) {
   if (c.output.dir.empty()) out.fail("dir", "must not be empty");
   c.output.vtu = out.boolean_or("vtu", c.output.vtu);
   c.output.hdf5 = out.boolean_or("hdf5", c.output.hdf5);
+  c.probes = parse_probe_specs(root);
   root.require_all_read();
   return c;
 }

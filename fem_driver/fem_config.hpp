@@ -12,6 +12,7 @@
 #include "core/micropolar_constants.hpp"
 #include "fem_driver/boundary_conditions.hpp"
 #include "fem_driver/mesh_generators.hpp"
+#include "fem_driver/probes.hpp"
 #include "fem_driver/static_solver.hpp"
 
 namespace polargrain::fem {
@@ -60,6 +61,8 @@ struct FemConfig {
   SolverOptions solver;
   int threads = 0;  ///< OpenMP threads of the model's updates (solver.threads); 0 = default
   OutputConfig output;
+  /// The `probes` list, or std::nullopt for the default set (probes.hpp).
+  std::optional<std::vector<ProbeSpec>> probes;
 };
 
 /// Reads and validates the whole document (unknown keys are errors naming key and file).

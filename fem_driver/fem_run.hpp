@@ -1,22 +1,32 @@
 #pragma once
-// One fem_driver run from a configuration: mesh, model, load steps, outputs
+// One fem_driver run from a configuration: mesh, model, load steps, probes, outputs
 // (summary.json, VTU + PVD per step, results.h5) in <output.dir>.
 #include <nlohmann/json.hpp>
-#include <optional>
+#include <vector>
 
 #include "core/config.hpp"
+#include "fem_driver/field_output.hpp"
 #include "fem_driver/mesh.hpp"
 
 namespace polargrain::fem {
 
-/// The node at the hole on the y axis, (0, r): the node of boundary `hole` with the
-/// smallest |x|, required to be on x = 0 (to 1e-9 of the mesh size). Empty when the mesh
-/// has no `hole` boundary or no hole node on the axis.
-std::optional<int> hole_point_node(const Mesh& mesh);
+/// A finished run: what summary.json holds and the fields of the last converged step
+/// (what a comparison of modes needs).
+struct RunResult {
+  nlohmann::json summary;
+  Mesh mesh;
+  StepFields last;                   ///< empty (step 0) when no step converged
+  std::vector<double> gauss_weights; ///< w det J of every Gauss point [m^2]
+  bool converged() const { return summary.value("converged", false); }
+};
 
-/// Runs the configured problem, writes the outputs and returns summary.json's content.
-/// Throws polargrain::Error on bad input or when a step does not converge (after writing
-/// the summary with "converged": false).
+/// Runs the configured problem and writes its outputs. A step that does not converge is
+/// not an exception here: the result (and summary.json) say converged = false with the
+/// reason in "failure". Throws polargrain::Error on bad input.
+RunResult run_problem(const ConfigDocument& doc);
+
+/// run_problem for the CLI: returns summary.json's content and throws polargrain::Error
+/// (after writing the summary with "converged": false) when a step does not converge.
 nlohmann::json run_fem(const ConfigDocument& doc);
 
 }  // namespace polargrain::fem

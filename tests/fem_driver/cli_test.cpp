@@ -95,7 +95,7 @@ TEST(FemDriverCli, BadInputGivesOneLineAndNonZeroExit) {
   const std::vector<Case> cases = {
       {config + out + " --set mesh.n_radiall=3", "hole_elastic.json: mesh.n_radiall: unknown key"},
       {config + out + " --set material.mu=NaN", "hole_elastic.json: material.mu"},
-      {config + out + " --set material.model=dem", "'dem' is not available yet"},
+      {config + out + " --set material.model=plastic", "hole_elastic.json: material.model"},
       {config + out + " --set boundary_conditions.outer={\\\"u1\\\":0}", "unknown boundary 'outer'"},
       {config + out + " --set mesh={\\\"generator\\\":\\\"gmsh\\\",\\\"file\\\":\\\"" +
            (source / "tests/fem_driver/data/inverted_quad.msh").string() + "\\\"}",

@@ -57,13 +57,11 @@ TEST(FemConfig, EngineeringConstantsGiveTheSameEringenSet) {
   EXPECT_NEAR(c.material.eringen.mu, 1.916e9, 0.002e9);
 }
 
-TEST(FemConfig, ModesThatDoNotExistYetAreRefused) {
-  for (const char* mode : {"dem", "database"}) {
-    const std::string m = error_of({std::string("material.model=") + mode});
-    EXPECT_EQ(m, std::string("test.json: material.model: '") + mode +
-                     "' is not available yet (only micropolar_elastic is implemented)");
-  }
-  EXPECT_NE(error_of({"material.model=plastic"}).find("material.model"), std::string::npos);
+TEST(FemConfig, UnknownModelsAreRefused) {
+  // Every mode of DESIGN.md §7 is registered now (micropolar_elastic, dem, database); a name
+  // outside the registry lists them.
+  EXPECT_EQ(error_of({"material.model=plastic"}),
+            "test.json: material.model: unknown value \"plastic\" (expected one of: micropolar_elastic, dem, database)");
 }
 
 TEST(FemConfig, BadInputNamesKeyAndFile) {

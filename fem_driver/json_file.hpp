@@ -1,0 +1,12 @@
+#pragma once
+// Writing a JSON output file so that a reader never sees half of it: written to
+// PATH.tmp, then renamed over PATH.
+#include <filesystem>
+#include <nlohmann/json.hpp>
+
+namespace polargrain::fem {
+
+/// Throws polargrain::Error naming the path when it cannot be written.
+void write_json_file(const std::filesystem::path& path, const nlohmann::json& content);
+
+}  // namespace polargrain::fem
