@@ -7,6 +7,7 @@
 #include <chrono>
 #include <ctime>
 #include <set>
+#include <utility>
 
 #include "core/error.hpp"
 #include "core/hdf5_file.hpp"
@@ -88,6 +89,7 @@ struct Database::Impl {
   bool index_dirty = false;
   std::chrono::steady_clock::time_point last_index{};
   std::uint64_t temporary_counter = 0;
+  GcReport recovery;  // what the writer's open removed; reported by the first gc()
 
   [[noreturn]] void fail(const std::string& what) const { throw Error(context + ": " + what); }
 
@@ -295,9 +297,9 @@ Database::Database(const fs::path& directory, Mode mode, OpenOptions options)
     fs::create_directories(directory / "shards" / "jobs");
     fs::create_directories(directory / "shards" / "rves");
     // Recovery after a kill: temporary and uncommitted shards go, the index is rebuilt.
-    const auto report = d.collect(false);
-    if (!report.removed.empty())
-      log::info("{}: removed {} leftover file(s) of an interrupted writer", d.context, report.removed.size());
+    d.recovery = d.collect(false);
+    if (!d.recovery.removed.empty())
+      log::info("{}: removed {} leftover file(s) of an interrupted writer", d.context, d.recovery.removed.size());
   }
 }
 
@@ -705,7 +707,11 @@ VerifyReport Database::verify() const {
 
 GcReport Database::gc() {
   impl_->require_writer("gc");
-  return impl_->collect(true);
+  GcReport report = std::exchange(impl_->recovery, {});
+  const GcReport now = impl_->collect(true);
+  report.removed.insert(report.removed.end(), now.removed.begin(), now.removed.end());
+  report.index_rebuilt = true;
+  return report;
 }
 
 }  // namespace polargrain::database

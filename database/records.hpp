@@ -43,7 +43,15 @@ struct ModuliRecord {
   double l_over_R = 0.0;            ///< l / mean grain radius
   double fit_residual = 0.0;        ///< relative residual of the isotropic fit (anisotropy)
   nlohmann::json cubic = nlohmann::json::object();  ///< cubic-fit constants (names -> values)
-  bool operator==(const ModuliRecord&) const = default;
+  /// Exact equality of every field (core's constants structs have no operator==).
+  bool operator==(const ModuliRecord& o) const {
+    return boundary == o.boundary && D == o.D && condensed_tangent == o.condensed_tangent &&
+           isotropic.lambda == o.isotropic.lambda && isotropic.mu == o.isotropic.mu &&
+           isotropic.kappa == o.isotropic.kappa && isotropic.gamma == o.isotropic.gamma &&
+           engineering.E == o.engineering.E && engineering.nu == o.engineering.nu &&
+           engineering.N == o.engineering.N && engineering.l == o.engineering.l && G == o.G &&
+           l_over_R == o.l_over_R && fit_residual == o.fit_residual && cubic == o.cubic;
+  }
 };
 
 /// Per-increment data of one path job.

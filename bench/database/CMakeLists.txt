@@ -1,0 +1,3 @@
+polargrain_add_benchmark(database_bench
+  SOURCES database_bench.cpp
+  LIBRARIES polargrain::database)

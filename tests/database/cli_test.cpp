@@ -1,0 +1,229 @@
+// rvedb end to end (build/bin/rvedb), the failure modes that must leave everything as it
+// was, and the worked h5py / sqlite3 example of docs/database.md run against a database
+// written here -- the doc's code blocks themselves are extracted and executed.
+#include <gtest/gtest.h>
+// GCC 12 reports a false -Wrestrict inside libstdc++ for chains of std::string + (GCC bug
+// 105329); the command lines below are such chains.
+#pragma GCC diagnostic ignored "-Wrestrict"
+
+#include <fmt/format.h>
+
+#include "core/hdf5_file.hpp"
+#include "rve_generator/rve_file.hpp"
+#include "test_support.hpp"
+
+namespace polargrain::database {
+namespace {
+
+using namespace testing;
+using nlohmann::json;
+
+struct Fixture {
+  fs::path dir;
+  rve::Rve a, b;
+};
+
+Fixture make_database(const std::string& name) {
+  Fixture f{scratch(name), cubic_rve(5), cubic_rve(3)};
+  Database db(f.dir, Database::Mode::write);
+  db.store_rve(f.a);
+  db.store_rve(f.b);
+  db.store_jobs(std::vector<JobRecord>{perturbation_job(1, f.a.key, boundary_relaxed),
+                                       perturbation_job(2, f.a.key, boundary_affine),
+                                       path_job(3, f.a.key, 6)});
+  JobRecord failed = path_job(4, f.b.key, 2);
+  failed.status = job_status_failed;
+  failed.failure_reason = "did not converge, increment 2";
+  failed.path.reset();
+  db.store_job(failed);
+  return f;
+}
+
+/// One line on stderr, exit status 1.
+void expect_one_line_error(const CommandResult& r, const std::string& fragment) {
+  EXPECT_EQ(r.status, 1) << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  EXPECT_NE(r.err.find(fragment), std::string::npos) << r.err;
+}
+
+std::string db_arg(const fs::path& dir) { return "--db '" + dir.string() + "'"; }
+
+TEST(Rvedb, ListShowModuliExportVerify) {
+  const auto f = make_database("cli");
+  const auto capture = f.dir.parent_path() / "cli_capture";
+
+  auto r = rvedb("list " + db_arg(f.dir) + " --json", capture);
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto list = json::parse(r.out);
+  ASSERT_EQ(list.size(), 2u);
+  for (const auto& entry : list) {
+    const auto& rve = entry["key"] == f.a.key ? f.a : f.b;
+    EXPECT_EQ(entry["n_particles"], rve.size());
+    EXPECT_EQ(entry["mean_radius"].get<double>(), rve.statistics.mean_radius);
+    EXPECT_EQ(entry["packing_type"], "square_lattice");
+  }
+  EXPECT_EQ(rvedb("list " + db_arg(f.dir), capture).status, 0);
+
+  r = rvedb("moduli " + db_arg(f.dir) + " --rve " + f.a.key + " --json", capture);
+  ASSERT_EQ(r.status, 0) << r.err;
+  auto moduli = json::parse(r.out);
+  const auto relaxed = *perturbation_job(1, f.a.key).moduli;
+  EXPECT_EQ(moduli["boundary"], "relaxed");
+  EXPECT_EQ(moduli["lambda"].get<double>(), relaxed.isotropic.lambda);
+  EXPECT_EQ(moduli["gamma"].get<double>(), relaxed.isotropic.gamma);
+  EXPECT_EQ(moduli["N"].get<double>(), 0.362);
+  EXPECT_EQ(moduli["l_over_R"].get<double>(), 0.718);
+  EXPECT_EQ(moduli["fit_residual"].get<double>(), relaxed.fit_residual);
+  for (const char* name : {"mu", "kappa", "E", "nu", "G", "l"}) EXPECT_TRUE(moduli.contains(name)) << name;
+  ASSERT_EQ(moduli["D"].size(), 6u);
+  for (int i = 0; i < 6; ++i)
+    for (int j = 0; j < 6; ++j) EXPECT_EQ(moduli["D"][i][j].get<double>(), relaxed.D(i, j));
+  r = rvedb("moduli " + db_arg(f.dir) + " --rve " + f.a.key + " --boundary affine --json", capture);
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_EQ(json::parse(r.out)["D"][2][3].get<double>(), perturbation_job(2, f.a.key).moduli->D(2, 3));
+  EXPECT_EQ(rvedb("moduli " + db_arg(f.dir) + " --rve " + f.a.key, capture).status, 0);
+
+  expect_one_line_error(rvedb("moduli " + db_arg(f.dir) + " --rve nope --json", capture),
+                        "database " + f.dir.string() + ": no RVE nope");
+  expect_one_line_error(rvedb("moduli " + db_arg(f.dir) + " --rve " + f.b.key + " --json", capture),
+                        "no relaxed moduli for RVE " + f.b.key);
+
+  r = rvedb("show " + db_arg(f.dir) + " " + f.a.key, capture);
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_EQ(json::parse(r.out)["job_keys"].size(), 3u);
+  r = rvedb("show " + db_arg(f.dir) + " path-3", capture);
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto path = json::parse(r.out);
+  EXPECT_EQ(path["E"].size(), 6u);
+  EXPECT_EQ(path["S"][5][6].get<double>(), path_job(3, f.a.key, 6).path->S(5, 6));
+  r = rvedb("show " + db_arg(f.dir) + " path-4", capture);
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_EQ(json::parse(r.out)["failure_reason"], "did not converge, increment 2");
+  expect_one_line_error(rvedb("show " + db_arg(f.dir) + " missing-key", capture), "no RVE or job missing-key");
+
+  const auto csv = f.dir.parent_path() / "cli_export.csv";
+  ASSERT_EQ(rvedb("export " + db_arg(f.dir) + " --format csv --out '" + csv.string() + "'", capture).status, 0);
+  const auto csv_text = file_text(csv);
+  EXPECT_EQ(std::count(csv_text.begin(), csv_text.end(), '\n'), 5);
+  EXPECT_EQ(csv_text.rfind("job_key,rve_key,kind,status,boundary,lambda,", 0), 0u);
+  EXPECT_NE(csv_text.find("perturbation-1," + f.a.key + ",perturbation,done,relaxed,"), std::string::npos);
+  EXPECT_NE(csv_text.find("\"did not converge, increment 2\""), std::string::npos);
+  r = rvedb("export " + db_arg(f.dir) + " --format json", capture);
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto exported = json::parse(r.out);
+  EXPECT_EQ(exported["jobs"].size(), 4u);
+  for (const auto& job : exported["jobs"]) {
+    if (job["key"] == "perturbation-1") {
+      EXPECT_EQ(job["moduli"]["D"][0][0].get<double>(), relaxed.D(0, 0));
+    }
+    EXPECT_EQ(job.contains("moduli"), job["kind"] == "perturbation" && job["status"] == "done") << job["key"];
+  }
+
+  r = rvedb("verify " + db_arg(f.dir), capture);
+  EXPECT_EQ(r.status, 0) << r.out << r.err;
+  expect_one_line_error(rvedb("list --db '" + (f.dir / "shards").string() + "'", capture), "not a database");
+  expect_one_line_error(rvedb("gc --db '" + (f.dir.parent_path() / "nowhere").string() + "'", capture), "not a database");
+  EXPECT_FALSE(fs::exists(f.dir.parent_path() / "nowhere"));
+}
+
+TEST(Rvedb, TruncatedShardIsAOneLineErrorAndChangesNothing) {
+  const auto f = make_database("truncated");
+  const auto capture = f.dir.parent_path() / "truncated_capture";
+  const auto shard = f.dir / "shards" / "jobs" / "perturbation-1.h5";
+  fs::resize_file(shard, fs::file_size(shard) / 2);
+  const auto before = snapshot(f.dir);
+  expect_one_line_error(rvedb("show " + db_arg(f.dir) + " perturbation-1", capture), "perturbation-1");
+  const auto verify = rvedb("verify " + db_arg(f.dir), capture);
+  expect_one_line_error(verify, "verify found 1 problem(s)");
+  EXPECT_NE(verify.out.find("job perturbation-1: shard shards/jobs/perturbation-1.h5 checksum differs"), std::string::npos) << verify.out;
+  EXPECT_EQ(rvedb("moduli " + db_arg(f.dir) + " --rve " + f.a.key + " --boundary affine --json", capture).status, 0);
+  EXPECT_EQ(snapshot(f.dir), before);
+  // gc drops the job whose data is lost, so that a campaign runs it again.
+  const auto gc = rvedb("gc " + db_arg(f.dir), capture);
+  ASSERT_EQ(gc.status, 0) << gc.err;
+  EXPECT_NE(gc.out.find("catalog job perturbation-1 (checksum mismatch)"), std::string::npos) << gc.out;
+  EXPECT_EQ(rvedb("verify " + db_arg(f.dir), capture).status, 0);
+  const Database db(f.dir, Database::Mode::read_only);
+  EXPECT_FALSE(db.has_job("perturbation-1"));
+  EXPECT_TRUE(db.has_job("perturbation-2"));
+}
+
+TEST(Rvedb, ForeignIndexNewerSchemaAndLeftovers) {
+  const auto f = make_database("foreign");
+  const auto capture = f.dir.parent_path() / "foreign_capture";
+  // A foreign HDF5 file (an RVE file) in place of responses.h5.
+  rve::write_rve_file(f.dir / "responses.h5", std::vector<rve::Rve>{f.b});
+  auto before = snapshot(f.dir);
+  const auto verify = rvedb("verify " + db_arg(f.dir), capture);
+  expect_one_line_error(verify, "verify found 1 problem(s)");
+  EXPECT_NE(verify.out.find("not a polargrain.responses/1 index"), std::string::npos) << verify.out;
+  EXPECT_EQ(snapshot(f.dir), before);
+  ASSERT_EQ(rvedb("gc " + db_arg(f.dir), capture).status, 0);
+  EXPECT_EQ(rvedb("verify " + db_arg(f.dir), capture).status, 0);
+
+  // Leftovers of a killed writer: a temporary shard is a note, a shard without a catalog
+  // row a problem; gc removes both.
+  std::ofstream(f.dir / "shards" / "jobs" / ".tmp-1-1-x.h5") << "partial";
+  auto r = rvedb("verify " + db_arg(f.dir), capture);
+  EXPECT_EQ(r.status, 0) << r.out;
+  EXPECT_NE(r.out.find("note: shards/jobs/.tmp-1-1-x.h5"), std::string::npos) << r.out;
+  fs::copy_file(f.dir / "shards" / "jobs" / "path-3.h5", f.dir / "shards" / "jobs" / "orphan.h5");
+  expect_one_line_error(rvedb("verify " + db_arg(f.dir), capture), "verify found 1 problem(s)");
+  r = rvedb("gc " + db_arg(f.dir), capture);
+  EXPECT_NE(r.out.find("removed shards/jobs/orphan.h5"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("removed shards/jobs/.tmp-1-1-x.h5"), std::string::npos) << r.out;
+  EXPECT_EQ(rvedb("verify " + db_arg(f.dir), capture).status, 0);
+
+  // gc is a writer: refused while another writer holds the lock.
+  {
+    Database writer(f.dir, Database::Mode::write);
+    expect_one_line_error(rvedb("gc " + db_arg(f.dir), capture), "another writer (pid ");
+  }
+
+  // A catalog of a newer schema version.
+  ASSERT_EQ(std::system(("sqlite3 '" + (f.dir / "catalog.sqlite").string() +
+                         "' \"INSERT INTO schema_version VALUES (2, 'x', 'now')\"").c_str()), 0);
+  before = snapshot(f.dir);
+  for (const char* command : {"list", "verify", "gc", "export --format json"})
+    expect_one_line_error(rvedb(std::string(command) + " " + db_arg(f.dir), capture), "schema version 2, newer than this build's 1");
+  EXPECT_EQ(snapshot(f.dir), before);
+}
+
+/// The fenced blocks of docs/database.md that follow "<!-- tested: NAME -->".
+std::string doc_block(const std::string& name) {
+  const auto doc = file_text(fs::path(POLARGRAIN_SOURCE_DIR) / "docs" / "database.md");
+  const auto marker = doc.find("<!-- tested: " + name + " -->");
+  if (marker == std::string::npos) return {};
+  const auto open = doc.find("```", marker);
+  const auto start = doc.find('\n', open) + 1;
+  const auto close = doc.find("\n```", start);
+  return doc.substr(start, close - start + 1);
+}
+
+TEST(Rvedb, DocumentedH5pyAndSqliteExamplesRun) {
+  const auto f = make_database("doc_example");
+  const auto capture = f.dir.parent_path() / "doc_capture";
+  const auto python = doc_block("python");
+  ASSERT_FALSE(python.empty()) << "docs/database.md lacks the python example";
+  const auto script = f.dir.parent_path() / "doc_example.py";
+  std::ofstream(script) << python;
+  // From another working directory: the index's links resolve against its own folder.
+  auto r = run_command("cd / && /usr/bin/python3 '" + script.string() + "' '" + f.dir.string() + "'", capture);
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.out.find("rve " + f.a.key + " 25 0.05"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("moduli perturbation-1 boundary relaxed N 0.362 l_over_R 0.718"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("D[0][0] " + fmt::format("{}", perturbation_job(1, f.a.key).moduli->D(0, 0))), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("path path-3 rows 6 S[5][6] " + fmt::format("{}", path_job(3, f.a.key, 6).path->S(5, 6))), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("micro_state broken_bonds,coordination,intact_bonds,sliding_fraction,unbalanced_ratio"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("failed path-4 did not converge, increment 2"), std::string::npos) << r.out;
+
+  const auto shell = doc_block("sqlite3");
+  ASSERT_FALSE(shell.empty()) << "docs/database.md lacks the sqlite3 example";
+  r = run_command("DB='" + f.dir.string() + "'; (" + shell + ")", capture);
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.out.find("perturbation-1,perturbation,relaxed,0.362,0.718"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("perturbation-2,perturbation,affine,0.362,0.718"), std::string::npos) << r.out;
+}
+
+}  // namespace
+}  // namespace polargrain::database

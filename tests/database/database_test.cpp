@@ -1,0 +1,212 @@
+// The C++ API: exact round trips of RVEs and jobs, the moduli and path-sample queries with
+// their error messages, replacement without duplicates, campaigns, the writer lock, and the
+// refusal of directories and catalogs that are not (this version's) databases.
+#include <gtest/gtest.h>
+
+#include "core/error.hpp"
+#include "database/database.hpp"
+#include "rve_generator/rve_file.hpp"
+#include "test_support.hpp"
+
+namespace polargrain::database {
+namespace {
+
+using namespace testing;
+
+std::string message_of(const std::function<void()>& body) {
+  try {
+    body();
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "(no error)";
+}
+
+TEST(Database, RoundTripsRveAndJobsExactly) {
+  const auto dir = scratch("round_trip");
+  const auto rve = cubic_rve(5);
+  const auto perturbation = perturbation_job(1, rve.key);
+  const auto path = path_job(2, rve.key, 50);
+  {
+    Database db(dir, Database::Mode::write);
+    db.store_rve(rve);
+    db.store_rve(rve);  // a no-op
+    EXPECT_FALSE(db.has_job(perturbation.key));
+    db.store_job(perturbation);
+    db.store_job(path);
+    EXPECT_TRUE(db.has_job(perturbation.key));
+  }
+  const Database db(dir, Database::Mode::read_only);
+  EXPECT_TRUE(db.read_rve(rve.key) == rve);
+  expect_same_job(db.read_job(perturbation.key), perturbation);
+  expect_same_job(db.read_job(path.key), path);
+  const auto rves = db.list_rves();
+  ASSERT_EQ(rves.size(), 1u);
+  EXPECT_EQ(rves[0].key, rve.key);
+  EXPECT_EQ(rves[0].n_particles, 25);
+  EXPECT_DOUBLE_EQ(rves[0].mean_radius, 0.05);
+  EXPECT_EQ(rves[0].packing_type, "square_lattice");
+  EXPECT_EQ(rves[0].jobs, 2);
+  const auto jobs = db.list_jobs(rve.key);
+  ASSERT_EQ(jobs.size(), 2u);
+  EXPECT_EQ(jobs[0].key, path.key);
+  EXPECT_EQ(jobs[0].n_rows, 50);
+  EXPECT_EQ(jobs[1].boundary, "relaxed");
+  EXPECT_TRUE(db.verify().ok());
+}
+
+TEST(Database, ModuliByRveAndBoundaryWithClearErrors) {
+  const auto dir = scratch("moduli");
+  const auto rve = cubic_rve(3);
+  Database db(dir, Database::Mode::write);
+  db.store_rve(rve);
+  EXPECT_EQ(message_of([&] { db.moduli(rve.key); }),
+            "database " + dir.string() + ": no relaxed moduli for RVE " + rve.key);
+  EXPECT_EQ(message_of([&] { db.moduli("nope"); }), "database " + dir.string() + ": no RVE nope");
+  const auto relaxed = perturbation_job(1, rve.key, boundary_relaxed);
+  const auto affine = perturbation_job(2, rve.key, boundary_affine);
+  db.store_jobs(std::vector<JobRecord>{relaxed, affine});
+  EXPECT_TRUE(db.moduli(rve.key) == *relaxed.moduli);
+  EXPECT_TRUE(db.moduli(rve.key, boundary_affine) == *affine.moduli);
+  EXPECT_NE(message_of([&] { db.moduli(rve.key, "periodic"); }).find("boundary must be"), std::string::npos);
+  // A reader sees the writer's committed jobs while the writer is still open (WAL).
+  const Database reader(dir, Database::Mode::read_only);
+  EXPECT_TRUE(reader.moduli(rve.key, boundary_affine) == *affine.moduli);
+}
+
+TEST(Database, PathSamplesConcatenateTheDonePathJobs) {
+  const auto dir = scratch("samples");
+  const auto rve = cubic_rve(3);
+  Database db(dir, Database::Mode::write);
+  db.store_rve(rve);
+  const auto a = path_job(1, rve.key, 4);
+  const auto b = path_job(2, rve.key, 3);
+  db.store_jobs(std::vector<JobRecord>{b, a, perturbation_job(3, rve.key)});
+  JobRecord failed = path_job(4, rve.key, 2);
+  failed.status = job_status_failed;
+  failed.failure_reason = "quasi-static solver did not converge at increment 2";
+  failed.path.reset();
+  db.store_job(failed);
+  const auto samples = db.path_samples(rve.key);
+  ASSERT_EQ(samples.size(), 7u);
+  ASSERT_EQ(samples.job_keys, (std::vector<std::string>{"path-1", "path-2"}));
+  EXPECT_TRUE(samples.E.topRows(4) == a.path->E);
+  EXPECT_TRUE(samples.S.bottomRows(3) == b.path->S);
+  ASSERT_EQ(samples.tangent.size(), 7u);
+  EXPECT_TRUE(samples.tangent[4] == b.path->tangent[0]);
+  EXPECT_EQ(samples.job, (std::vector<std::size_t>{0, 0, 0, 0, 1, 1, 1}));
+  EXPECT_FALSE(db.has_job(failed.key));
+  const auto stored = db.read_job(failed.key);
+  EXPECT_EQ(stored.status, "failed");
+  EXPECT_EQ(stored.failure_reason, failed.failure_reason);
+  EXPECT_FALSE(stored.path.has_value());
+  db.write_index();  // while a writer runs, responses.h5 may lag the catalog by 2 s
+  EXPECT_TRUE(db.verify().ok());
+}
+
+TEST(Database, StoringAKeyAgainReplacesWithoutDuplicates) {
+  const auto dir = scratch("replace");
+  const auto rve = cubic_rve(3);
+  Database db(dir, Database::Mode::write);
+  db.store_rve(rve);
+  JobRecord failed = perturbation_job(1, rve.key);
+  failed.status = job_status_failed;
+  failed.failure_reason = "diverged";
+  failed.moduli.reset();
+  db.store_job(failed);
+  const auto first = perturbation_job(1, rve.key);
+  db.store_job(first);
+  JobRecord second = perturbation_job(1, rve.key);
+  second.moduli->D(0, 0) = 42.0;
+  db.store_job(second);
+  db.store_job(failed);  // a failure never replaces a done result
+  EXPECT_EQ(db.list_jobs().size(), 1u);
+  expect_same_job(db.read_job(first.key), second);
+  db.write_index();
+  const auto report = db.verify();
+  EXPECT_TRUE(report.ok()) << (report.problems.empty() ? "" : report.problems[0]);
+  EXPECT_EQ(std::distance(fs::directory_iterator(dir / "shards" / "jobs"), fs::directory_iterator{}), 1);
+}
+
+TEST(Database, RejectsInvalidRecordsNamingKeyAndField) {
+  const auto dir = scratch("invalid");
+  const auto rve = cubic_rve(3);
+  Database db(dir, Database::Mode::write);
+  db.store_rve(rve);
+  auto job = perturbation_job(1, rve.key);
+  job.rve_key = "unknown";
+  EXPECT_NE(message_of([&] { db.store_job(job); }).find("job perturbation-1: no RVE unknown"), std::string::npos);
+  job = perturbation_job(1, rve.key);
+  job.kind = "pertubation";
+  EXPECT_NE(message_of([&] { db.store_job(job); }).find("kind must be"), std::string::npos);
+  job = perturbation_job(1, rve.key);
+  job.key = "../escape";
+  EXPECT_NE(message_of([&] { db.store_job(job); }).find("key must be"), std::string::npos);
+  job = path_job(1, rve.key, 3);
+  job.path->micro_state["coordination"].pop_back();
+  EXPECT_NE(message_of([&] { db.store_job(job); }).find("micro_state.coordination"), std::string::npos);
+  job = perturbation_job(1, rve.key);
+  job.moduli.reset();
+  EXPECT_NE(message_of([&] { db.store_job(job); }).find("needs moduli"), std::string::npos);
+  EXPECT_TRUE(db.list_jobs().empty());
+}
+
+TEST(Database, CampaignsRecordTheirJobs) {
+  const auto dir = scratch("campaigns");
+  const auto rve = cubic_rve(3);
+  Database db(dir, Database::Mode::write);
+  db.store_rve(rve);
+  const auto id = db.begin_campaign("identify_cubic_3x3", {{"database", "db"}});
+  db.store_job(perturbation_job(1, rve.key));
+  db.add_campaign_job(id, "perturbation-1", false);
+  db.finish_campaign(id, {{"jobs_run", 1}});
+  const auto campaigns = db.list_campaigns();
+  ASSERT_EQ(campaigns.size(), 1u);
+  EXPECT_EQ(campaigns[0].name, "identify_cubic_3x3");
+  EXPECT_EQ(campaigns[0].summary, (nlohmann::json{{"jobs_run", 1}}));
+  EXPECT_FALSE(campaigns[0].finished.empty());
+  EXPECT_NE(message_of([&] { db.finish_campaign(id + 7, {}); }).find("no campaign"), std::string::npos);
+}
+
+TEST(Database, OneWriterAtATime) {
+  const auto dir = scratch("lock");
+  Database writer(dir, Database::Mode::write);
+  EXPECT_NE(message_of([&] { Database second(dir, Database::Mode::write); }).find("another writer (pid "),
+            std::string::npos);
+  const Database reader(dir, Database::Mode::read_only);  // readers are never locked out
+  EXPECT_TRUE(reader.list_rves().empty());
+  EXPECT_NE(message_of([&] { const_cast<Database&>(reader).store_rve(cubic_rve(3)); }).find("needs the database opened for writing"),
+            std::string::npos);
+}
+
+TEST(Database, RefusesWhatIsNotADatabase) {
+  const auto dir = scratch("not_a_database");
+  EXPECT_EQ(message_of([&] { Database db(dir, Database::Mode::read_only); }),
+            "database " + dir.string() + ": not a database (no such directory)");
+  fs::create_directories(dir);
+  std::ofstream(dir / "notes.txt") << "mine\n";
+  EXPECT_EQ(message_of([&] { Database db(dir, Database::Mode::read_only); }),
+            "database " + dir.string() + ": not a database (no catalog.sqlite)");
+  EXPECT_NE(message_of([&] { Database db(dir, Database::Mode::write); }).find("not empty: refusing"), std::string::npos);
+  EXPECT_EQ(std::distance(fs::directory_iterator(dir), fs::directory_iterator{}), 1);
+  // A catalog.sqlite that is not SQLite.
+  std::ofstream(dir / "catalog.sqlite") << "not sqlite at all, just text that is long enough to be a header......\n";
+  EXPECT_NE(message_of([&] { Database db(dir, Database::Mode::read_only); }).find("catalog.sqlite"), std::string::npos);
+}
+
+TEST(Database, RefusesANewerSchema) {
+  const auto dir = scratch("newer_schema");
+  { Database db(dir, Database::Mode::write); }
+  {
+    const auto command = "sqlite3 '" + (dir / "catalog.sqlite").string() + "' 'INSERT INTO schema_version VALUES (2, \"x\", \"now\")'";
+    ASSERT_EQ(std::system(command.c_str()), 0);
+  }
+  const auto before = snapshot(dir);
+  for (auto mode : {Database::Mode::read_only, Database::Mode::write})
+    EXPECT_NE(message_of([&] { Database db(dir, mode); }).find("schema version 2, newer than this build's 1"),
+              std::string::npos);
+  EXPECT_EQ(snapshot(dir), before);
+}
+
+}  // namespace
+}  // namespace polargrain::database
