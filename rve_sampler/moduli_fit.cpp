@@ -67,9 +67,9 @@ std::vector<double> least_squares(const dem::Matrix6& D, std::span<const Basis> 
   const auto n = static_cast<Eigen::Index>(basis.size());
   Eigen::MatrixXd a(36, n);
   for (Eigen::Index k = 0; k < n; ++k) {
-    const double one = 1.0;
-    const dem::Matrix6 b = weighted(matrix_of(basis.subspan(static_cast<std::size_t>(k), 1), std::span(&one, 1)), length_scale);
-    a.col(k) = b.reshaped();
+    dem::Matrix6 b = dem::Matrix6::Zero();
+    for (const Entry& e : basis[static_cast<std::size_t>(k)]) b(e.row, e.column) = e.value;
+    a.col(k) = weighted(b, length_scale).reshaped();
   }
   const dem::Matrix6 target = weighted(D, length_scale);
   const Eigen::VectorXd x = a.colPivHouseholderQr().solve(Eigen::VectorXd(target.reshaped()));
