@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <chrono>
 #include <ctime>
+#include <map>
 #include <set>
 #include <utility>
 
@@ -180,11 +181,17 @@ struct Database::Impl {
       // A done job whose shard is gone or altered has lost its data: drop the row so that a
       // campaign runs the job again.
       std::vector<std::pair<std::string, std::string>> lost;
+      std::map<std::string, std::string> hashes;  // a batch shard holds several jobs
       auto jobs = catalog->prepare("SELECT key, shard, shard_sha256 FROM jobs WHERE status = 'done'");
       while (jobs.step()) {
         const auto shard = directory / jobs.text(1);
-        if (!fs::exists(shard)) lost.emplace_back(jobs.text(0), "shard missing");
-        else if (file_sha256(shard) != jobs.text(2)) lost.emplace_back(jobs.text(0), "checksum mismatch");
+        if (!fs::exists(shard)) {
+          lost.emplace_back(jobs.text(0), "shard missing");
+          continue;
+        }
+        auto [hash, fresh] = hashes.try_emplace(shard.string());
+        if (fresh) hash->second = file_sha256(shard);
+        if (hash->second != jobs.text(2)) lost.emplace_back(jobs.text(0), "checksum mismatch");
       }
       if (!lost.empty()) {
         SqliteTransaction transaction(*catalog);
@@ -360,15 +367,20 @@ void Database::store_jobs(std::span<const JobRecord> jobs) {
   d.require_writer("store_job");
   for (const auto& job : jobs) d.validate(job);
 
+  {
+    std::set<std::string> keys;
+    for (const auto& job : jobs)
+      if (!keys.insert(job.key).second) d.fail("job " + job.key + ": appears twice in one store_jobs batch");
+  }
+
+  // Every done job of the batch goes into one shard: one file create, fsync and rename for
+  // the batch (what makes batching fast); a failed job has no shard.
   struct Written {
-    std::string shard;         // relative path, empty for a failed job
-    std::string sha;
-    std::string replaced;      // earlier shard of the same key, removed after the commit
+    std::string replaced;  // earlier shard of the same key, removed after the commit if unused
     bool skip = false;
   };
   std::vector<Written> written(jobs.size());
-  const fs::path folder = d.directory / "shards" / "jobs";
-  std::set<std::string> batch_names;
+  std::vector<const JobRecord*> done;
   for (std::size_t i = 0; i < jobs.size(); ++i) {
     const JobRecord& job = jobs[i];
     const auto earlier = d.job_shard(job.key);
@@ -380,22 +392,23 @@ void Database::store_jobs(std::span<const JobRecord> jobs) {
       }
       continue;
     }
-    // A new name when the key is already stored, so the catalog's shard stays intact until
-    // the transaction naming the new one commits.
-    std::string name = job.key + ".h5";
-    for (int generation = 1; (earlier && *earlier == "shards/jobs/" + name) || batch_names.contains(name); ++generation)
-      name = fmt::format("{}.{}.h5", job.key, generation);
-    batch_names.insert(name);
-    const auto temporary = d.temporary_path(folder, job.key);
-    write_job_shard(temporary, job);
-    fsync_path(temporary);
-    written[i].sha = file_sha256(temporary);
-    written[i].shard = (fs::path("shards") / "jobs" / name).string();
     if (earlier) written[i].replaced = *earlier;
-    if (::rename(temporary.c_str(), (d.directory / written[i].shard).c_str()) != 0)
-      d.fail("cannot rename " + temporary.string() + " into place");
+    done.push_back(&job);
   }
-  fsync_directory(folder);  // every rename of the batch is durable before the commit
+  const fs::path folder = d.directory / "shards" / "jobs";
+  std::string shard, sha;
+  if (!done.empty()) {
+    // A name no file has, so a committed shard (or a leftover) is never overwritten.
+    const std::string stem = done.size() == 1 ? done[0]->key : fmt::format("{}.batch{}", done[0]->key, done.size());
+    std::string name = stem + ".h5";
+    for (int generation = 1; fs::exists(folder / name); ++generation) name = fmt::format("{}.{}.h5", stem, generation);
+    const auto temporary = d.temporary_path(folder, done[0]->key);
+    write_job_shard(temporary, done);
+    fsync_path(temporary);
+    sha = file_sha256(temporary);
+    shard = (fs::path("shards") / "jobs" / name).string();
+    durable_rename(temporary, d.directory / shard);  // durable before the commit
+  }
 
   SqliteTransaction transaction(*d.catalog);
   auto insert_job = d.catalog->prepare(
@@ -413,10 +426,10 @@ void Database::store_jobs(std::span<const JobRecord> jobs) {
         .bind(5, job.failure_reason).bind(6, job.definition.dump()).bind(7, job.timings.started)
         .bind(8, job.timings.finished).bind(9, job.timings.wall_seconds)
         .bind(10, static_cast<std::int64_t>(job.path ? job.path->size() : 0)).bind(13, now);
-    if (written[i].shard.empty()) {
+    if (job.status == job_status_failed) {
       insert_job.bind_null(11).bind_null(12);
     } else {
-      insert_job.bind(11, written[i].shard).bind(12, written[i].sha);
+      insert_job.bind(11, shard).bind(12, sha);
     }
     insert_job.run();
     if (job.moduli && job.status == job_status_done) {
@@ -432,8 +445,14 @@ void Database::store_jobs(std::span<const JobRecord> jobs) {
     }
   }
   transaction.commit();
-  for (const auto& w : written)
-    if (!w.replaced.empty() && w.replaced != w.shard) fs::remove(d.directory / w.replaced);
+  auto still_used = d.catalog->prepare("SELECT 1 FROM jobs WHERE shard = ?1");
+  for (const auto& w : written) {
+    if (w.replaced.empty() || w.replaced == shard) continue;
+    still_used.bind(1, w.replaced);
+    const bool used = still_used.step();
+    still_used.reset();
+    if (!used) fs::remove(d.directory / w.replaced);
+  }
   d.index_dirty = true;
   d.maybe_write_index();
 }
@@ -641,6 +660,7 @@ VerifyReport Database::verify() const {
       }
     }
   }
+  std::map<std::string, std::string> hashes;  // a batch shard holds several jobs
   auto jobs = d.catalog->prepare(
       "SELECT key, rve_key, kind, status, shard, shard_sha256 FROM jobs ORDER BY key");
   while (jobs.step()) {
@@ -658,7 +678,9 @@ VerifyReport Database::verify() const {
       report.problems.push_back("job " + key + ": shard " + shard + " missing");
       continue;
     }
-    if (file_sha256(path) != jobs.text(5)) {
+    auto [hash, fresh] = hashes.try_emplace(shard);
+    if (fresh) hash->second = file_sha256(path);
+    if (hash->second != jobs.text(5)) {
       report.problems.push_back("job " + key + ": shard " + shard + " checksum differs from the catalog");
       continue;
     }

@@ -65,10 +65,7 @@ Rows7 read_rows7(const Hdf5File& file, const std::string& name) {
   return rows;
 }
 
-}  // namespace
-
-void write_job_shard(const std::filesystem::path& path, const JobRecord& job) {
-  Hdf5File file(path, Hdf5File::Mode::create_truncate);
+void write_job_group(Hdf5File& file, const JobRecord& job) {
   const std::string group = "/jobs/" + job.key;
   file.create_group(group);
   file.write_attribute(group, "format", job_shard_format);
@@ -118,6 +115,14 @@ void write_job_shard(const std::filesystem::path& path, const JobRecord& job) {
     for (const auto& [name, values] : p.micro_state)
       file.write(group + "/micro_state/" + name, values, {values.size()});
   }
+}
+
+}  // namespace
+
+void write_job_shard(const std::filesystem::path& path, std::span<const JobRecord* const> jobs) {
+  Hdf5File file(path, Hdf5File::Mode::create_truncate);
+  file.write_attribute("/", "format", job_shard_format);
+  for (const JobRecord* job : jobs) write_job_group(file, *job);
   file.flush();
 }
 

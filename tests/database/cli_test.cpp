@@ -29,8 +29,8 @@ Fixture make_database(const std::string& name) {
   db.store_rve(f.a);
   db.store_rve(f.b);
   db.store_jobs(std::vector<JobRecord>{perturbation_job(1, f.a.key, boundary_relaxed),
-                                       perturbation_job(2, f.a.key, boundary_affine),
-                                       path_job(3, f.a.key, 6)});
+                                       perturbation_job(2, f.a.key, boundary_affine)});
+  db.store_job(path_job(3, f.a.key, 6));
   JobRecord failed = path_job(4, f.b.key, 2);
   failed.status = job_status_failed;
   failed.failure_reason = "did not converge, increment 2";
@@ -129,23 +129,23 @@ TEST(Rvedb, ListShowModuliExportVerify) {
 TEST(Rvedb, TruncatedShardIsAOneLineErrorAndChangesNothing) {
   const auto f = make_database("truncated");
   const auto capture = f.dir.parent_path() / "truncated_capture";
-  const auto shard = f.dir / "shards" / "jobs" / "perturbation-1.h5";
+  const auto shard = f.dir / "shards" / "jobs" / "path-3.h5";
   fs::resize_file(shard, fs::file_size(shard) / 2);
   const auto before = snapshot(f.dir);
-  expect_one_line_error(rvedb("show " + db_arg(f.dir) + " perturbation-1", capture), "perturbation-1");
+  expect_one_line_error(rvedb("show " + db_arg(f.dir) + " path-3", capture), "path-3");
   const auto verify = rvedb("verify " + db_arg(f.dir), capture);
   expect_one_line_error(verify, "verify found 1 problem(s)");
-  EXPECT_NE(verify.out.find("job perturbation-1: shard shards/jobs/perturbation-1.h5 checksum differs"), std::string::npos) << verify.out;
+  EXPECT_NE(verify.out.find("job path-3: shard shards/jobs/path-3.h5 checksum differs"), std::string::npos) << verify.out;
   EXPECT_EQ(rvedb("moduli " + db_arg(f.dir) + " --rve " + f.a.key + " --boundary affine --json", capture).status, 0);
   EXPECT_EQ(snapshot(f.dir), before);
   // gc drops the job whose data is lost, so that a campaign runs it again.
   const auto gc = rvedb("gc " + db_arg(f.dir), capture);
   ASSERT_EQ(gc.status, 0) << gc.err;
-  EXPECT_NE(gc.out.find("catalog job perturbation-1 (checksum mismatch)"), std::string::npos) << gc.out;
+  EXPECT_NE(gc.out.find("catalog job path-3 (checksum mismatch)"), std::string::npos) << gc.out;
   EXPECT_EQ(rvedb("verify " + db_arg(f.dir), capture).status, 0);
   const Database db(f.dir, Database::Mode::read_only);
-  EXPECT_FALSE(db.has_job("perturbation-1"));
-  EXPECT_TRUE(db.has_job("perturbation-2"));
+  EXPECT_FALSE(db.has_job("path-3"));
+  EXPECT_TRUE(db.has_job("perturbation-1"));
 }
 
 TEST(Rvedb, ForeignIndexNewerSchemaAndLeftovers) {

@@ -9,6 +9,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cstdio>
 #include <random>
 #include <thread>
 
@@ -120,13 +121,21 @@ TEST(CrashSafety, KillNineAtRandomMomentsLosesOnlyJobsInFlight) {
     EXPECT_GE(done, previous_done);  // nothing committed is ever lost
     previous_done = done;
     if (killed && done < static_cast<std::size_t>(job_count)) ++interrupted;
+    std::size_t leftovers = 0;
     {
       Database recovery(dir, Database::Mode::write);  // recovery: leftovers go, index rebuilt
+      leftovers = recovery.gc().removed.size();
     }
+    std::printf("trial %d: kill after %.0f ms, %s, %zu of %d jobs done, %zu leftover file(s) removed\n", trial,
+                static_cast<double>(delay.count()) / 1000.0, killed ? "killed" : "ended first", done, job_count, leftovers);
     const Database db(dir, Database::Mode::read_only);
     const auto report = db.verify();
     EXPECT_TRUE(report.ok()) << "trial " << trial << ": " << (report.problems.empty() ? "" : report.problems[0]);
     EXPECT_TRUE(report.notes.empty());
+    if (done == static_cast<std::size_t>(job_count)) {  // complete: the next trials start afresh
+      fs::remove_all(dir);
+      previous_done = 0;
+    }
   }
   EXPECT_GE(interrupted, 4) << "too few kills landed inside the run to test anything";
 
@@ -136,8 +145,7 @@ TEST(CrashSafety, KillNineAtRandomMomentsLosesOnlyJobsInFlight) {
   check_done_jobs_exact(dir, rve, &done);
   EXPECT_EQ(done, static_cast<std::size_t>(job_count));
   const Database db(dir, Database::Mode::read_only);
-  EXPECT_TRUE(db.verify().ok());
-  EXPECT_EQ(std::distance(fs::directory_iterator(dir / "shards" / "jobs"), fs::directory_iterator{}), job_count);
+  EXPECT_TRUE(db.verify().ok());  // includes: no shard file without a catalog row
 }
 
 }  // namespace
