@@ -113,7 +113,7 @@ nlohmann::json CampaignSummary::to_json() const {
           {"wall_seconds", wall_seconds},
           {"kinds", {{"perturbation", counts_json(perturbation)}, {"paths", counts_json(paths)}}},
           {"threads", threads},         {"ranks", ranks},
-          {"rves", rves}};
+          {"rves", rves},               {"jobs_by_rank", jobs_by_rank}};
 }
 
 CampaignSummary run_campaign(const Campaign& c, const RunOptions& options) {
@@ -125,6 +125,7 @@ CampaignSummary run_campaign(const Campaign& c, const RunOptions& options) {
   summary.ranks = mpi.size;
   summary.rves = static_cast<long long>(c.rves.size());
   summary.jobs_total = static_cast<long long>(c.jobs.size());
+  summary.jobs_by_rank.assign(static_cast<std::size_t>(mpi.size), 0);
 
 #ifdef POLARGRAIN_HAVE_MPI
   if (mpi.rank != 0) {
@@ -199,7 +200,8 @@ CampaignSummary run_campaign(const Campaign& c, const RunOptions& options) {
       if (omp_get_thread_num() == 0) {
         const bool alone = omp_get_num_threads() == 1;
         while (!server.finished()) {
-          const bool served = server.poll(take, [&](const std::vector<std::uint8_t>& bytes) {
+          const bool served = server.poll(take, [&](int rank, const std::vector<std::uint8_t>& bytes) {
+            ++summary.jobs_by_rank[static_cast<std::size_t>(rank)];
             writer.push(decode_record(bytes));
           });
           writer.drain();
@@ -217,6 +219,9 @@ CampaignSummary run_campaign(const Campaign& c, const RunOptions& options) {
   }
 #endif
   writer.drain();
+  long long remote = 0;
+  for (std::size_t r = 1; r < summary.jobs_by_rank.size(); ++r) remote += summary.jobs_by_rank[r];
+  summary.jobs_by_rank[0] = summary.jobs_run - remote;
 
   summary.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   if (progress) progress->finish();

@@ -10,6 +10,7 @@
 //  - progress on rank 0 (done/total, reused, failed, rate, ETA) and summary.json in the
 //    database directory, also recorded as the campaign's row in the catalog.
 #include <nlohmann/json.hpp>
+#include <vector>
 
 #include "rve_sampler/campaign.hpp"
 
@@ -30,6 +31,7 @@ struct CampaignSummary {
   KindCounts perturbation, paths;
   int threads = 1, ranks = 1;
   long long rves = 0;
+  std::vector<long long> jobs_by_rank;  ///< jobs run by each rank (rank 0 first)
   nlohmann::json to_json() const;
 };
 

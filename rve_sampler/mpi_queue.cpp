@@ -83,7 +83,7 @@ void MpiWorkerChannel::done() {
 }
 
 bool MpiServer::poll(const std::function<long long()>& take,
-                     const std::function<void(const std::vector<std::uint8_t>&)>& on_record) {
+                     const std::function<void(int rank, const std::vector<std::uint8_t>&)>& on_record) {
   bool served = false;
   while (true) {
     int waiting = 0;
@@ -102,7 +102,7 @@ bool MpiServer::poll(const std::function<long long()>& take,
     // Hand out the next job before decoding: the worker computes while we write.
     long long index = take();
     MPI_Send(&index, 1, MPI_LONG_LONG, status.MPI_SOURCE, tag_reply, MPI_COMM_WORLD);
-    if (!message.empty()) on_record(message);
+    if (!message.empty()) on_record(status.MPI_SOURCE, message);
   }
 }
 #endif

@@ -59,7 +59,7 @@ class MpiServer {
   /// Serves every message waiting now: `take` gives the next job index (or -1),
   /// `on_record` receives each finished record. True when anything was served.
   bool poll(const std::function<long long()>& take,
-            const std::function<void(const std::vector<std::uint8_t>&)>& on_record);
+            const std::function<void(int rank, const std::vector<std::uint8_t>&)>& on_record);
   /// True when every worker rank has said done.
   bool finished() const { return waiting_for_ == 0; }
 

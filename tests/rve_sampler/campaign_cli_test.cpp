@@ -111,7 +111,7 @@ TEST(CampaignCli, PathsRandom400ConfigRunsReduced) {
   const fs::path dir = fresh_directory("paths400");
   const Result r = run_sampler(dir, quoted((campaign_dir / "paths_random_400.json").string()) +
                                         " --set database=" + quoted((dir / "db").string()) +
-                                        " --set jobs.0.n_directions=2 --set jobs.0.increments=4 --set jobs.0.cycles=0");
+                                        " --set jobs.0.n_directions=2 --set jobs.0.increments=4 --set jobs.0.cycles=0 --set jobs.0.amplitude=2e-4");
   ASSERT_EQ(r.status, 0) << r.errors;
   const auto summary = summary_of(dir / "db");
   EXPECT_EQ(summary["jobs_total"], 2);
