@@ -1,6 +1,7 @@
 add_library(polargrain_fem_driver
   assembly.cpp
   boundary_conditions.cpp
+  dem_rve_model.cpp
   dof_map.cpp
   fem_config.cpp
   fem_run.cpp
@@ -21,8 +22,8 @@ add_library(polargrain_fem_driver
 add_library(polargrain::fem_driver ALIAS polargrain_fem_driver)
 target_include_directories(polargrain_fem_driver PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(polargrain_fem_driver
-  PUBLIC polargrain::core Eigen3::Eigen SuiteSparse::CHOLMOD SuiteSparse::UMFPACK
-  PRIVATE polargrain_warnings)
+  PUBLIC polargrain::core polargrain::dem polargrain::rve_generator Eigen3::Eigen SuiteSparse::CHOLMOD SuiteSparse::UMFPACK
+  PRIVATE polargrain_warnings OpenMP::OpenMP_CXX)
 
 add_executable(fem_driver main.cpp)
 target_link_libraries(fem_driver PRIVATE polargrain::fem_driver polargrain_warnings)

@@ -4,6 +4,7 @@
 #include <string_view>
 
 #include "core/error.hpp"
+#include "fem_driver/dem_rve_model.hpp"
 #include "fem_driver/micropolar_elastic_model.hpp"
 
 namespace polargrain::fem {
@@ -19,7 +20,7 @@ struct Entry {
 // The registry: one line per model.
 constexpr std::array<Entry, 3> models{{
     {"micropolar_elastic", &MicropolarElasticModel::from_config},
-    {"dem", nullptr},
+    {"dem", &DemRveModel::from_config},
     {"database", nullptr},
 }};
 
@@ -33,7 +34,7 @@ std::unique_ptr<ConstitutiveModel> make_constitutive_model(const ConfigNode& mat
   for (const auto& entry : models) {
     if (entry.name != name) continue;
     if (entry.make == nullptr)
-      material.fail("model", "'" + name + "' is not available yet (only micropolar_elastic is implemented)");
+      material.fail("model", "'" + name + "' is not available yet (implemented: micropolar_elastic, dem)");
     auto model = entry.make(material, context);
     material.require_all_read();
     return model;

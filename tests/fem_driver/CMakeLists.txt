@@ -2,3 +2,8 @@ polargrain_add_test(fem_driver_tests
   SOURCES quad4_test.cpp patch_test.cpp shear_layer_test.cpp hole_test.cpp hole_problem.cpp mesh_test.cpp solver_test.cpp config_test.cpp cli_test.cpp probes_test.cpp
   LIBRARIES polargrain::fem_driver)
 add_dependencies(fem_driver_tests fem_driver)  # cli_test.cpp runs the built executable
+
+# Live DEM and the model contract (their own binary: an RVE solve per Gauss point).
+polargrain_add_test(fem_live_tests
+  SOURCES model_conformance_test.cpp live_dem_test.cpp
+  LIBRARIES polargrain::fem_driver polargrain::rve_generator)

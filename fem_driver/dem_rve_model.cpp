@@ -1,0 +1,210 @@
+#include "fem_driver/dem_rve_model.hpp"
+
+#include <omp.h>
+
+#include <array>
+#include <spdlog/fmt/fmt.h>
+#include <string_view>
+
+#include "core/error.hpp"
+#include "core/log.hpp"
+#include "dem/contact_law_registry.hpp"
+#include "dem/elastic_tangent.hpp"
+#include "dem/solver_settings.hpp"
+#include "rve_generator/rve_file.hpp"
+
+namespace polargrain::fem {
+namespace {
+
+constexpr const char* not_converged = "RVE Newton relaxation did not converge";
+
+template <class T>
+std::vector<T> flatten(const std::vector<dem::RveHistory>& h, const std::vector<T> dem::RveHistory::*member) {
+  std::vector<T> out;
+  for (const auto& x : h) out.insert(out.end(), (x.*member).begin(), (x.*member).end());
+  return out;
+}
+
+}  // namespace
+
+DemRve make_dem_rve(const rve::Rve& rve, RveBoundary mode, double density) {
+  DemRve out;
+  out.law = dem::make_contact_law(rve.material, fmt::format("RVE {}: material", rve.key));
+  dem::Particles particles;
+  for (std::size_t i = 0; i < rve.size(); ++i) {
+    particles.add(rve.positions[i].x(), rve.positions[i].y(), rve.radii[i], density);
+    particles.driven[i] = mode == RveBoundary::affine ? 1 : static_cast<std::uint8_t>(rve.boundary[i] != 0);
+  }
+  out.state = dem::make_rve_state(particles, rve.volume, *out.law);
+  return out;
+}
+
+DemRveModel::DemRveModel(std::shared_ptr<const dem::RveDefinition> definition, const Matrix7& elastic_tangent,
+                         std::size_t gauss_points, int threads)
+    : definition_(std::move(definition)), elastic_(elastic_tangent), threads_(threads) {
+  if (!definition_) throw Error("dem model: no RVE definition");
+  if (threads_ < 0) throw Error("dem model: threads must be >= 0");
+  if (threads_ == 0) threads_ = omp_get_max_threads();
+  const double top = elastic_.cwiseAbs().maxCoeff();
+  asymmetry_ = top > 0.0 ? (elastic_ - elastic_.transpose()).cwiseAbs().maxCoeff() / top : 0.0;
+  symmetric_ = asymmetry_ <= 1e-10;
+  // The condensed tangent of a symmetric contact stiffness is symmetric up to round-off:
+  // use its symmetric part so that CHOLMOD sees an exactly symmetric K^e.
+  if (symmetric_) elastic_ = 0.5 * (elastic_ + elastic_.transpose()).eval();
+  committed_.assign(gauss_points, dem::initial_history(*definition_));
+  trial_ = committed_;
+  solvers_.resize(static_cast<std::size_t>(threads_));
+}
+
+std::unique_ptr<ConstitutiveModel> DemRveModel::from_config(const ConfigNode& m, const ModelContext& context) {
+  if (m.has("database"))
+    m.fail("database", "the RVE database as a source of the live model is not in this build yet; give the RVE "
+                       "`file` (and `rve` key) instead");
+  std::filesystem::path file = m.string("file");
+  if (file.is_relative()) file = context.config_dir / file;
+  if (!std::filesystem::exists(file)) m.fail("file", fmt::format("'{}' does not exist", file.string()));
+  constexpr std::array<std::string_view, 2> boundaries = {"relaxed", "affine"};
+  const std::string boundary = m.choice_or("boundary", "relaxed", boundaries);
+  const double density = m.number_or("density", 2650.0, Positive);
+  dem::QuasiStaticOptions options;
+  if (auto q = m.optional_child("quasi_static")) options = dem::read_quasi_static_options(*q);
+  std::string key;
+  const std::vector<std::string> keys = rve::list_rve_keys(file);
+  if (m.has("rve")) {
+    key = m.string("rve");
+    if (std::find(keys.begin(), keys.end(), key) == keys.end())
+      m.fail("rve", fmt::format("no RVE '{}' in {} ({} RVE(s) there)", key, file.string(), keys.size()));
+  } else {
+    if (keys.size() != 1)
+      m.fail_here(fmt::format("needs the `rve` key: {} holds {} RVEs", file.string(), keys.size()));
+    key = keys.front();
+  }
+  const rve::Rve rve = rve::read_rve(file, key);
+  DemRve dem_rve = make_dem_rve(rve, boundary == "affine" ? RveBoundary::affine : RveBoundary::relaxed, density);
+  auto definition = dem::make_rve_definition(dem_rve.state, dem_rve.law, options);
+  // K^e: the condensed tangent at the reference state (exact while bonds are intact and
+  // contacts stick), computed once here.
+  const Matrix7 elastic = dem::to_matrix7(dem::condensed_tangent(dem_rve.state, *dem_rve.law));
+  auto model = std::make_unique<DemRveModel>(std::move(definition), elastic, context.gauss_points, context.threads);
+  model->set_source({{"file", file.string()}, {"rve", key}, {"boundary", boundary},
+                     {"elastic_tangent", "dem condensed tangent at the reference state"}});
+  return model;
+}
+
+void DemRveModel::update(std::span<const GeneralizedStrain> strains, std::span<GeneralizedStress> stresses,
+                         std::span<PointStatus> status, std::span<Matrix7> tangents) {
+  const std::size_t n = committed_.size();
+  if (strains.size() != n || stresses.size() != n || status.size() != n || (!tangents.empty() && tangents.size() != n))
+    throw Error(fmt::format("dem model: update called with {} strains, {} stresses, {} statuses, {} tangents for {} "
+                            "Gauss points", strains.size(), stresses.size(), status.size(), tangents.size(), n));
+  for (const GeneralizedStrain& e : strains)
+    if (!e.values.allFinite()) throw Error("dem model: a trial strain is not finite");
+  const dem::RveDefinition& d = *definition_;
+  const bool want_tangents = !tangents.empty();
+  const auto count = static_cast<std::ptrdiff_t>(n);
+#pragma omp parallel for schedule(dynamic, 16) num_threads(threads_)
+  for (std::ptrdiff_t i = 0; i < count; ++i) {
+    const auto k = static_cast<std::size_t>(i);
+    dem::RveSolver& solver = solvers_[static_cast<std::size_t>(omp_get_thread_num())];
+    GeneralizedStrain e = strains[k];
+    e.gamma33() = 0.0;  // plane strain: the 2D RVE has no out-of-plane strain
+    const dem::RveTrial t = solver.solve(d, committed_[k], e, trial_[k]);
+    stresses[k] = t.stress;
+    status[k] = PointStatus{.converged = t.report.converged,
+                            .iterations = t.report.iterations,
+                            .reason = t.report.converged ? "" : not_converged};
+    if (want_tangents) tangents[k] = dem::to_matrix7(dem::condensed_tangent(d, trial_[k]));
+  }
+  has_trial_ = true;
+}
+
+void DemRveModel::elastic_tangents(std::span<Matrix7> tangents) const {
+  for (Matrix7& t : tangents) t = elastic_;
+}
+
+void DemRveModel::commit() {
+  if (!has_trial_) return;
+  committed_.swap(trial_);  // commit by move: the old committed buffers become the next trial's
+  has_trial_ = false;
+}
+
+void DemRveModel::rollback() { has_trial_ = false; }
+
+void DemRveModel::write_state(Hdf5File& file, const std::string& group) const {
+  const std::size_t n = committed_.size(), m = definition_->pair_count(), f = 3 * definition_->free_indices.size();
+  file.create_group(group);
+  file.write_attribute(group, "model", name());
+  file.write_attribute(group, "gauss_points", static_cast<double>(n));
+  if (source_.contains("rve")) file.write_attribute(group, "rve", source_["rve"].get<std::string>());
+  file.write(group + "/free_dofs", flatten(committed_, &dem::RveHistory::free_dofs), {n, f});
+  file.write(group + "/shear", flatten(committed_, &dem::RveHistory::shear), {n, m});
+  file.write(group + "/rolling", flatten(committed_, &dem::RveHistory::rolling), {n, m});
+  std::vector<std::int64_t> flags;
+  flags.reserve(n * m);
+  for (const auto& h : committed_) flags.insert(flags.end(), h.flags.begin(), h.flags.end());
+  file.write(group + "/flags", flags, {n, m});
+  std::vector<double> strain;
+  strain.reserve(n * 7);
+  for (const auto& h : committed_) strain.insert(strain.end(), h.strain.values.data(), h.strain.values.data() + 7);
+  file.write(group + "/strain", strain, {n, 7});
+}
+
+void DemRveModel::read_state(const Hdf5File& file, const std::string& group) {
+  const std::string where = file.path().string() + ": " + group;
+  if (!file.exists(group) || file.read_string_attribute(group, "model") != name())
+    throw Error(where + ": no dem state");
+  const std::size_t n = committed_.size(), m = definition_->pair_count(), f = 3 * definition_->free_indices.size();
+  if (source_.contains("rve") && file.has_attribute(group, "rve") &&
+      file.read_string_attribute(group, "rve") != source_["rve"].get<std::string>())
+    throw Error(where + ": state of RVE '" + file.read_string_attribute(group, "rve") + "', the model runs '" +
+                source_["rve"].get<std::string>() + "'");
+  const auto read = [&](const char* name, std::size_t columns) {
+    std::vector<std::size_t> dims;
+    auto data = file.read_doubles(group + "/" + name, &dims);
+    if (dims != std::vector<std::size_t>{n, columns})
+      throw Error(fmt::format("{}/{}: expected {} x {} values", where, name, n, columns));
+    return data;
+  };
+  const auto free_dofs = read("free_dofs", f), shear = read("shear", m), rolling = read("rolling", m),
+             strain = read("strain", 7);
+  std::vector<std::size_t> dims;
+  const auto flags = file.read_integers(group + "/flags", &dims);
+  if (dims != std::vector<std::size_t>{n, m}) throw Error(fmt::format("{}/flags: expected {} x {} values", where, n, m));
+  for (std::size_t i = 0; i < n; ++i) {
+    dem::RveHistory& h = committed_[i];
+    h.free_dofs.assign(free_dofs.begin() + static_cast<std::ptrdiff_t>(i * f), free_dofs.begin() + static_cast<std::ptrdiff_t>((i + 1) * f));
+    h.shear.assign(shear.begin() + static_cast<std::ptrdiff_t>(i * m), shear.begin() + static_cast<std::ptrdiff_t>((i + 1) * m));
+    h.rolling.assign(rolling.begin() + static_cast<std::ptrdiff_t>(i * m), rolling.begin() + static_cast<std::ptrdiff_t>((i + 1) * m));
+    for (std::size_t c = 0; c < m; ++c) h.flags[c] = static_cast<std::uint8_t>(flags[i * m + c]);
+    for (int c = 0; c < 7; ++c) h.strain.values[c] = strain[i * 7 + static_cast<std::size_t>(c)];
+  }
+  has_trial_ = false;
+}
+
+nlohmann::json DemRveModel::describe() const {
+  nlohmann::json out = source_;
+  out["model"] = name();
+  out["n_particles"] = definition_->size();
+  out["n_free_particles"] = definition_->free_indices.size();
+  out["n_pairs"] = definition_->pair_count();
+  out["contact_law"] = definition_->law->parameters();
+  out["history_bytes_per_point"] = committed_.empty() ? dem::initial_history(*definition_).bytes() : committed_[0].bytes();
+  out["bytes_per_point"] = bytes_per_point();
+  out["definition_bytes"] = definition_->bytes();
+  out["elastic_tangent_asymmetry"] = asymmetry_;
+  nlohmann::json D = nlohmann::json::array();
+  for (int i = 0; i < 7; ++i) {
+    nlohmann::json row = nlohmann::json::array();
+    for (int j = 0; j < 7; ++j) row.push_back(elastic_(i, j));
+    D.push_back(row);
+  }
+  out["elastic_tangent_7x7"] = D;
+  return out;
+}
+
+std::size_t DemRveModel::bytes_per_point() const {
+  const dem::RveHistory h = dem::initial_history(*definition_);
+  return 2 * h.bytes();  // committed + trial
+}
+
+}  // namespace polargrain::fem

@@ -1,0 +1,81 @@
+#pragma once
+// Live DEM at every Gauss point (material.model = "dem", docs/fem_driver.md §"Live DEM"):
+// one shared dem::RveDefinition, one committed and one trial dem::RveHistory per Gauss
+// point. update() relaxes every point's RVE at its trial strain (OpenMP over points, one
+// dem::RveSolver workspace per thread; results do not depend on the thread count since a
+// point's answer depends only on its committed history and strain); commit swaps trial and
+// committed (a move, no copy); rollback just forgets the trial.
+//
+// Config (`material`):
+//   "model": "dem",
+//   "file": RVE file (rve_generator's HDF5, relative to the config's folder),
+//   "rve": key of the RVE in the file (may be omitted when the file holds one RVE),
+//   "boundary": "relaxed" (default: outer particles driven, interior relaxed) | "affine"
+//               (every particle follows the second-order map),
+//   "quasi_static": {tolerance, max_iterations, max_line_search, dense_limit} (dem's),
+//   "density": grain density [kg/m^3] (default 2650; no effect on a quasi-static RVE).
+// The contact law comes with the RVE. K^e of eq 28 is dem::condensed_tangent at the
+// reference state, computed once at start (exact for the linear regime: intact bonds and
+// sticking contacts), mapped to 7x7 (zero gamma33 row and column). "database" as the RVE
+// source is refused until the database API is in the build.
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "core/config.hpp"
+#include "dem/rve_definition.hpp"
+#include "fem_driver/constitutive_model.hpp"
+#include "rve_generator/rve.hpp"
+
+namespace polargrain::fem {
+
+enum class RveBoundary { relaxed, affine };
+
+class DemRveModel final : public ConstitutiveModel {
+ public:
+  /// `elastic_tangent`: the 7x7 K^e (its symmetric part is used when it is symmetric to
+  /// 1e-10 relative). `threads` 0 = OpenMP's default.
+  DemRveModel(std::shared_ptr<const dem::RveDefinition> definition, const Matrix7& elastic_tangent,
+              std::size_t gauss_points, int threads = 0);
+  static std::unique_ptr<ConstitutiveModel> from_config(const ConfigNode& material, const ModelContext& context);
+
+  std::string name() const override { return "dem"; }
+  std::size_t state_count() const override { return committed_.size(); }
+  void update(std::span<const GeneralizedStrain> strains, std::span<GeneralizedStress> stresses,
+              std::span<PointStatus> status, std::span<Matrix7> tangents = {}) override;
+  void elastic_tangents(std::span<Matrix7> tangents) const override;
+  bool symmetric_tangent() const override { return symmetric_; }
+  void commit() override;
+  void rollback() override;
+  void write_state(Hdf5File& file, const std::string& group) const override;
+  void read_state(const Hdf5File& file, const std::string& group) override;
+  nlohmann::json describe() const override;
+  std::size_t bytes_per_point() const override;
+
+  const dem::RveDefinition& definition() const { return *definition_; }
+  const dem::RveHistory& committed(std::size_t point) const { return committed_[point]; }
+  const Matrix7& elastic_tangent() const { return elastic_; }
+  /// Source of the RVE for describe() (file, key, boundary); set by from_config.
+  void set_source(nlohmann::json source) { source_ = std::move(source); }
+
+ private:
+  std::shared_ptr<const dem::RveDefinition> definition_;
+  Matrix7 elastic_;
+  bool symmetric_ = true;
+  double asymmetry_ = 0.0;
+  int threads_;
+  std::vector<dem::RveHistory> committed_, trial_;
+  std::vector<dem::RveSolver> solvers_;  ///< one per thread
+  bool has_trial_ = false;
+  nlohmann::json source_ = nlohmann::json::object();
+};
+
+/// The dem state of an RVE of rve_generator (driven flags from the RVE, or all driven for
+/// affine) and its law (from rve.material, dem's registry).
+struct DemRve {
+  std::shared_ptr<const dem::ContactLaw> law;
+  dem::RveState state;
+};
+DemRve make_dem_rve(const rve::Rve& rve, RveBoundary mode, double density = 2650.0);
+
+}  // namespace polargrain::fem

@@ -1,0 +1,134 @@
+// Live DEM at every Gauss point (material.model = "dem") on the paper's linear RVE (the
+// 5 x 5 cohesive array, elastic range): the semi-implicit scheme against a linear model fed
+// the same D (the RVE's condensed tangent mapped to 7x7, i.e. the lookup of a full D).
+// Fields and Kc agree to the solver tolerance and the scheme converges in one or two
+// iterations per step. A small hole mesh: the live mode costs an RVE solve per Gauss point
+// per iteration.
+#include <gtest/gtest.h>
+
+#include "core/error.hpp"
+#include "dem/elastic_tangent.hpp"
+#include "fem_driver/dem_rve_model.hpp"
+#include "fem_driver/mesh_generators.hpp"
+#include "fem_driver/static_solver.hpp"
+#include "fem_driver/stress_recovery.hpp"
+#include "live_support.hpp"
+#include "rve_generator/rve_file.hpp"
+
+namespace polargrain::fem {
+namespace {
+
+constexpr double P = 1e6;  // [Pa]: bond forces ~1e3 N/m, far below the strengths (1e9 N/m)
+
+struct HoleRun {
+  Eigen::VectorXd d;
+  std::vector<GeneralizedStress> stress;
+  std::vector<StepReport> reports;
+  double Kc = 0.0;
+};
+
+HoleRun run_hole(ConstitutiveModel& model, const Mesh& mesh, int steps,
+                 Acceleration acceleration = Acceleration::none) {
+  LoadCase loads;
+  loads.dirichlet = {{"left", NodalComponent::u1, constant(0.0)},
+                     {"left", NodalComponent::theta3, constant(0.0)},
+                     {"bottom", NodalComponent::u2, constant(0.0)},
+                     {"bottom", NodalComponent::theta3, constant(0.0)}};
+  loads.boundary_loads = {{"right", constant(Eigen::Vector3d(P, 0.0, 0.0))}};
+  SolverOptions options;
+  options.linear_solver = model.symmetric_tangent() ? LinearSolverKind::cholmod : LinearSolverKind::umfpack;
+  options.steps = steps;
+  options.tolerance = 1e-10;
+  options.acceleration = acceleration;
+  StaticSolver solver(mesh, loads, model, options);
+  HoleRun out;
+  out.reports = solver.run();
+  out.d = solver.displacement();
+  out.stress.assign(solver.stresses().begin(), solver.stresses().end());
+  std::vector<Vector7> gauss;
+  for (const auto& s : out.stress) gauss.push_back(s.values);
+  const auto nodal = recover_nodal_values(mesh, gauss);
+  for (std::size_t n = 0; n < mesh.node_count(); ++n)
+    if (mesh.nodes[n].x() == 0.0 && std::abs(mesh.nodes[n].y() - 0.05) < 1e-12) out.Kc = nodal[n][component::gamma11] / P;
+  return out;
+}
+
+Mesh small_hole_mesh() {
+  return plate_with_hole_mesh({.half_width = 0.5, .hole_radius = 0.05, .n_radial = 6, .n_circumferential = 8,
+                               .radial_growth = 1.4});
+}
+
+TEST(LiveDem, LinearRveAgreesWithTheLookupOfItsCondensedTangent) {
+  const Mesh mesh = small_hole_mesh();
+  const std::size_t n_gauss = mesh.element_count() * gauss_points_per_element;
+  const auto live = testing::model_from({{"model", "dem"}, {"file", testing::cubic_5x5_rve_file().string()}}, n_gauss);
+  const auto& dem_model = dynamic_cast<const DemRveModel&>(*live);
+  // The reference D built independently: condensed tangent of the RVE read here.
+  const rve::Rve rve = rve::read_rve(testing::cubic_5x5_rve_file(), rve::list_rve_keys(testing::cubic_5x5_rve_file()).at(0));
+  const DemRve reference = make_dem_rve(rve, RveBoundary::relaxed);
+  Matrix7 D = dem::to_matrix7(dem::condensed_tangent(reference.state, *reference.law));
+  D = (0.5 * (D + D.transpose())).eval();
+  EXPECT_LT((D - dem_model.elastic_tangent()).cwiseAbs().maxCoeff(), 1e-12 * D.cwiseAbs().maxCoeff());
+  testing::GivenTangentModel lookup(D, n_gauss);
+
+  const HoleRun a = run_hole(*live, mesh, 2);
+  const HoleRun b = run_hole(lookup, mesh, 2);
+  ASSERT_EQ(a.reports.size(), 2u);
+  for (const auto& r : a.reports) {
+    EXPECT_TRUE(r.converged) << r.failure;
+    EXPECT_LE(r.iterations, 2) << "step " << r.step;  // linear RVE: one correction (+ round-off)
+    EXPECT_EQ(r.cuts, 0);
+    EXPECT_LE(r.force_residual, 1e-10);
+    EXPECT_LE(r.moment_residual, 1e-10);
+    EXPECT_LE(r.max_point_iterations, 1);  // each RVE: one Newton step (linear)
+  }
+  EXPECT_GT(a.d.norm(), 0.0);
+  EXPECT_LT((a.d - b.d).cwiseAbs().maxCoeff(), 1e-8 * b.d.cwiseAbs().maxCoeff());
+  double top = 0.0, diff = 0.0;
+  for (std::size_t g = 0; g < a.stress.size(); ++g) {
+    top = std::max(top, b.stress[g].values.head<5>().cwiseAbs().maxCoeff());
+    diff = std::max(diff, (a.stress[g].values - b.stress[g].values).head<5>().cwiseAbs().maxCoeff());
+  }
+  EXPECT_LT(diff, 1e-8 * top);
+  EXPECT_GT(a.Kc, 1.5);
+  EXPECT_NEAR(a.Kc, b.Kc, 1e-8 * b.Kc);
+  std::printf("live DEM Kc %.10f, lookup of the condensed D %.10f (coarse %zu-element mesh)\n", a.Kc, b.Kc,
+              mesh.element_count());
+}
+
+TEST(LiveDem, FailingGaussPointsCutTheStepThenFailWithTheReason) {
+  // An RVE whose Newton budget is one iteration with a tolerance it cannot meet in one
+  // (the first residual check needs the second evaluation): every point reports failure.
+  const Mesh mesh = small_hole_mesh();
+  const std::size_t n_gauss = mesh.element_count() * gauss_points_per_element;
+  const auto live = testing::model_from({{"model", "dem"},
+                                         {"file", testing::cubic_5x5_rve_file().string()},
+                                         {"quasi_static", {{"max_iterations", 1}, {"tolerance", 1e-300}}}},
+                                        n_gauss);
+  const HoleRun a = run_hole(*live, mesh, 1);
+  ASSERT_EQ(a.reports.size(), 1u);
+  EXPECT_FALSE(a.reports[0].converged);
+  EXPECT_EQ(a.reports[0].cuts, SolverOptions{}.max_cuts + 1);
+  EXPECT_NE(a.reports[0].failure.find("step 1/1"), std::string::npos) << a.reports[0].failure;
+  EXPECT_NE(a.reports[0].failure.find("RVE Newton relaxation did not converge"), std::string::npos) << a.reports[0].failure;
+}
+
+TEST(LiveDem, ConfigErrorsNameTheKey) {
+  const auto error_of = [](const nlohmann::json& material) {
+    try {
+      testing::model_from(material, 4);
+    } catch (const Error& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  const std::string file = testing::cubic_5x5_rve_file().string();
+  EXPECT_NE(error_of({{"model", "dem"}, {"file", "/nonexistent.h5"}}).find("test.json: material.file: '/nonexistent.h5' does not exist"),
+            std::string::npos);
+  EXPECT_NE(error_of({{"model", "dem"}, {"file", file}, {"rve", "nokey"}}).find("material.rve: no RVE 'nokey'"), std::string::npos);
+  EXPECT_NE(error_of({{"model", "dem"}, {"file", file}, {"boundary", "periodic"}}).find("material.boundary"), std::string::npos);
+  EXPECT_NE(error_of({{"model", "dem"}, {"file", file}, {"kn", 1}}).find("material.kn: unknown key"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace polargrain::fem

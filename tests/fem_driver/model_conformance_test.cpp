@@ -1,0 +1,164 @@
+// The ConstitutiveModel contract (fem_driver/constitutive_model.hpp), checked for every
+// registered model that a test can build: trial updates are repeatable and never change
+// the committed state, rollback restores exactly, tangents agree with central differences
+// of update(), results do not depend on the thread count, the HDF5 state round-trips.
+// A model joins by adding a Case below.
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "core/error.hpp"
+#include "core/hdf5_file.hpp"
+#include "live_support.hpp"
+
+namespace polargrain::fem {
+namespace {
+
+struct Case {
+  std::string name;
+  std::function<nlohmann::json()> material;
+  double strain;  ///< amplitude of the test strains (inside the model's linear range)
+};
+
+std::vector<Case> cases() {
+  return {
+      {"micropolar_elastic",
+       [] { return nlohmann::json{{"model", "micropolar_elastic"}, {"lambda", 2e9}, {"mu", 1.9e9}, {"kappa", 0.7e9}, {"gamma", 1.2e7}}; },
+       1e-4},
+      {"dem_relaxed",
+       [] { return nlohmann::json{{"model", "dem"}, {"file", testing::cubic_5x5_rve_file().string()}}; }, 1e-5},
+      {"dem_affine",
+       [] {
+         return nlohmann::json{{"model", "dem"}, {"file", testing::cubic_5x5_rve_file().string()}, {"boundary", "affine"}};
+       },
+       1e-5},
+  };
+}
+
+constexpr double R = 0.05;  // grain radius of the RVE: curvature scale
+constexpr std::size_t points = 6;
+
+std::vector<GeneralizedStrain> random_strains(unsigned seed, double amplitude) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  std::vector<GeneralizedStrain> out(points);
+  for (auto& e : out) {
+    for (int c = 0; c < 7; ++c) e.values[c] = amplitude * u(rng);
+    e.gamma33() = 0.0;  // plane strain (the FEM's B has a zero gamma33 row)
+    e.kappa31() /= R;
+    e.kappa32() /= R;
+  }
+  return out;
+}
+
+struct Answer {
+  std::vector<GeneralizedStress> stress = std::vector<GeneralizedStress>(points);
+  std::vector<PointStatus> status = std::vector<PointStatus>(points);
+};
+
+Answer update(ConstitutiveModel& model, const std::vector<GeneralizedStrain>& e, std::vector<Matrix7>* tangents = nullptr) {
+  Answer a;
+  model.update(e, a.stress, a.status, tangents ? std::span<Matrix7>(*tangents) : std::span<Matrix7>{});
+  for (const auto& s : a.status) EXPECT_TRUE(s.converged) << s.reason;
+  return a;
+}
+
+void expect_same(const Answer& a, const Answer& b, const char* what) {
+  for (std::size_t i = 0; i < points; ++i) EXPECT_EQ(a.stress[i].values, b.stress[i].values) << what << " point " << i;
+}
+
+class Conformance : public ::testing::TestWithParam<Case> {};
+
+TEST_P(Conformance, TrialsAreRepeatableAndRollbackIsExact) {
+  const Case& c = GetParam();
+  auto model = testing::model_from(c.material(), points);
+  ASSERT_EQ(model->state_count(), points);
+  const auto e0 = random_strains(1, c.strain), e1 = random_strains(2, c.strain), e2 = random_strains(3, c.strain);
+  update(*model, e0);
+  model->commit();
+  const Answer first = update(*model, e1);
+  expect_same(update(*model, e1), first, "same trial twice");
+  model->rollback();
+  expect_same(update(*model, e1), first, "rollback then the same trial");
+  update(*model, e2);  // a trial that is thrown away
+  model->rollback();
+  expect_same(update(*model, e1), first, "after a discarded trial");
+}
+
+TEST_P(Conformance, TangentMatchesCentralDifferencesOfUpdate) {
+  const Case& c = GetParam();
+  auto model = testing::model_from(c.material(), points);
+  const auto e0 = random_strains(4, c.strain), e = random_strains(5, c.strain);
+  update(*model, e0);
+  model->commit();
+  std::vector<Matrix7> tangents(points);
+  update(*model, e, &tangents);
+  model->rollback();
+  for (int j = 0; j < 7; ++j) {
+    if (j == component::gamma33) continue;  // plane strain: never varied by the FEM
+    const double h = (j >= component::kappa31 ? c.strain / R : c.strain) * 1e-2;
+    auto plus = e, minus = e;
+    for (std::size_t i = 0; i < points; ++i) {
+      plus[i].values[j] += h;
+      minus[i].values[j] -= h;
+    }
+    const Answer ap = update(*model, plus);
+    model->rollback();
+    const Answer am = update(*model, minus);
+    model->rollback();
+    for (std::size_t i = 0; i < points; ++i) {
+      const Vector7 fd = (ap.stress[i].values - am.stress[i].values) / (2 * h);
+      for (int k = 0; k < 7; ++k) {
+        // Scale of entry (k, j): the tangent's diagonal blocks (Pa, Pa m, Pa m^2).
+        const double scale = std::sqrt(std::abs(tangents[i](k, k) * tangents[i](j, j))) + 1e-300;
+        EXPECT_NEAR(fd[k], tangents[i](k, j), 1e-7 * scale) << c.name << " point " << i << " entry " << k << "," << j;
+      }
+    }
+  }
+  // And K^e is the tangent at the reference (linear range: the same matrix).
+  std::vector<Matrix7> elastic(points);
+  model->elastic_tangents(elastic);
+  const double top = elastic[0].cwiseAbs().maxCoeff();
+  EXPECT_LT((elastic[0] - tangents[0]).cwiseAbs().maxCoeff(), 1e-9 * top);
+}
+
+TEST_P(Conformance, OneAndTwoThreadsGiveTheSameBits) {
+  const Case& c = GetParam();
+  auto one = testing::model_from(c.material(), points, 1);
+  auto two = testing::model_from(c.material(), points, 2);
+  for (unsigned seed = 6; seed < 9; ++seed) {
+    const auto e = random_strains(seed, c.strain);
+    expect_same(update(*one, e), update(*two, e), "threads");
+    one->commit();
+    two->commit();
+  }
+}
+
+TEST_P(Conformance, StateRoundTripsThroughHdf5) {
+  const Case& c = GetParam();
+  auto model = testing::model_from(c.material(), points);
+  update(*model, random_strains(10, c.strain));
+  model->commit();
+  const auto path = std::filesystem::temp_directory_path() / ("polargrain_state_" + c.name + ".h5");
+  {
+    Hdf5File file(path, Hdf5File::Mode::create_truncate);
+    model->write_state(file, "/state");
+  }
+  auto restored = testing::model_from(c.material(), points);
+  {
+    const Hdf5File file(path, Hdf5File::Mode::read_only);
+    restored->read_state(file, "/state");
+  }
+  const auto e = random_strains(11, c.strain);
+  expect_same(update(*restored, e), update(*model, e), "restored state");
+  auto wrong_size = testing::model_from(c.material(), points + 1);
+  const Hdf5File file(path, Hdf5File::Mode::read_only);
+  EXPECT_THROW(wrong_size->read_state(file, "/state"), Error);
+  std::filesystem::remove(path);
+}
+
+INSTANTIATE_TEST_SUITE_P(RegisteredModels, Conformance, ::testing::ValuesIn(cases()),
+                         [](const auto& info) { return info.param.name; });
+
+}  // namespace
+}  // namespace polargrain::fem
