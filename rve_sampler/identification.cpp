@@ -49,7 +49,36 @@ Boundary parse_boundary(const std::string& text, const std::string& where) {
 
 std::string to_string(Boundary boundary) { return boundary == Boundary::relaxed ? "relaxed" : "affine"; }
 
+CurvatureMap parse_curvature_map(const std::string& text, const std::string& where) {
+  if (text == "second_order") return CurvatureMap::second_order;
+  if (text == "rotation_only") return CurvatureMap::rotation_only;
+  throw Error(where + ": curvature map must be \"second_order\" or \"rotation_only\", got \"" + text + "\"");
+}
+
+std::string to_string(CurvatureMap map) {
+  return map == CurvatureMap::second_order ? "second_order" : "rotation_only";
+}
+
 namespace {
+/// Drives the boundary for (strain, theta_bar) with the chosen map and relaxes the rest.
+dem::QuasiStaticReport drive(dem::QuasiStaticSolver& solver, dem::RveState& rve, const GeneralizedStrain& strain,
+                             double theta_bar, CurvatureMap map) {
+  dem::apply_boundary(rve, strain, theta_bar);
+  if (map == CurvatureMap::rotation_only) {
+    // Remove the 1/2 (kappa.X) W X part of dem's map; rotations keep kappa.X.
+    const Eigen::Vector2d kappa = strain.kappa();
+    for (std::uint32_t p : rve.driven_indices) {
+      const double X1 = rve.reference_x[p], X2 = rve.reference_y[p];
+      const double kx = kappa.x() * X1 + kappa.y() * X2;
+      rve.displacement_x[p] += 0.5 * kx * X2;
+      rve.displacement_y[p] -= 0.5 * kx * X1;
+      rve.particles.x[p] = rve.centroid.x() + X1 + rve.displacement_x[p];
+      rve.particles.y[p] = rve.centroid.y() + X2 + rve.displacement_y[p];
+    }
+  }
+  return solver.solve(rve);
+}
+
 std::string form_name(dem::CoupleStressForm form) {
   return form == dem::CoupleStressForm::consistent ? "consistent" : "paper_eq9";
 }
@@ -63,6 +92,7 @@ nlohmann::json IdentificationOptions::to_json() const {
           {"prestrain", pre},
           {"density", density},
           {"couple_stress_form", form_name(couple_stress_form)},
+          {"curvature_map", to_string(curvature_map)},
           {"solver",
            {{"tolerance", solver.tolerance},
             {"max_iterations", solver.max_iterations},
@@ -73,6 +103,7 @@ nlohmann::json IdentificationOptions::to_json() const {
 nlohmann::json Identification::to_json() const {
   nlohmann::json j = {{"boundary", to_string(boundary)},
                       {"couple_stress_form", form_name(couple_stress_form)},
+                      {"curvature_map", to_string(curvature_map)},
                       {"converged", converged},
                       {"reason", reason},
                       {"solver_iterations", solver_iterations},
@@ -96,11 +127,17 @@ Identification identify(const dem::RveState& state, const dem::ContactLaw& law, 
   Identification id;
   id.boundary = options.boundary;
   id.couple_stress_form = options.couple_stress_form;
+  id.curvature_map = options.curvature_map;
+  // The couple stress read out: the boundary (conjugate) form of dem's map, or eq 9's
+  // contact sum (1/V) sum_p m_p X_pj, which is the conjugate of the rotation-only map.
+  const bool eq9 = options.couple_stress_form == dem::CoupleStressForm::paper_eq9 ||
+                   options.curvature_map == CurvatureMap::rotation_only;
   id.mean_radius = mean_radius;
   dem::RveState reference = options.boundary == Boundary::affine ? all_driven(state) : state;
   dem::QuasiStaticSolver solver(law, options.solver);
   if (options.prestrain.values != reference.strain.values) {
-    const dem::QuasiStaticReport report = solver.apply(reference, options.prestrain, reference.theta_bar);
+    const dem::QuasiStaticReport report =
+        drive(solver, reference, options.prestrain, reference.theta_bar, options.curvature_map);
     id.solver_iterations += report.iterations;
     if (!report.converged) {
       id.reason = fmt::format("the prestrain did not converge (residual ratio {:.3g} after {} iterations)",
@@ -118,16 +155,16 @@ Identification identify(const dem::RveState& state, const dem::ContactLaw& law, 
       dem::RveState trial = reference;
       GeneralizedStrain e = reference.strain;
       e.values[dem::in_plane_components[j]] += side == 0 ? h : -h;
-      const dem::QuasiStaticReport report = solver.apply(trial, e, reference.theta_bar);
+      const dem::QuasiStaticReport report = drive(solver, trial, e, reference.theta_bar, options.curvature_map);
       id.solver_iterations += report.iterations;
       if (!report.converged) {
         id.reason = fmt::format("mode {} {} did not converge (residual ratio {:.3g} after {} iterations)",
                                 j, side == 0 ? "+delta" : "-delta", report.residual_ratio, report.iterations);
         return id;
       }
-      const dem::RveResponse r = dem::homogenize(trial, law, options.couple_stress_form);
-      response[side] = in_plane(options.couple_stress_form == dem::CoupleStressForm::consistent
-                                    ? r.boundary_stress : r.stress);
+      const dem::RveResponse r =
+          dem::homogenize(trial, law, eq9 ? dem::CoupleStressForm::paper_eq9 : dem::CoupleStressForm::consistent);
+      response[side] = in_plane(eq9 ? r.stress : r.boundary_stress);
     }
     id.D.col(j) = (response[0] - response[1]) / (2.0 * h);
   }

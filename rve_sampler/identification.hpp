@@ -29,6 +29,13 @@
 namespace polargrain::sampler {
 
 enum class Boundary { relaxed, affine };
+/// second_order: dem's map u = H X + 1/2 (kappa.X) W X, theta = theta_bar + kappa.X
+/// (DESIGN §3, the default). rotation_only: u = H X, theta = theta_bar + kappa.X -- the
+/// curvature prescribed on the rotations alone; its work conjugate couple stress is
+/// (1/V) sum_p m_p X_pj, i.e. eq 9 as printed (docs/identification.md §4).
+enum class CurvatureMap { second_order, rotation_only };
+CurvatureMap parse_curvature_map(const std::string& text, const std::string& where);
+std::string to_string(CurvatureMap map);
 /// "relaxed" or "affine"; anything else is a polargrain::Error naming `where`.
 Boundary parse_boundary(const std::string& text, const std::string& where);
 std::string to_string(Boundary boundary);
@@ -44,12 +51,15 @@ struct IdentificationOptions {
   /// of eq 9 as printed, contact sums (sigma is the same; the kappa rows differ, and D is
   /// then not the condensed tangent nor symmetric in general) -- to reproduce the paper.
   dem::CoupleStressForm couple_stress_form = dem::CoupleStressForm::consistent;
+  /// With rotation_only the couple stress is always its conjugate, eq 9 (the form is moot).
+  CurvatureMap curvature_map = CurvatureMap::second_order;
   nlohmann::json to_json() const;
 };
 
 struct Identification {
   Boundary boundary = Boundary::relaxed;
   dem::CoupleStressForm couple_stress_form = dem::CoupleStressForm::consistent;
+  CurvatureMap curvature_map = CurvatureMap::second_order;
   dem::Matrix6 D = dem::Matrix6::Zero();            ///< perturbation tangent [Pa, Pa m, Pa m^2]
   dem::Matrix6 D_condensed = dem::Matrix6::Zero();  ///< dem::condensed_tangent, same boundary
   /// max |D - D_condensed| / max |D_condensed| (meaningful for the consistent form only).

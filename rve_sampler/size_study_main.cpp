@@ -64,8 +64,8 @@ std::string cell(const nlohmann::json& v, const char* format) {
 }
 
 void print_table(const nlohmann::json& rows) {
-  fmt::print("{:<14} {:>6} {:>8} {:>10} {:>8} {:>10} {:>10} {:>10} {:>10} {:>7} {:>7} {:>7} {:>7} {:>9} {:>9} {:>7}\n",
-             "rve", "N_p", "mode", "mu_form", "W/R", "lambda", "mu", "kappa", "gamma", "nu", "N", "l/R", "A_cub",
+  fmt::print("{:<14} {:>6} {:>8} {:>10} {:>13} {:>8} {:>10} {:>10} {:>10} {:>10} {:>7} {:>7} {:>7} {:>7} {:>9} {:>9} {:>7}\n",
+             "rve", "N_p", "mode", "mu_form", "map", "W/R", "lambda", "mu", "kappa", "gamma", "nu", "N", "l/R", "A_cub",
              "res_iso", "res_cub", "t[s]");
   for (const auto& r : rows) {
     if (!r.at("converged").get<bool>()) {
@@ -75,10 +75,10 @@ void print_table(const nlohmann::json& rows) {
       continue;
     }
     const auto& iso = r.at("isotropic");
-    fmt::print("{:<14} {:>6} {:>8} {:>10} {:>8.2f} {:>10} {:>10} {:>10} {:>10} {:>7} {:>7} {:>7} {:>7} {:>9} {:>9} {:>7.2f}\n",
+    fmt::print("{:<14} {:>6} {:>8} {:>10} {:>13} {:>8.2f} {:>10} {:>10} {:>10} {:>10} {:>7} {:>7} {:>7} {:>7} {:>9} {:>9} {:>7.2f}\n",
                r.at("rve").get<std::string>(), r.at("n_particles").get<long long>(),
                r.at("boundary").get<std::string>(), r.at("couple_stress_form").get<std::string>(),
-               r.at("width_over_R").get<double>(),
+               r.at("curvature_map").get<std::string>(), r.at("width_over_R").get<double>(),
                cell(iso.at("lambda"), "{:.4g}"), cell(iso.at("mu"), "{:.4g}"), cell(iso.at("kappa"), "{:.4g}"),
                cell(iso.at("gamma"), "{:.4g}"), cell(iso.at("nu"), "{:.4f}"), cell(iso.at("N"), "{:.4f}"),
                cell(iso.at("l_over_R"), "{:.3f}"), cell(r.at("cubic").at("anisotropy_ratio"), "{:.3f}"),
@@ -130,14 +130,24 @@ int main(int argc, char** argv) {
     } else {
       forms.push_back(dem::CoupleStressForm::consistent);
     }
+    std::vector<sampler::CurvatureMap> maps;
+    if (root.has("curvature_maps")) {
+      for (const ConfigNode& m : root.array("curvature_maps"))
+        maps.push_back(sampler::parse_curvature_map(m.as_string(), root.path_of("curvature_maps")));
+    } else {
+      maps.push_back(sampler::CurvatureMap::second_order);
+    }
     root.require_all_read();
 
     nlohmann::json rows = nlohmann::json::array();
     for (const Variant& v : variants)
+      for (sampler::CurvatureMap map : maps)
       for (dem::CoupleStressForm form : forms)
         for (sampler::Boundary b : boundaries) {
+          if (map == sampler::CurvatureMap::rotation_only && form != forms.front()) continue;  // form is moot
           options.boundary = b;
           options.couple_stress_form = form;
+          options.curvature_map = map;
           const auto start = std::chrono::steady_clock::now();
           const sampler::Identification id = sampler::identify(v.rve, options);
           rows.push_back(row(v, id, seconds_since(start)));
@@ -147,6 +157,7 @@ int main(int argc, char** argv) {
     nlohmann::json out = {{"rows", rows}, {"options", options.to_json()}, {"run", run_record(document.resolved())}};
     out["options"].erase("boundary");
     out["options"].erase("couple_stress_form");
+    out["options"].erase("curvature_map");
     std::ofstream file(output);
     file << out.dump(2) << '\n';
     if (!file) throw Error("cannot write " + output.string());

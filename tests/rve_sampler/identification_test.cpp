@@ -156,6 +156,31 @@ TEST(Identification, PaperEquation9ChangesOnlyTheCoupleStressRows) {
   EXPECT_GT(eq9.cubic.gamma, 0.0);
 }
 
+// Rotation-only curvature map on the affine nearest-neighbour lattice: with u = 0 and
+// theta = kappa1 X every bond shears by u_s = -R (theta_a + theta_b) = -2 R kappa1 X_m
+// (X_m its midpoint abscissa) and horizontal bonds turn by kappa1 a, so
+// gamma = [4 R^2 ks (sum_h X_m^2 + sum_v X_m^2) + kr a^2 n(n-1)] / V with
+// sum_h = n a^2 (n-1) n (n-2) / 12 (midpoints between columns), sum_v = (n-1) a^2 n (n^2-1) / 12.
+TEST(Identification, RotationOnlyMapMatchesTheBondSumOnTheAffineLattice) {
+  const double kn = 1e10, ks = 2e9, kr = 0.2 * ks * R * R;
+  const int n = 5;
+  const rve::Rve rve = rve::assemble_rve(rve::square_lattice(R, n, n), nearest_neighbour_law(kn, ks, kr), {});
+  IdentificationOptions o = with_boundary(Boundary::affine);
+  o.curvature_map = CurvatureMap::rotation_only;
+  const Identification id = identify(rve, o);
+  ASSERT_TRUE(id.converged) << id.reason;
+  const double a = 2 * R, v = std::pow(n * a, 2);
+  const double sum_h = n * a * a * (n - 1) * n * (n - 2) / 12.0, sum_v = (n - 1) * a * a * n * (n * n - 1.0) / 12.0;
+  const double gamma = (4 * R * R * ks * (sum_h + sum_v) + kr * a * a * n * (n - 1.0)) / v;
+  EXPECT_NEAR(id.D(4, 4), gamma, 1e-9 * gamma);
+  EXPECT_NEAR(id.D(5, 5), gamma, 1e-9 * gamma);
+  // The first-order block does not see the curvature map.
+  const Identification second_order = identify(rve, with_boundary(Boundary::affine));
+  EXPECT_LT((id.D.topLeftCorner<4, 4>() - second_order.D.topLeftCorner<4, 4>()).norm(), 1e-10 * kn);
+  EXPECT_LT(id.asymmetry, 1e-9);
+  EXPECT_THROW(parse_curvature_map("cubic", "x"), Error);
+}
+
 TEST(Identification, PrestrainedElasticStateHasTheSameTangent) {
   // The bonds are linear below their strength: D about a prestrain equals D at rest.
   const rve::Rve rve = paper_rve();
