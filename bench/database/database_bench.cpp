@@ -120,7 +120,7 @@ void BM_store_perturbation_jobs_batched(benchmark::State& state) {
   report_bytes(state, dir, i, empty_bytes);
   fs::remove_all(dir);
 }
-BENCHMARK(BM_store_perturbation_jobs_batched)->Arg(16)->Unit(benchmark::kMillisecond)->MinTime(3.0)->UseRealTime();
+BENCHMARK(BM_store_perturbation_jobs_batched)->Arg(16)->Arg(64)->Unit(benchmark::kMillisecond)->MinTime(3.0)->UseRealTime();
 
 void BM_store_path_job_50_increments(benchmark::State& state) {
   const auto dir = fresh("paths");
