@@ -2,6 +2,8 @@ add_library(polargrain_fem_driver
   assembly.cpp
   boundary_conditions.cpp
   dem_rve_model.cpp
+  compare.cpp
+  database_model.cpp
   dof_map.cpp
   fem_config.cpp
   fem_run.cpp
@@ -16,13 +18,14 @@ add_library(polargrain_fem_driver
   probes.cpp
   quad4.cpp
   results_file.cpp
+  rve_source.cpp
   static_solver.cpp
   stress_recovery.cpp
 )
 add_library(polargrain::fem_driver ALIAS polargrain_fem_driver)
 target_include_directories(polargrain_fem_driver PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(polargrain_fem_driver
-  PUBLIC polargrain::core polargrain::dem polargrain::rve_generator Eigen3::Eigen SuiteSparse::CHOLMOD SuiteSparse::UMFPACK
+  PUBLIC polargrain::core polargrain::dem polargrain::rve_generator polargrain::database polargrain::rve_sampler Eigen3::Eigen SuiteSparse::CHOLMOD SuiteSparse::UMFPACK
   PRIVATE polargrain_warnings OpenMP::OpenMP_CXX)
 
 add_executable(fem_driver main.cpp)

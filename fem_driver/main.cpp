@@ -1,18 +1,67 @@
 // fem_driver CONFIG.json [--set KEY=VALUE]... [--log-level LEVEL] [--help]
-// Micropolar Q4 finite elements (DESIGN.md §6-7); see docs/fem_driver.md.
+// fem_driver compare CONFIG.json [--set KEY=VALUE]... [--log-level LEVEL]
+// Micropolar Q4 finite elements (docs/fem_driver.md; the contract of docs/fem_driver.md §5).
 #include <CLI/CLI.hpp>
+#include <cstdio>
+#include <filesystem>
+#include <string>
 
 #include "core/command_line.hpp"
 #include "core/config.hpp"
+#include "core/error.hpp"
 #include "core/log.hpp"
+#include "fem_driver/compare.hpp"
 #include "fem_driver/fem_run.hpp"
 
+namespace {
+
+// The first word names a subcommand when it cannot be a config path: no such file, no
+// folder separator and no extension. Without this check `fem_driver run x.json` would be
+// read as CONFIG = "run" plus an extra argument, a confusing message.
+bool is_unknown_subcommand(const std::string& word) {
+  return word != "compare" && !word.empty() && word[0] != '-' && word.find('/') == std::string::npos &&
+         word.find('.') == std::string::npos && !std::filesystem::exists(word);
+}
+
+}  // namespace
+
 int main(int argc, char** argv) {
+  if (argc > 1 && is_unknown_subcommand(argv[1])) {
+    std::fprintf(stderr, "fem_driver: error: unknown subcommand '%s' (expected compare, or a CONFIG path)\n", argv[1]);
+    return 1;
+  }
   CLI::App app{"fem_driver: micropolar (Cosserat) Q4 finite elements; writes summary.json, "
-               "VTU/PVD and results.h5 into output.dir"};
+               "VTU/PVD and results.h5 into output.dir. `fem_driver compare CONFIG` solves one problem "
+               "with several constitutive modes and writes report.json and report.md"};
   polargrain::ConfigArguments arguments;
-  polargrain::add_config_arguments(app, arguments);
+  app.add_option("config", arguments.config_path, "JSON configuration file");
+  app.add_option("--set", arguments.overrides,
+                 "override KEY=VALUE (KEY dotted path; VALUE JSON, else a string); repeatable")
+      ->take_all()
+      ->allow_extra_args(false);
+  app.add_option("--log-level", arguments.log_level, "trace, debug, info, warn, error or off")
+      ->capture_default_str();
+  CLI::App* compare = app.add_subcommand(
+      "compare", "run the modes of CONFIG's `compare` key on one problem; writes <output.dir>/report.json, "
+                 "report.md and each mode's outputs in <output.dir>/<label>/");
+  polargrain::ConfigArguments compare_arguments;
+  polargrain::add_config_arguments(*compare, compare_arguments);
+  app.require_subcommand(0, 1);
+
   return polargrain::guarded_main("fem_driver", app, argc, argv, [&] {
+    if (compare->parsed()) {
+      polargrain::log::set_level(compare_arguments.log_level);
+      const auto doc = polargrain::load_config(compare_arguments.config_path, compare_arguments.overrides);
+      const auto report = polargrain::fem::run_comparison(doc);
+      std::printf("report: %s/report.json\n", doc.resolved()["output"]["dir"].get<std::string>().c_str());
+      for (const auto& label : report["order"]) {
+        const auto& kc = report["modes"][label.get<std::string>()]["Kc"];
+        if (kc.is_number()) std::printf("%-20s Kc = %.6f\n", label.get<std::string>().c_str(), kc.get<double>());
+      }
+      return 0;
+    }
+    if (arguments.config_path.empty())
+      throw polargrain::Error("CONFIG is required (fem_driver CONFIG or fem_driver compare CONFIG; see --help)");
     polargrain::log::set_level(arguments.log_level);
     const auto doc = polargrain::load_config(arguments.config_path, arguments.overrides);
     const auto summary = polargrain::fem::run_fem(doc);

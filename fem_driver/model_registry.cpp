@@ -4,6 +4,7 @@
 #include <string_view>
 
 #include "core/error.hpp"
+#include "fem_driver/database_model.hpp"
 #include "fem_driver/dem_rve_model.hpp"
 #include "fem_driver/micropolar_elastic_model.hpp"
 
@@ -21,7 +22,7 @@ struct Entry {
 constexpr std::array<Entry, 3> models{{
     {"micropolar_elastic", &MicropolarElasticModel::from_config},
     {"dem", &DemRveModel::from_config},
-    {"database", nullptr},
+    {"database", &DatabaseModel::from_config},
 }};
 
 }  // namespace

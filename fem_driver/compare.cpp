@@ -1,0 +1,266 @@
+#include "fem_driver/compare.hpp"
+
+#include <spdlog/fmt/fmt.h>
+
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <set>
+
+#include "core/error.hpp"
+#include "core/log.hpp"
+#include "core/run_record.hpp"
+#include "fem_driver/fem_config.hpp"
+#include "fem_driver/json_file.hpp"
+#include "fem_driver/quad4.hpp"
+
+namespace polargrain::fem {
+
+namespace {
+
+// The modes a string names, derived from compare.rve (+ compare.dem for the live mode).
+constexpr std::array<std::string_view, 3> derived_labels = {"dem", "database_full", "database_isotropic"};
+
+// compare.rve: {database, rve, boundary, campaign} for the lookups, and `file` (an RVE file)
+// for the live mode when given (else the live mode gets the database keys too).
+nlohmann::json derived_material(const ConfigNode& compare, const ConfigNode& mode, const std::string& label) {
+  if (!compare.has("rve"))
+    mode.fail_here("'" + label + "' is derived from compare.rve, which is missing (give {\"database\", \"rve\", "
+                   "\"boundary\"}, or the mode as {\"label\", \"material\"})");
+  const nlohmann::json& rve = compare.raw("rve");
+  if (!rve.is_object()) compare.fail("rve", "must be an object {\"database\", \"rve\", \"boundary\", ...}");
+  for (const auto& [key, value] : rve.items())
+    if (key != "database" && key != "rve" && key != "boundary" && key != "campaign" && key != "file")
+      compare.fail("rve", "unknown key '" + key + "' (expected database, rve, boundary, campaign, file)");
+  const auto copy = [&](nlohmann::json& material, std::initializer_list<const char*> keys) {
+    for (const char* key : keys)
+      if (rve.contains(key)) material[key] = rve[key];
+  };
+  nlohmann::json material;
+  if (label == "dem") {
+    material = {{"model", "dem"}};
+    if (rve.contains("file")) copy(material, {"file", "boundary"});
+    else copy(material, {"database", "rve", "boundary", "campaign"});
+    if (compare.has("dem")) material.update(compare.raw("dem"));  // the live mode's own keys
+  } else {
+    material = {{"model", "database"}, {"lookup", label == "database_full" ? "full" : "isotropic"}};
+    copy(material, {"database", "rve", "boundary", "campaign"});
+  }
+  return material;
+}
+
+bool valid_label(const std::string& label) {
+  return !label.empty() && label != "report" &&
+         std::all_of(label.begin(), label.end(), [](char c) {
+           return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-' || c == '.';
+         });
+}
+
+// Gauss-point values of the nodal dofs (u1, u2, theta3), by the element shape functions.
+std::vector<Eigen::Vector3d> dofs_at_gauss_points(const Mesh& mesh, const Eigen::VectorXd& d) {
+  std::vector<Eigen::Vector3d> out;
+  out.reserve(mesh.element_count() * gauss_points_per_element);
+  const auto xi = gauss_points();
+  for (const auto& element : mesh.elements)
+    for (const auto& point : xi) {
+      const Eigen::Vector4d N = shape_functions(point);
+      Eigen::Vector3d v = Eigen::Vector3d::Zero();
+      for (int a = 0; a < nodes_per_element; ++a) v += N[a] * d.segment<3>(3 * element[a]);
+      out.push_back(v);
+    }
+  return out;
+}
+
+struct NormAccumulator {
+  double difference_squared = 0.0, reference_squared = 0.0, max_difference = 0.0, max_reference = 0.0;
+  void add(double w, double difference, double reference) {
+    difference_squared += w * difference * difference;
+    reference_squared += w * reference * reference;
+    max_difference = std::max(max_difference, difference);
+    max_reference = std::max(max_reference, reference);
+  }
+  static double ratio(double a, double b) { return b > 0.0 ? a / b : (a > 0.0 ? INFINITY : 0.0); }
+  nlohmann::json json() const {
+    return {{"L2", ratio(std::sqrt(difference_squared), std::sqrt(reference_squared))},
+            {"max", ratio(max_difference, max_reference)},
+            {"reference_L2", std::sqrt(reference_squared)},
+            {"reference_max", max_reference}};
+  }
+};
+
+std::string number(const nlohmann::json& j, const char* format = "{:.5f}") {
+  return j.is_number() ? fmt::format(fmt::runtime(format), j.get<double>()) : "–";
+}
+
+void write_report_md(const std::filesystem::path& path, const nlohmann::json& report) {
+  std::ofstream out(path);
+  if (!out) throw Error(path.string() + ": cannot write");
+  out << "# fem_driver compare: " << report["config"].get<std::string>() << "\n\n";
+  out << "| mode | model | Kc | Kc (max over Gauss points) | iterations | converged | wall [s] |\n";
+  out << "|---|---|---|---|---|---|---|\n";
+  for (const auto& label : report["order"]) {
+    const auto& m = report["modes"][label.get<std::string>()];
+    std::string model = m["material"].value("model", "?");
+    if (m["material"].contains("lookup")) model += " (" + m["material"]["lookup"].get<std::string>() + ")";
+    out << "| " << label.get<std::string>() << " | " << model << " | " << number(m["Kc"]) << " | "
+        << number(m["Kc_max_gauss_point"]) << " | " << m["iterations"] << " | "
+        << (m["converged"].get<bool>() ? "yes" : "no") << " | " << number(m["wall_seconds"], "{:.3f}") << " |\n";
+  }
+  out << "\nDifferences against `" << report["reference"].get<std::string>()
+      << "` (relative; L2 = area-weighted over the Gauss points, max = max |a - r| / max |r|):\n\n";
+  out << "| mode | u L2 | u max | θ L2 | θ max | σ L2 | σ max | μ L2 | μ max | ΔKc |\n";
+  out << "|---|---|---|---|---|---|---|---|---|---|\n";
+  for (const auto& [label, d] : report["differences"].items()) {
+    out << "| " << label;
+    if (d.is_null()) {
+      out << " | – | – | – | – | – | – | – | – | – |\n";
+      continue;
+    }
+    for (const char* field : {"u", "theta", "sigma", "mu"})
+      out << " | " << number(d[field]["L2"], "{:.3e}") << " | " << number(d[field]["max"], "{:.3e}");
+    out << " | " << number(d["Kc"]["difference"], "{:+.5f}") << " |\n";
+  }
+}
+
+}  // namespace
+
+std::vector<ModeConfig> comparison_modes(const ConfigDocument& doc, std::string* reference) {
+  const ConfigNode root = doc.root();
+  if (!root.has("compare")) root.fail_here("compare: required for `fem_driver compare` (the modes to compare)");
+  if (root.has("material"))
+    root.fail("material", "a comparison takes each mode's material from compare.modes; remove the top-level material");
+  const ConfigNode compare = root.child("compare");
+  const std::filesystem::path dir = root.child("output").string("dir");
+  std::vector<ModeConfig> modes;
+  std::set<std::string> labels;
+  for (const ConfigNode& mode : compare.array("modes")) {
+    std::string label;
+    nlohmann::json material;
+    if (mode.json().is_string()) {
+      label = mode.as_string();
+      if (std::find(derived_labels.begin(), derived_labels.end(), label) == derived_labels.end())
+        mode.fail_here("unknown mode '" + label +
+                       "' (a string names a mode derived from compare.rve: dem, database_full, database_isotropic; "
+                       "other modes are {\"label\": ..., \"material\": {...}})");
+      material = derived_material(compare, mode, label);
+    } else {
+      label = mode.string("label");
+      material = mode.raw("material");
+      mode.require_all_read();
+    }
+    if (!valid_label(label)) mode.fail_here("label '" + label + "' must be a non-empty [A-Za-z0-9_.-] name other than 'report'");
+    if (!labels.insert(label).second) mode.fail_here("label '" + label + "' is used twice");
+    nlohmann::json config = doc.resolved();
+    config.erase("compare");
+    config["material"] = std::move(material);
+    config["output"]["dir"] = (dir / label).string();
+    modes.push_back({label, ConfigDocument(doc.file(), std::move(config))});
+  }
+  if (modes.empty()) compare.fail("modes", "must list at least one mode");
+  const std::string ref = compare.string_or("reference", modes.front().label);
+  if (!labels.count(ref)) compare.fail("reference", "'" + ref + "' is not one of the modes' labels");
+  if (compare.has("rve")) compare.raw("rve");  // consumed whole by the derived materials
+  compare.require_all_read();
+  if (reference) *reference = ref;
+  // Every mode is checked (config, model, database keys) before the first one runs.
+  for (const ModeConfig& m : modes) {
+    try {
+      parse_fem_config(m.document);
+    } catch (const Error& e) {
+      throw Error(std::string(e.what()) + " (compare mode '" + m.label + "')");
+    }
+  }
+  return modes;
+}
+
+nlohmann::json field_differences(const RunResult& a, const RunResult& r) {
+  if (a.mesh.element_count() != r.mesh.element_count() || a.gauss_weights.size() != r.gauss_weights.size())
+    throw Error("compare: the modes' meshes differ");
+  const auto da = dofs_at_gauss_points(a.mesh, a.last.d);
+  const auto dr = dofs_at_gauss_points(r.mesh, r.last.d);
+  NormAccumulator u, theta, sigma, mu;
+  for (std::size_t g = 0; g < r.gauss_weights.size(); ++g) {
+    const double w = r.gauss_weights[g];
+    u.add(w, (da[g].head<2>() - dr[g].head<2>()).norm(), dr[g].head<2>().norm());
+    theta.add(w, std::abs(da[g][2] - dr[g][2]), std::abs(dr[g][2]));
+    const Vector7& sa = a.last.gauss_stress[g];
+    const Vector7& sr = r.last.gauss_stress[g];
+    const auto in_plane = [](const Vector7& s) {
+      return Eigen::Vector4d(s[component::gamma11], s[component::gamma22], s[component::gamma12],
+                             s[component::gamma21]);
+    };
+    sigma.add(w, (in_plane(sa) - in_plane(sr)).norm(), in_plane(sr).norm());
+    mu.add(w, (sa.tail<2>() - sr.tail<2>()).norm(), sr.tail<2>().norm());
+  }
+  nlohmann::json out = {{"u", u.json()}, {"theta", theta.json()}, {"sigma", sigma.json()}, {"mu", mu.json()}};
+  const nlohmann::json& ka = a.summary["Kc"];
+  const nlohmann::json& kr = r.summary["Kc"];
+  out["Kc"] = ka.is_number() && kr.is_number()
+                  ? nlohmann::json{{"difference", ka.get<double>() - kr.get<double>()},
+                                   {"relative", (ka.get<double>() - kr.get<double>()) / kr.get<double>()}}
+                  : nlohmann::json{{"difference", nullptr}, {"relative", nullptr}};
+  return out;
+}
+
+nlohmann::json run_comparison(const ConfigDocument& doc) {
+  const auto start = std::chrono::steady_clock::now();
+  std::string reference;
+  const std::vector<ModeConfig> modes = comparison_modes(doc, &reference);
+  const std::filesystem::path dir = doc.root().child("output").string("dir");
+  std::filesystem::create_directories(dir);
+
+  std::map<std::string, RunResult> results;
+  nlohmann::json report;
+  report["config"] = doc.file();
+  report["reference"] = reference;
+  report["order"] = nlohmann::json::array();
+  std::vector<std::string> failed;
+  for (const ModeConfig& mode : modes) {
+    log::info("compare: mode {} ...", mode.label);
+    RunResult result = run_problem(mode.document);
+    const nlohmann::json& s = result.summary;
+    report["order"].push_back(mode.label);
+    report["modes"][mode.label] = {{"Kc", s["Kc"]},
+                                   {"Kc_max_gauss_point", s.value("Kc_max_gauss_point", nlohmann::json())},
+                                   {"iterations", s["iterations"]},
+                                   {"converged", s["converged"]},
+                                   {"wall_seconds", s["wall_seconds"]},
+                                   {"model_seconds", s["model_seconds"]},
+                                   {"linear_solver", s["linear_solver"]},
+                                   {"material", s["material"]},
+                                   {"summary", mode.label + "/summary.json"}};
+    if (!result.converged()) {
+      report["modes"][mode.label]["failure"] = s["failure"];
+      failed.push_back(mode.label);
+    }
+    log::info("compare: mode {}: Kc = {}, {} iterations, {:.3f} s", mode.label, number(s["Kc"]),
+              s["iterations"].get<int>(), s["wall_seconds"].get<double>());
+    results.emplace(mode.label, std::move(result));
+  }
+  const RunResult& ref = results.at(reference);
+  report["differences"] = nlohmann::json::object();
+  for (const ModeConfig& mode : modes) {
+    if (mode.label == reference) continue;
+    const RunResult& r = results.at(mode.label);
+    report["differences"][mode.label] = r.converged() && ref.converged() ? field_differences(r, ref) : nlohmann::json();
+  }
+  report["norms"] =
+      "relative to the reference mode over the Gauss points: L2 = sqrt(sum w |a-r|^2)/sqrt(sum w |r|^2), "
+      "max = max|a-r|/max|r|; u = (u1,u2), theta = theta3, sigma = (sigma11,sigma22,sigma12,sigma21), "
+      "mu = (mu31,mu32); Kc.difference = Kc - Kc_reference";
+  report["converged"] = failed.empty();
+  report["run_record"] = run_record(doc.resolved());
+  report["wall_seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  write_json_file(dir / "report.json", report);
+  write_report_md(dir / "report.md", report);
+  if (!failed.empty())
+    throw Error("compare: mode '" + failed.front() + "' did not converge (" +
+                report["modes"][failed.front()]["failure"].get<std::string>() + "); report written");
+  return report;
+}
+
+}  // namespace polargrain::fem

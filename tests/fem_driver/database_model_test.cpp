@@ -1,0 +1,175 @@
+// Lookup mode material.model = "database" (fem_driver/database_model.hpp): the 6x6 -> 7x7
+// map, the symmetry check that picks the linear solver, identity with micropolar_elastic
+// when both are fed the same moduli, an anisotropic non-symmetric D through a patch test,
+// and one-line errors for a missing database, RVE key or moduli record.
+#include <gtest/gtest.h>
+#include <spdlog/fmt/fmt.h>
+
+#include <filesystem>
+
+#include "core/error.hpp"
+#include "core/isotropic_law.hpp"
+#include "database_fixture.hpp"
+#include "fem_driver/database_model.hpp"
+#include "fem_driver/fem_run.hpp"
+#include "fem_driver/mesh_generators.hpp"
+#include "fem_driver/static_solver.hpp"
+#include "test_support.hpp"
+
+namespace polargrain::fem {
+namespace {
+
+namespace fs = std::filesystem;
+
+EringenConstants table1() { return to_eringen(paper_table1()); }
+
+// The coarse plate with a hole of the paper (1 m plate, r = 0.05 m), material left open.
+std::string hole_config(const std::string& material, const fs::path& out) {
+  return R"({"material": )" + material + R"(,
+    "mesh": {"generator": "plate_with_hole", "half_width": 0.5, "hole_radius": 0.05, "n_radial": 12, "n_circumferential": 8},
+    "boundary_conditions": {"left": {"u1": 0, "theta3": 0}, "bottom": {"u2": 0, "theta3": 0}},
+    "loading": {"traction": {"right": [1e6, 0]}},
+    "output": {"dir": ")" + out.string() + R"(", "vtu": false, "hdf5": false}})";
+}
+
+struct LookupRun : ::testing::Test {
+  fs::path dir = fs::temp_directory_path() / "polargrain_database_model";
+  void SetUp() override { fs::remove_all(dir); }
+  void TearDown() override { fs::remove_all(dir); }
+  RunResult run(const std::string& material, const std::string& label) {
+    return run_problem(parse_config(hole_config(material, dir / label), (dir / "hole.json").string()));
+  }
+  std::string error_of(const std::string& material) {
+    try {
+      run(material, "error");
+    } catch (const Error& e) {
+      const std::string m = e.what();
+      EXPECT_EQ(m.find('\n'), std::string::npos) << m;
+      return m;
+    }
+    return "";
+  }
+};
+
+TEST(DatabaseModel, InPlaneMapLeavesGamma33Empty) {
+  InPlaneMatrix D;
+  for (int i = 0; i < 6; ++i)
+    for (int j = 0; j < 6; ++j) D(i, j) = 10 * i + j + 1;
+  const Matrix7 D7 = embed_in_plane_tangent(D);
+  EXPECT_EQ(D7.row(component::gamma33).norm(), 0.0);
+  EXPECT_EQ(D7.col(component::gamma33).norm(), 0.0);
+  EXPECT_EQ(D7(component::gamma12, component::gamma21), D(2, 3));  // gamma12 row, gamma21 column
+  EXPECT_EQ(D7(component::kappa32, component::gamma11), D(5, 0));
+  EXPECT_EQ(in_plane_block(D7), D);
+  // The isotropic D: its gamma33 row is sigma33 = lambda (gamma11 + gamma22), left out.
+  const Matrix7 iso = isotropic_elastic_matrix(table1());
+  const Matrix7 back = embed_in_plane_tangent(in_plane_block(iso));
+  EXPECT_EQ(back(component::gamma11, component::gamma22), iso(component::gamma11, component::gamma22));
+  EXPECT_EQ(back(component::gamma33, component::gamma11), 0.0);
+}
+
+TEST(DatabaseModel, AsymmetryIsUnitFreeAndZeroForSymmetricD) {
+  Matrix7 D = isotropic_elastic_matrix(table1());
+  EXPECT_EQ(tangent_asymmetry(D), 0.0);
+  // 1e-6 of sqrt(D_11 D_55) in the gamma11 / kappa31 coupling (units Pa m).
+  const double scale = std::sqrt(D(0, 0) * D(5, 5));
+  D(0, 5) += 1e-6 * scale;
+  EXPECT_NEAR(tangent_asymmetry(D), 1e-6, 1e-15);
+  EXPECT_FALSE(DatabaseModel(D, 4, {}).symmetric_tangent());
+  EXPECT_TRUE(DatabaseModel(isotropic_elastic_matrix(table1()), 4, {}).symmetric_tangent());
+}
+
+// Matrix identity: the full lookup of D = the in-plane block of the isotropic law, and the
+// isotropic lookup of the same constants, give micropolar_elastic's solution to round-off.
+TEST_F(LookupRun, LookupsEqualMicropolarElasticFedTheSameModuli) {
+  const EringenConstants e = table1();
+  const std::string key = testing::store_test_moduli(dir / "db", in_plane_block(isotropic_elastic_matrix(e)), e);
+  const std::string db = (dir / "db").string();
+  const auto elastic = run(fmt::format(R"({{"model":"micropolar_elastic","lambda":{},"mu":{},"kappa":{},"gamma":{}}})",
+                                       e.lambda, e.mu, e.kappa, e.gamma),
+                           "elastic");
+  const auto full = run(R"({"model":"database","database":")" + db + R"(","rve":")" + key + R"(","lookup":"full"})", "full");
+  const auto iso = run(R"({"model":"database","database":")" + db + R"(","rve":")" + key + R"(","lookup":"isotropic"})", "iso");
+  for (const RunResult* r : {&full, &iso}) {
+    ASSERT_TRUE(r->converged());
+    EXPECT_EQ(r->summary["linear_solver"], "cholmod");
+    EXPECT_EQ(r->summary["material"]["rve"], key);
+    EXPECT_EQ(r->summary["material"]["boundary"], "relaxed");
+    EXPECT_LE((r->last.d - elastic.last.d).cwiseAbs().maxCoeff(), 1e-12 * elastic.last.d.cwiseAbs().maxCoeff());
+    double worst = 0.0, scale = 0.0;
+    for (std::size_t g = 0; g < elastic.last.gauss_stress.size(); ++g)
+      for (int c : in_plane_components) {
+        worst = std::max(worst, std::abs(r->last.gauss_stress[g][c] - elastic.last.gauss_stress[g][c]));
+        scale = std::max(scale, std::abs(elastic.last.gauss_stress[g][c]));
+      }
+    EXPECT_LE(worst, 1e-12 * scale);
+    EXPECT_NEAR(r->summary["Kc"].get<double>(), elastic.summary["Kc"].get<double>(), 1e-12);
+  }
+  // sigma33: zero for the full lookup (no gamma33 row), lambda (gamma11 + gamma22) for the
+  // isotropic one, as for micropolar_elastic.
+  const auto& E = elastic.last.gauss_strain[0];
+  EXPECT_EQ(full.last.gauss_stress[0][component::gamma33], 0.0);
+  EXPECT_NEAR(iso.last.gauss_stress[0][component::gamma33], e.lambda * (E[0] + E[1]), 1e-9 * e.lambda * std::abs(E[0]));
+  EXPECT_EQ(iso.summary["material"]["lambda"].get<double>(), e.lambda);
+}
+
+// An anisotropic, non-symmetric D (cubic-like with an extra gamma12-gamma21 and a
+// gamma-kappa coupling): homogeneous strain with theta = theta0 is an exact FE solution when
+// the supports prescribe it on the whole boundary and the body couple c = sigma12 - sigma21
+// balances the moment (mu constant). The auto choice must take UMFPACK.
+TEST(DatabaseModel, NonSymmetricAnisotropicPatchTestOnUmfpack) {
+  Matrix7 D = embed_in_plane_tangent(in_plane_block(isotropic_elastic_matrix(table1())));
+  D(component::gamma11, component::gamma11) *= 1.3;  // cubic: different axial and shear moduli
+  D(component::gamma12, component::gamma21) += 2e8;  // non-symmetric
+  D(component::kappa31, component::gamma12) += 5e6;  // gamma-kappa coupling, one way [Pa m]
+  DatabaseModel model(D, 5 * 4 * 4, {});
+  ASSERT_FALSE(model.symmetric_tangent());
+  const Mesh mesh = testing::distorted_rectangle(5, 4, 1.0, 0.8, 0.2);
+  const double A11 = 1e-4, A12 = -3e-5, A21 = 7e-5, A22 = -2e-5, theta0 = 4e-5;
+  Vector7 E;
+  E << A11, A22, 0.0, A12 + theta0, A21 - theta0, 0.0, 0.0;
+  const Vector7 S = D * E;
+  LoadCase loads;
+  for (const char* b : {"left", "right", "bottom", "top"}) {
+    loads.dirichlet.push_back({b, NodalComponent::u1, [&](const Eigen::Vector2d& x) { return A11 * x.x() + A12 * x.y(); }});
+    loads.dirichlet.push_back({b, NodalComponent::u2, [&](const Eigen::Vector2d& x) { return A21 * x.x() + A22 * x.y(); }});
+    loads.dirichlet.push_back({b, NodalComponent::theta3, constant(theta0)});
+  }
+  loads.body_load = constant(Eigen::Vector3d(0.0, 0.0, S[component::gamma12] - S[component::gamma21]));
+  SolverOptions options;
+  options.linear_solver = LinearSolverKind::umfpack;
+  StaticSolver solver(mesh, loads, model, options);
+  const auto reports = solver.run();
+  ASSERT_TRUE(reports.back().converged) << reports.back().failure;
+  for (const auto& strain : solver.strains()) EXPECT_LE((strain.values - E).cwiseAbs().maxCoeff(), 1e-12);
+  for (const auto& stress : solver.stresses()) EXPECT_LE((stress.values - S).norm(), 1e-9 * S.norm());
+}
+
+TEST_F(LookupRun, MissingDatabaseKeyOrModuliAreOneLineErrors) {
+  const std::string db = (dir / "db").string();
+  const std::string where = (dir / "hole.json").string() + ": material.";
+  EXPECT_EQ(error_of(R"({"model":"database","database":")" + db + R"(","rve":"cubic_5x5"})"),
+            where + "database: no RVE database at " + db +
+                " (fill it with rve_sampler, e.g. `rve_sampler configs/campaigns/identify_cubic_5x5.json`)");
+  { database::Database empty(dir / "db", database::Database::Mode::write); }
+  EXPECT_EQ(error_of(R"({"model":"database","database":")" + db + R"(","rve":"cubic_5x5"})"),
+            where + "rve: no RVE 'cubic_5x5' in database " + db + " (the database is empty)");
+  const EringenConstants e = table1();
+  const std::string key = testing::store_test_moduli(dir / "db", in_plane_block(isotropic_elastic_matrix(e)), e);
+  EXPECT_EQ(error_of(R"({"model":"database","database":")" + db + R"(","rve":"cubic_5x5"})"),
+            where + "rve: no RVE 'cubic_5x5' in database " + db + " (it holds: " + key + ")");
+  EXPECT_EQ(error_of(R"({"model":"database","database":")" + db + R"(","rve":")" + key + R"(","boundary":"affine"})"),
+            where + "boundary: no affine moduli for RVE '" + key + "' in database " + db +
+                " (run a perturbation job with \"boundary\": \"affine\")");
+  EXPECT_NE(error_of(R"({"model":"database","database":")" + db + R"(","rve":")" + key + R"(","lookup":"nearest"})")
+                .find("material.lookup"),
+            std::string::npos);
+  EXPECT_EQ(error_of(R"({"model":"database","database":")" + db + R"(","rve":")" + key + R"(","mu":1})"),
+            where + "mu: unknown key");
+  // Relative paths are relative to the config file's folder.
+  EXPECT_EQ(error_of(R"({"model":"database","database":"db","rve":")" + key + R"(","lookup":"nearest"})").find("no RVE database"),
+            std::string::npos);
+}
+
+}  // namespace
+}  // namespace polargrain::fem
