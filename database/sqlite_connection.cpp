@@ -1,5 +1,6 @@
 #include "database/sqlite_connection.hpp"
 
+#include <vector>
 #include <utility>
 
 #include "core/error.hpp"
@@ -9,14 +10,27 @@ namespace polargrain::database {
 SqliteConnection::SqliteConnection(const std::filesystem::path& path, bool read_only,
                                    std::string context)
     : context_(std::move(context)) {
-  const int flags = read_only ? SQLITE_OPEN_READONLY : (SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE);
-  const int rc = sqlite3_open_v2(path.c_str(), &db_, flags | SQLITE_OPEN_NOMUTEX, nullptr);
+  // A reader opens read-write but query-only: after a writer was killed, the first
+  // connection must recover the WAL index (-shm), which a SQLITE_OPEN_READONLY connection
+  // cannot do ("attempt to write a readonly database"). query_only keeps it from writing
+  // anything else. Without write permission it falls back to a plain read-only open.
+  int rc = SQLITE_ERROR;
+  const std::vector<int> attempts = read_only ? std::vector<int>{SQLITE_OPEN_READWRITE, SQLITE_OPEN_READONLY}
+                                             : std::vector<int>{SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE};
+  for (const int flags : attempts) {
+    rc = sqlite3_open_v2(path.c_str(), &db_, flags | SQLITE_OPEN_NOMUTEX, nullptr);
+    if (rc == SQLITE_OK) break;
+    if (flags == SQLITE_OPEN_READONLY || !read_only) break;
+    sqlite3_close(db_);
+    db_ = nullptr;
+  }
   if (rc != SQLITE_OK) {
     const std::string message = db_ ? sqlite3_errmsg(db_) : sqlite3_errstr(rc);
     sqlite3_close(db_);
     db_ = nullptr;
     throw Error(context_ + ": " + message);
   }
+  if (read_only) sqlite3_exec(db_, "PRAGMA query_only = ON", nullptr, nullptr, nullptr);
   // A writer holds the catalog only for the short commit of one job; readers wait for it
   // rather than fail (WAL readers never wait for the writer, only for checkpoints' locks).
   sqlite3_busy_timeout(db_, 10000);

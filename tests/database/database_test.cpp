@@ -13,6 +13,14 @@ namespace {
 
 using namespace testing;
 
+// Removes this process's scratch directories after the last test (forked writers _exit).
+class ScratchCleanup : public ::testing::Environment {
+ public:
+  void TearDown() override { fs::remove_all(scratch("x").parent_path()); }
+};
+[[maybe_unused]] ::testing::Environment* const scratch_cleanup =
+    ::testing::AddGlobalTestEnvironment(new ScratchCleanup);  // gtest owns it
+
 std::string message_of(const std::function<void()>& body) {
   try {
     body();
