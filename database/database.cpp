@@ -106,14 +106,14 @@ struct Database::Impl {
     const auto path = directory / catalog_name;
     const bool read_only = mode == Mode::read_only;
     catalog.emplace(path, read_only, context + ": " + catalog_name);
-    check_schema(read_only);
+    check_schema();
     if (!read_only) {
       catalog->execute("PRAGMA journal_mode = WAL; PRAGMA synchronous = FULL; PRAGMA foreign_keys = ON;");
       catalog->execute("PRAGMA journal_size_limit = 67108864;");
     }
   }
 
-  void check_schema(bool read_only) {
+  void check_schema() {
     // Read before any write: a foreign or newer catalog is refused untouched.
     bool has_tables = false;
     {
@@ -121,16 +121,9 @@ struct Database::Impl {
       any.step();
       has_tables = any.integer(0) > 0;
     }
-    if (!catalog->table_exists("schema_version")) {
-      if (has_tables || read_only) fail(std::string(catalog_name) + " is not a polargrain catalog (no schema_version table)");
-      SqliteTransaction transaction(*catalog);
-      catalog->execute(catalog_schema_v1);
-      auto insert = catalog->prepare("INSERT INTO schema_version VALUES (?1, ?2, ?3)");
-      insert.bind(1, static_cast<std::int64_t>(schema_version)).bind(2, std::string(conventions_version)).bind(3, utc_now());
-      insert.run();
-      transaction.commit();
-      return;
-    }
+    if (!catalog->table_exists("schema_version"))
+      fail(std::string(catalog_name) + " is not a polargrain catalog (" +
+           (has_tables ? "no schema_version table" : "empty") + ")");
     auto version = catalog->prepare("SELECT max(version) FROM schema_version");
     if (!version.step() || version.is_null(0)) fail(std::string(catalog_name) + ": empty schema_version table");
     const auto found = version.integer(0);
@@ -138,6 +131,25 @@ struct Database::Impl {
       fail(fmt::format("{} has schema version {}, newer than this build's {}; use a newer polargrain",
                        catalog_name, found, schema_version));
     if (found < schema_version) fail(fmt::format("{} has unknown old schema version {}", catalog_name, found));
+  }
+
+  /// A new catalog appears whole: made under a temporary name, then renamed into place, so
+  /// a writer killed while creating leaves no half-made catalog.sqlite.
+  void create_catalog() {
+    const auto temporary = directory / fmt::format("{}{}-{}", temporary_prefix, ::getpid(), catalog_name);
+    for (const char* suffix : {"", "-journal", "-wal", "-shm"}) fs::remove(temporary.string() + suffix);
+    {
+      SqliteConnection connection(temporary, false, context + ": " + catalog_name);
+      connection.execute("PRAGMA journal_mode = WAL;");
+      SqliteTransaction transaction(connection);
+      connection.execute(catalog_schema_v1);
+      auto insert = connection.prepare("INSERT INTO schema_version VALUES (?1, ?2, ?3)");
+      insert.bind(1, static_cast<std::int64_t>(schema_version)).bind(2, std::string(conventions_version)).bind(3, utc_now());
+      insert.run();
+      transaction.commit();
+    }
+    fsync_path(temporary);
+    durable_rename(temporary, directory / catalog_name);
   }
 
   std::optional<std::string> job_shard(const std::string& key) {
@@ -294,10 +306,17 @@ Database::Database(const fs::path& directory, Mode mode, OpenOptions options)
     if (!has_catalog) d.fail(std::string("not a database (no ") + catalog_name + ")");
   } else {
     if (fs::exists(directory) && !fs::is_directory(directory)) d.fail("exists and is not a directory");
-    if (!has_catalog && fs::is_directory(directory) && !fs::is_empty(directory))
-      d.fail(std::string("not a database (no ") + catalog_name + ") and not empty: refusing to create one there");
+    if (!has_catalog && fs::is_directory(directory)) {
+      // Empty, or holding only what a writer killed while creating leaves (.lock, .tmp-*).
+      for (const auto& entry : fs::directory_iterator(directory)) {
+        const auto name = entry.path().filename().string();
+        if (name != ".lock" && name.rfind(temporary_prefix, 0) != 0)
+          d.fail(std::string("not a database (no ") + catalog_name + ") and not empty: refusing to create one there");
+      }
+    }
     fs::create_directories(directory);
     d.lock.emplace(directory / ".lock", options.wait_for_lock, d.context);
+    if (!Database::exists(directory)) d.create_catalog();
   }
   d.open_catalog();
   if (mode == Mode::write) {
@@ -472,6 +491,18 @@ void Database::add_campaign_job(std::int64_t id, const std::string& job_key, boo
   auto insert = d.catalog->prepare("INSERT OR REPLACE INTO campaign_jobs VALUES (?1, ?2, ?3)");
   insert.bind(1, id).bind(2, job_key).bind(3, static_cast<std::int64_t>(reused ? 1 : 0));
   insert.run();
+}
+
+void Database::add_campaign_jobs(std::int64_t id, std::span<const std::string> job_keys, bool reused) {
+  Impl& d = *impl_;
+  d.require_writer("add_campaign_jobs");
+  SqliteTransaction transaction(*d.catalog);
+  auto insert = d.catalog->prepare("INSERT OR REPLACE INTO campaign_jobs VALUES (?1, ?2, ?3)");
+  for (const std::string& key : job_keys) {
+    insert.bind(1, id).bind(2, key).bind(3, static_cast<std::int64_t>(reused ? 1 : 0));
+    insert.run();
+  }
+  transaction.commit();
 }
 
 void Database::finish_campaign(std::int64_t id, const nlohmann::json& summary) {

@@ -84,6 +84,8 @@ class Database {
   std::int64_t begin_campaign(const std::string& name, const nlohmann::json& config);
   /// Records that campaign `id` used job `job_key` (run now, or reused from the catalog).
   void add_campaign_job(std::int64_t id, const std::string& job_key, bool reused);
+  /// The same for several jobs in one transaction (a campaign of many small jobs).
+  void add_campaign_jobs(std::int64_t id, std::span<const std::string> job_keys, bool reused);
   /// Sets finished = now and the campaign's summary JSON.
   void finish_campaign(std::int64_t id, const nlohmann::json& summary);
   /// Rewrites responses.h5 from the catalog now (the destructor does it too; after a kill,

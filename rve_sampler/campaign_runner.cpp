@@ -49,8 +49,16 @@ class Writer {
     queue_.push_back(std::move(record));
   }
 
-  /// Writes what is queued, unless another thread is writing (then it will).
-  void try_drain() {
+  /// Writes what is queued when a batch is due (enough records, or old enough), unless
+  /// another thread is writing (then it will). Batches amortize the commit (one catalog
+  /// transaction and one directory fsync per batch); a batch is due every quarter second,
+  /// which bounds what a kill -9 can lose to the jobs finished since.
+  void drain_if_due() {
+    {
+      std::lock_guard lock(queue_mutex_);
+      if (queue_.empty()) return;
+      if (queue_.size() < batch_records && std::chrono::steady_clock::now() - last_write_ < batch_age) return;
+    }
     std::unique_lock writing(write_mutex_, std::try_to_lock);
     if (writing.owns_lock()) drain_locked();
   }
@@ -73,8 +81,14 @@ class Writer {
       }
       if (batch.empty()) return;
       db_.store_jobs(batch);
+      {
+        std::lock_guard lock(queue_mutex_);
+        last_write_ = std::chrono::steady_clock::now();
+      }
+      std::vector<std::string> keys;
+      for (const auto& r : batch) keys.push_back(r.key);
+      db_.add_campaign_jobs(campaign_, keys, false);
       for (const auto& r : batch) {
-        db_.add_campaign_job(campaign_, r.key, false);
         KindCounts& k = r.kind == database::job_kind_perturbation ? summary_.perturbation : summary_.paths;
         ++k.run;
         ++summary_.jobs_run;
@@ -98,6 +112,10 @@ class Writer {
   ProgressReporter* progress_;
   std::mutex queue_mutex_, write_mutex_;
   std::deque<database::JobRecord> queue_;
+  /// Guarded by queue_mutex_. Slow jobs (longer than batch_age) are written as each finishes.
+  std::chrono::steady_clock::time_point last_write_ = std::chrono::steady_clock::now();
+  static constexpr std::size_t batch_records = 256;
+  static constexpr std::chrono::milliseconds batch_age{250};
 };
 
 database::JobRecord run_one(const Campaign& c, std::size_t index) {
@@ -153,17 +171,19 @@ CampaignSummary run_campaign(const Campaign& c, const RunOptions& options) {
   for (const rve::Rve& r : c.rves) db.store_rve(r);
   const std::int64_t campaign_id = db.begin_campaign(c.name, c.config);
   std::vector<std::size_t> pending;
+  std::vector<std::string> reused;
   for (std::size_t i = 0; i < c.jobs.size(); ++i) {
     KindCounts& k = std::holds_alternative<PerturbationJob>(c.jobs[i].definition) ? summary.perturbation : summary.paths;
     ++k.total;
     if (db.has_job(c.jobs[i].key)) {
       ++k.reused;
       ++summary.jobs_reused;
-      db.add_campaign_job(campaign_id, c.jobs[i].key, true);
+      reused.push_back(c.jobs[i].key);
     } else {
       pending.push_back(i);
     }
   }
+  db.add_campaign_jobs(campaign_id, reused, true);
   log::info("campaign {}: {} RVE(s), {} job(s): {} to run, {} reused; {} thread(s) x {} rank(s)", c.name,
             c.rves.size(), c.jobs.size(), pending.size(), summary.jobs_reused, threads, mpi.size);
 
@@ -186,7 +206,7 @@ CampaignSummary run_campaign(const Campaign& c, const RunOptions& options) {
     {
       for (long long index = take(); index >= 0; index = take()) {
         writer.push(run_one(c, static_cast<std::size_t>(index)));
-        writer.try_drain();
+        writer.drain_if_due();
       }
     }
   }
@@ -204,7 +224,7 @@ CampaignSummary run_campaign(const Campaign& c, const RunOptions& options) {
             ++summary.jobs_by_rank[static_cast<std::size_t>(rank)];
             writer.push(decode_record(bytes));
           });
-          writer.drain();
+          writer.drain_if_due();
           long long index = -1;
           if (alone && (index = take()) >= 0)
             writer.push(run_one(c, static_cast<std::size_t>(index)));

@@ -3,7 +3,8 @@
 //  - reuse: a job whose key the database holds as done is not run again;
 //  - OpenMP threads over the jobs of a rank; finished jobs are written by one thread at a
 //    time (the writer section), in batches (one catalog transaction per batch, after every
-//    shard of the batch is durable: a kill -9 loses at most the jobs in flight);
+//    shard of the batch is durable: a kill -9 loses at most the jobs in flight and those
+//    finished in the last 0.25 s);
 //  - MPI (when built with it and launched by mpirun with more than one rank): rank 0 is the
 //    writer and serves a dynamic queue (a job index per request); the other ranks run jobs
 //    with their threads and send each finished record to rank 0;

@@ -3,6 +3,8 @@
 //    job's definition, status and data; timings differ);
 //  - killing the campaign with SIGKILL at seeded random moments and rerunning it leaves
 //    every job exactly once, `rvedb verify` clean, and results equal to an uninterrupted run.
+// (About 20 s: three trials of two kills and a rerun of a campaign that must last long
+// enough, ~2 s, for the kills to land between its batched commits.)
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <sys/wait.h>
@@ -112,7 +114,7 @@ pid_t spawn_sampler(const fs::path& dir) {
 }
 
 TEST(Distributed, KillMinus9AtRandomMomentsThenRerunCompletesEveryJobOnce) {
-  constexpr int directions = 60;
+  constexpr int directions = 120;
   constexpr std::size_t jobs = directions + 6;
   const fs::path dir = fresh_directory("kill");
   fs::create_directories(dir / "reference");
@@ -122,8 +124,8 @@ TEST(Distributed, KillMinus9AtRandomMomentsThenRerunCompletesEveryJobOnce) {
   const double full_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 
   std::mt19937 random(20261216);
-  std::uniform_real_distribution<double> moment(0.05, 1.0);
-  int interrupted = 0;  // trials whose kills left part of the jobs done and part to run
+  std::uniform_real_distribution<double> moment(0.2, 0.9);
+  int interrupted = 0;  // kills that left part of the jobs committed and part to run
   for (int trial = 0; trial < 3; ++trial) {
     const fs::path run = dir / ("trial" + std::to_string(trial));
     fs::create_directories(run);
@@ -136,13 +138,15 @@ TEST(Distributed, KillMinus9AtRandomMomentsThenRerunCompletesEveryJobOnce) {
       kill(pid, SIGKILL);
       int status = 0;
       waitpid(pid, &status, 0);
+      const Result count = run_shell(run, "sqlite3 db/catalog.sqlite 'select count(*) from jobs'");
+      const long done = count.status == 0 && !count.output.empty() ? std::stol(count.output) : 0;
+      if (done > 0 && done < static_cast<long>(jobs)) ++interrupted;
     }
     const Result rerun = run_sampler(run, "c.json");
     ASSERT_EQ(rerun.status, 0) << rerun.errors;
     const auto summary = summary_of(run / "db");
     EXPECT_EQ(summary["jobs_total"], jobs);
     EXPECT_EQ(summary["jobs_run"].get<std::size_t>() + summary["jobs_reused"].get<std::size_t>(), jobs);
-    if (summary["jobs_run"] > 0 && summary["jobs_reused"] > 0) ++interrupted;
     const Result verify = run_rvedb(run, "verify --db db");
     EXPECT_EQ(verify.status, 0) << verify.output << verify.errors;
     // Exactly once: one catalog row per key, read by sqlite3 itself.
