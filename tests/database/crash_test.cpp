@@ -78,6 +78,8 @@ bool run_writer(const fs::path& dir, const rve::Rve& rve, std::chrono::microseco
 }
 
 void check_done_jobs_exact(const fs::path& dir, const rve::Rve& rve, std::size_t* done) {
+  *done = 0;
+  if (!Database::exists(dir)) return;  // killed while creating it: no catalog at all
   const Database db(dir, Database::Mode::read_only);
   const auto jobs = db.list_jobs();
   *done = jobs.size();
