@@ -1,5 +1,5 @@
 #pragma once
-// Content keys from normalized content (docs/conventions.md §Keys): two inputs that mean the
+// Content keys from normalized content (docs/rve_sampler.md §Keys): two inputs that mean the
 // same physics must hash to the same key, so what is hashed is what the code uses, not what
 // was typed. A key's defining JSON carries `conventions_version`; numbers are normalized to
 // doubles (4e9, 4000000000 and 4000000000.0 are one value) and objects are sorted by key
