@@ -1,3 +1,8 @@
 polargrain_add_benchmark(fem_benchmark
   SOURCES fem_benchmark.cpp
   LIBRARIES polargrain::fem_driver)
+
+polargrain_add_benchmark(fem_live_benchmark
+  SOURCES live_benchmark.cpp
+  LIBRARIES polargrain::fem_driver polargrain::rve_generator)
+target_compile_definitions(fem_live_benchmark PRIVATE POLARGRAIN_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
