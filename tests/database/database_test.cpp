@@ -167,6 +167,7 @@ TEST(Database, CampaignsRecordTheirJobs) {
   const auto id = db.begin_campaign("identify_cubic_3x3", {{"database", "db"}});
   db.store_job(perturbation_job(1, rve.key));
   db.add_campaign_job(id, "perturbation-1", false);
+  db.add_campaign_jobs(id, std::vector<std::string>{"perturbation-2", "perturbation-3"}, true);
   db.finish_campaign(id, {{"jobs_run", 1}});
   const auto campaigns = db.list_campaigns();
   ASSERT_EQ(campaigns.size(), 1u);
@@ -174,6 +175,11 @@ TEST(Database, CampaignsRecordTheirJobs) {
   EXPECT_EQ(campaigns[0].summary, (nlohmann::json{{"jobs_run", 1}}));
   EXPECT_FALSE(campaigns[0].finished.empty());
   EXPECT_NE(message_of([&] { db.finish_campaign(id + 7, {}); }).find("no campaign"), std::string::npos);
+  const auto reused = "sqlite3 '" + (dir / "catalog.sqlite").string() +
+                      "' 'SELECT group_concat(job_key) FROM campaign_jobs WHERE reused = 1' > '" +
+                      (dir.parent_path() / "campaign_jobs.txt").string() + "'";
+  ASSERT_EQ(std::system(reused.c_str()), 0);
+  EXPECT_EQ(file_text(dir.parent_path() / "campaign_jobs.txt"), "perturbation-2,perturbation-3\n");
 }
 
 TEST(Database, OneWriterAtATime) {
