@@ -175,7 +175,10 @@ CampaignSummary run_campaign(const Campaign& c, const RunOptions& options) {
   for (std::size_t i = 0; i < c.jobs.size(); ++i) {
     KindCounts& k = std::holds_alternative<PerturbationJob>(c.jobs[i].definition) ? summary.perturbation : summary.paths;
     ++k.total;
-    if (db.has_job(c.jobs[i].key)) {
+    // A stored failure is reused too: the key covers every input, so a rerun would fail the
+    // same way; --retry-failed runs failed jobs again.
+    const auto stored = db.find_job(c.jobs[i].key);
+    if (stored && (stored->status == database::job_status_done || !options.retry_failed)) {
       ++k.reused;
       ++summary.jobs_reused;
       reused.push_back(c.jobs[i].key);

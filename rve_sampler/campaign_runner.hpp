@@ -1,6 +1,7 @@
 #pragma once
 // Runs a campaign's jobs into its database (docs/rve_sampler.md §Running):
-//  - reuse: a job whose key the database holds as done is not run again;
+//  - reuse: a job whose key the database holds is not run again (a stored failure neither,
+//    unless retry_failed);
 //  - OpenMP threads over the jobs of a rank; finished jobs are written by one thread at a
 //    time (the writer section), in batches (one catalog transaction per batch, after every
 //    shard of the batch is durable: a kill -9 loses at most the jobs in flight and those
@@ -20,6 +21,7 @@ namespace polargrain::sampler {
 struct RunOptions {
   int threads = 1;        ///< compute threads per rank
   bool progress = true;   ///< progress lines on stderr (rank 0)
+  bool retry_failed = false;  ///< run jobs stored as failed again (else they are reused)
 };
 
 struct KindCounts {

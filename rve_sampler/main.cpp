@@ -19,6 +19,8 @@ int main(int argc, char** argv) {
   app.add_option("--threads", threads, "compute threads per rank (default: the campaign's \"threads\", else 1)")
       ->check(CLI::Range(1, 1024));
   app.add_flag("--no-progress", no_progress, "no progress lines");
+  bool retry_failed = false;
+  app.add_flag("--retry-failed", retry_failed, "run jobs stored as failed again (default: reuse them)");
   try {
     polargrain::sampler::MpiSession mpi(&argc, &argv);
     const int status = polargrain::guarded_main("rve_sampler", app, argc, argv, [&] {
@@ -30,13 +32,14 @@ int main(int argc, char** argv) {
       polargrain::sampler::RunOptions options;
       options.threads = threads > 0 ? threads : campaign.threads;
       options.progress = !no_progress && context.rank == 0;
+      options.retry_failed = retry_failed;
       const auto summary = polargrain::sampler::run_campaign(campaign, options);
       if (context.rank == 0) {
         polargrain::log::info("{} jobs: {} run, {} reused, {} failed in {:.3f} s; summary in {}",
                               summary.jobs_total, summary.jobs_run, summary.jobs_reused, summary.jobs_failed,
                               summary.wall_seconds, (campaign.database / "summary.json").string());
         if (summary.jobs_failed > 0)
-          polargrain::log::warn("{} job(s) failed (recorded with their reasons; a rerun retries them)",
+          polargrain::log::warn("{} job(s) failed (recorded with their reasons; --retry-failed runs them again)",
                                 summary.jobs_failed);
       }
       return 0;

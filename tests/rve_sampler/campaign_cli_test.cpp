@@ -104,6 +104,13 @@ TEST(CampaignCli, AJobThatDoesNotConvergeIsRecordedFailedAndTheCampaignGoesOn) {
   EXPECT_NE(rows.find("did not converge"), std::string::npos) << rows;
   EXPECT_NE(rows.find("perturbation|done|"), std::string::npos) << rows;
   EXPECT_EQ(run_rvedb(dir, "verify --db db").status, 0);
+  // A rerun reuses the stored failure (same key, same inputs); --retry-failed runs it again.
+  ASSERT_EQ(run_sampler(dir, "c.json").status, 0);
+  EXPECT_EQ(summary_of(dir / "db")["jobs_run"], 0);
+  ASSERT_EQ(run_sampler(dir, "c.json --retry-failed").status, 0);
+  EXPECT_EQ(summary_of(dir / "db")["jobs_run"], 1);
+  EXPECT_EQ(summary_of(dir / "db")["jobs_failed"], 1);
+  EXPECT_EQ(python_sql(dir / "db", "select count(*) from jobs"), "2\n");
   fs::remove_all(dir);
 }
 
