@@ -78,8 +78,10 @@ TEST(Distributed, TwoRanksStoreExactlyWhatOneRankStores) {
   write_file(dir / "two" / "c.json", test_campaign(8));
   const Result one = run_sampler(dir / "one", "c.json --threads 1");
   ASSERT_EQ(one.status, 0) << one.errors;
-  // Root in CI containers: OpenMPI refuses without these; set for this command only.
-  const Result two = run_shell(dir / "two", "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 " +
+  // Root in CI containers: OpenMPI refuses without these; set for this command only. OpenMPI
+  // itself leaks at exit, which LeakSanitizer would turn into a failure in the ASan build.
+  const Result two = run_shell(dir / "two", "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 "
+                                                "ASAN_OPTIONS=detect_leaks=0 " +
                                                 quoted(POLARGRAIN_MPIEXEC) + " -n 2 --oversubscribe " +
                                                 quoted((bin_dir / "rve_sampler").string()) +
                                                 " c.json --threads 1 --no-progress --log-level warn");
