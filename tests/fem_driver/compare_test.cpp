@@ -47,7 +47,7 @@ std::string error_of(const std::string& text) {
 }
 
 struct CompareRun : ::testing::Test {
-  fs::path dir = fs::temp_directory_path() / "polargrain_compare";
+  fs::path dir = testing::scratch_directory("polargrain_compare");
   std::string key;
   void SetUp() override {
     fs::remove_all(dir);

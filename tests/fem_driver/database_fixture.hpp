@@ -2,6 +2,8 @@
 // A small RVE database for the lookup tests: the 5x5 cubic RVE of configs/rve/cubic_5x5.json
 // (generated, no DEM run) with moduli records written through the database API, so the
 // tests control D exactly.
+#include <unistd.h>
+
 #include <filesystem>
 #include <string>
 
@@ -11,6 +13,12 @@
 #include "rve_generator/generator.hpp"
 
 namespace polargrain::fem::testing {
+
+/// A scratch folder of this process: ctest runs every test of a fixture as its own process,
+/// in parallel, so a fixed name would let two tests delete each other's database.
+inline std::filesystem::path scratch_directory(const std::string& name) {
+  return std::filesystem::temp_directory_path() / (name + "_" + std::to_string(::getpid()));
+}
 
 /// Stores the cubic 5x5 RVE and one perturbation job with moduli (D, fit) under `boundary`
 /// in the database at `dir` (created). Returns the RVE key.

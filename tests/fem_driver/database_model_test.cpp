@@ -33,7 +33,7 @@ std::string hole_config(const std::string& material, const fs::path& out) {
 }
 
 struct LookupRun : ::testing::Test {
-  fs::path dir = fs::temp_directory_path() / "polargrain_database_model";
+  fs::path dir = testing::scratch_directory("polargrain_database_model");
   void SetUp() override { fs::remove_all(dir); }
   void TearDown() override { fs::remove_all(dir); }
   RunResult run(const std::string& material, const std::string& label) {
