@@ -6,10 +6,13 @@ add_library(polargrain_fem_driver
   fem_run.cpp
   field_output.cpp
   gmsh_reader.cpp
+  hole_resolution.cpp
   linear_solver.cpp
+  memory_estimate.cpp
   mesh.cpp
   mesh_generators.cpp
   micropolar_elastic_model.cpp
+  output_staging.cpp
   quad4.cpp
   results_file.cpp
   static_solver.cpp

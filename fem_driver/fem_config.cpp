@@ -1,6 +1,7 @@
 #include "fem_driver/fem_config.hpp"
 
 #include <array>
+#include <spdlog/fmt/fmt.h>
 #include <string_view>
 
 #include "core/error.hpp"
@@ -50,6 +51,7 @@ MaterialConfig parse_material(const ConfigNode& m) {
 MeshConfig parse_mesh(const ConfigNode& m) {
   MeshConfig out;
   out.generator = m.choice("generator", generator_names);
+  out.allow_coarse_hole = m.boolean_or("allow_coarse_hole", out.allow_coarse_hole);
   if (out.generator == "rectangle") {
     auto& r = out.rectangle;
     r.width = m.number("width", Positive);
@@ -65,7 +67,7 @@ MeshConfig parse_mesh(const ConfigNode& m) {
     p.half_width = m.number("half_width", Positive);
     p.hole_radius = m.number("hole_radius", Positive);
     if (!(p.hole_radius < p.half_width))
-      m.fail("hole_radius", "must be < half_width (" + std::to_string(p.half_width) + ")");
+      m.fail("hole_radius", fmt::format("must be < half_width ({:g})", p.half_width));
     p.n_radial = positive_int(m, "n_radial", p.n_radial);
     p.n_circumferential = positive_int(m, "n_circumferential", p.n_circumferential);
     if (p.n_circumferential < 2 || p.n_circumferential % 2 != 0)

@@ -26,6 +26,7 @@ struct MeshConfig {
   RectangleMeshOptions rectangle;
   PlateWithHoleOptions plate_with_hole;
   std::filesystem::path file;  ///< gmsh: resolved against the config file's folder
+  bool allow_coarse_hole = false;  ///< run even when the first ring is not thinner than the hole radius
 };
 
 struct LoadingConfig {

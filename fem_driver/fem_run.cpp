@@ -4,6 +4,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <spdlog/fmt/fmt.h>
 
 #include "core/error.hpp"
 #include "core/log.hpp"
@@ -11,7 +12,10 @@
 #include "fem_driver/fem_config.hpp"
 #include "fem_driver/field_output.hpp"
 #include "fem_driver/gmsh_reader.hpp"
+#include "fem_driver/hole_resolution.hpp"
+#include "fem_driver/memory_estimate.hpp"
 #include "fem_driver/micropolar_elastic_model.hpp"
+#include "fem_driver/output_staging.hpp"
 #include "fem_driver/results_file.hpp"
 #include "fem_driver/static_solver.hpp"
 #include "fem_driver/stress_recovery.hpp"
@@ -51,6 +55,28 @@ void write_json(const std::filesystem::path& path, const nlohmann::json& j) {
   std::filesystem::rename(tmp, path);
 }
 
+/// The built-in generators' sizes are known from the config: refuse an absurd one before
+/// allocating it (fem_driver/memory_estimate.hpp).
+void check_memory_before_meshing(const MeshConfig& m, const std::string& file) {
+  if (m.generator == "rectangle") {
+    const auto& r = m.rectangle;
+    check_memory(estimate_memory((r.nx + 1.0) * (r.ny + 1.0), double(r.nx) * r.ny),
+                 fmt::format("{}: mesh.nx x mesh.ny = {} x {}", file, r.nx, r.ny));
+  } else if (m.generator == "plate_with_hole") {
+    const auto& p = m.plate_with_hole;
+    check_memory(estimate_memory((p.n_radial + 1.0) * (p.n_circumferential + 1.0), double(p.n_radial) * p.n_circumferential),
+                 fmt::format("{}: mesh.n_radial x mesh.n_circumferential = {} x {}", file, p.n_radial,
+                             p.n_circumferential));
+  }
+}
+
+/// The solve and every output file, written into `dir` (the staging folder).
+nlohmann::json solve_and_write(const FemConfig& config, const Mesh& mesh, const LoadCase& loads,
+                               MicropolarElasticModel& model, const SolverOptions& options,
+                               const nlohmann::json& record, const nlohmann::json& mesh_check,
+                               std::chrono::steady_clock::time_point start,
+                               const std::filesystem::path& dir);
+
 }  // namespace
 
 std::optional<int> hole_point_node(const Mesh& mesh) {
@@ -70,9 +96,15 @@ nlohmann::json run_fem(const ConfigDocument& doc) {
   const FemConfig config = parse_fem_config(doc);
   const nlohmann::json record = run_record(doc.resolved());
 
+  check_memory_before_meshing(config.mesh, doc.file());
   const Mesh mesh = build_mesh(config.mesh, doc.file() + ": mesh");
+  if (config.mesh.generator == "gmsh")
+    check_memory(estimate_memory(static_cast<double>(mesh.node_count()), static_cast<double>(mesh.element_count())),
+                 config.mesh.file.string());
   const LoadCase loads = make_load_case(config);
   check_boundaries_exist(mesh, loads, doc.file());
+  const std::optional<HoleResolution> hole_check =
+      check_hole_resolution(mesh, config.material.engineering.l, config.mesh.allow_coarse_hole, doc.file());
 
   MicropolarElasticModel model(config.material.eringen, mesh.element_count() * gauss_points_per_element);
   SolverOptions options = config.solver;
@@ -83,11 +115,35 @@ nlohmann::json run_fem(const ConfigDocument& doc) {
   log::info("fem_driver: {} elements, {} nodes, model {}, solver {}", mesh.element_count(),
             mesh.node_count(), model.name(), solver_name(options.linear_solver));
 
-  std::filesystem::create_directories(config.output.dir);
+  // Into a staging folder, moved into place only on success (fem_driver/output_staging.hpp).
+  OutputStaging staging(config.output.dir, record);
+  try {
+    nlohmann::json summary = solve_and_write(config, mesh, loads, model, options, record,
+                                             hole_check ? hole_check->to_json() : nlohmann::json(), start,
+                                             staging.dir());
+    staging.commit();
+    return summary;
+  } catch (const Error& e) {
+    const std::filesystem::path failed = staging.fail(e.what());
+    if (failed.empty()) throw;
+    throw Error(std::string(e.what()) + "; the partial outputs are in " + failed.string());
+  } catch (const std::exception& e) {
+    staging.fail(e.what());
+    throw;
+  }
+}
+
+namespace {
+
+nlohmann::json solve_and_write(const FemConfig& config, const Mesh& mesh, const LoadCase& loads,
+                               MicropolarElasticModel& model, const SolverOptions& options,
+                               const nlohmann::json& record, const nlohmann::json& mesh_check,
+                               std::chrono::steady_clock::time_point start,
+                               const std::filesystem::path& dir) {
   StaticSolver solver(mesh, loads, model, options);
   std::optional<ResultsFile> results;
   if (config.output.hdf5)
-    results.emplace(config.output.dir / "results.h5", mesh, solver.assembler(),
+    results.emplace(dir / "results.h5", mesh, solver.assembler(),
                     record["config_hash"].get<std::string>(), record["version"].get<std::string>());
 
   std::vector<std::pair<double, std::string>> pvd_entries;
@@ -104,9 +160,9 @@ nlohmann::json run_fem(const ConfigDocument& doc) {
     if (config.output.vtu) {
       char name[32];
       std::snprintf(name, sizeof name, "step_%04d.vtu", report.step);
-      write_vtu(config.output.dir / name, mesh, f);
+      write_vtu(dir / name, mesh, f);
       pvd_entries.emplace_back(report.load_factor, name);
-      write_pvd(config.output.dir / "solution.pvd", pvd_entries);
+      write_pvd(dir / "solution.pvd", pvd_entries);
     }
     if (results) results->write_step(f, report);
     last = std::move(f);
@@ -165,6 +221,7 @@ nlohmann::json run_fem(const ConfigDocument& doc) {
     summary["first_ring_thickness"] = first_ring_thickness(config.mesh.plate_with_hole);
     summary["hole_radius"] = config.mesh.plate_with_hole.hole_radius;
   }
+  summary["mesh_check"] = mesh_check;
   nlohmann::json outputs = {{"summary", "summary.json"}};
   if (config.output.vtu) outputs["pvd"] = "solution.pvd";
   if (config.output.hdf5) outputs["hdf5"] = "results.h5";
@@ -172,12 +229,18 @@ nlohmann::json run_fem(const ConfigDocument& doc) {
   summary["run_record"] = record;
   summary["wall_seconds"] =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  write_json(config.output.dir / "summary.json", summary);
+  write_json(dir / "summary.json", summary);
   if (!converged)
-    throw Error("fem_driver: step " + std::to_string(reports.back().step) + " did not converge (relative residual " +
-                std::to_string(reports.back().residual) + " after " + std::to_string(reports.back().iterations) +
-                " iterations); summary written with converged = false");
+    throw Error(fmt::format("step {} did not converge: relative residual {:.3e} after {} iterations, "
+                            "above solver.tolerance = {:g}{}",
+                            reports.back().step, reports.back().residual, reports.back().iterations,
+                            options.tolerance,
+                            // Round-off bounds the relative residual from below at about
+                            // n_dofs * 1e-16: a smaller tolerance cannot be met.
+                            options.tolerance < 1e-13 ? " (round-off keeps a relative residual above about 1e-15)" : ""));
   return summary;
 }
+
+}  // namespace
 
 }  // namespace polargrain::fem

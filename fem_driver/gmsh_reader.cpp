@@ -1,8 +1,11 @@
 #include "fem_driver/gmsh_reader.hpp"
 
+#include <cctype>
 #include <cmath>
 #include <fstream>
 #include <map>
+#include <limits>
+#include <spdlog/fmt/fmt.h>
 #include <sstream>
 #include <unordered_map>
 
@@ -12,12 +15,25 @@ namespace polargrain::fem {
 
 namespace {
 
+/// Whitespace-separated tokens of the whole file with their line numbers, so every error
+/// names the line, and counts can be checked against the bytes left in the file.
 class Tokens {
  public:
-  Tokens(std::istream& in, std::string file) : in_(in), file_(std::move(file)) {}
+  Tokens(std::string text, std::string file) : text_(std::move(text)), file_(std::move(file)) {}
+  /// The next token, or empty at the end of the file.
+  std::string next() {
+    while (pos_ < text_.size() && std::isspace(static_cast<unsigned char>(text_[pos_]))) {
+      if (text_[pos_] == '\n') ++line_;
+      ++pos_;
+    }
+    const std::size_t begin = pos_;
+    while (pos_ < text_.size() && !std::isspace(static_cast<unsigned char>(text_[pos_]))) ++pos_;
+    token_line_ = line_;
+    return text_.substr(begin, pos_ - begin);
+  }
   std::string word(const char* what) {
-    std::string w;
-    if (!(in_ >> w)) fail(std::string("unexpected end of file while reading ") + what);
+    std::string w = next();
+    if (w.empty()) fail(std::string("unexpected end of file while reading ") + what);
     return w;
   }
   long long integer(const char* what) {
@@ -28,8 +44,27 @@ class Tokens {
       if (used != w.size()) throw std::invalid_argument(w);
       return v;
     } catch (const std::exception&) {
-      fail(std::string("expected an integer for ") + what + ", got '" + w + "'");
+      fail(std::string("expected an integer for ") + what + ", got '" + excerpt(w) + "'");
     }
+  }
+  /// A count of items that each take at least `tokens_per_item` tokens: it must be >= 0
+  /// and fit in the rest of the file (a token and its separator take >= 2 bytes), so a
+  /// corrupt header is an error here instead of an allocation of its size.
+  std::size_t count(const char* what, long long tokens_per_item) {
+    const long long n = integer(what);
+    if (n < 0) fail(fmt::format("{} is negative ({})", what, n));
+    const double room = static_cast<double>(text_.size() - pos_) / 2.0;
+    if (static_cast<double>(n) * static_cast<double>(tokens_per_item) > room)
+      fail(fmt::format("{} = {} cannot be right: the rest of the file ({} bytes) holds at most {:.0f}",
+                       what, n, text_.size() - pos_, room / static_cast<double>(tokens_per_item)));
+    return static_cast<std::size_t>(n);
+  }
+  /// A tag stored as int by the mesh (physical and entity tags).
+  int tag(const char* what) {
+    const long long v = integer(what);
+    if (v < -std::numeric_limits<int>::max() || v > std::numeric_limits<int>::max())
+      fail(fmt::format("{} {} is out of range", what, v));
+    return static_cast<int>(v);
   }
   double real(const char* what) {
     const std::string w = word(what);
@@ -39,26 +74,31 @@ class Tokens {
       if (used != w.size() || !std::isfinite(v)) throw std::invalid_argument(w);
       return v;
     } catch (const std::exception&) {
-      fail(std::string("expected a finite number for ") + what + ", got '" + w + "'");
+      fail(std::string("expected a finite number for ") + what + ", got '" + excerpt(w) + "'");
     }
   }
   /// The rest of the current line (for quoted physical names).
   std::string line() {
-    std::string l;
-    std::getline(in_, l);
+    const std::size_t end = std::min(text_.find('\n', pos_), text_.size());
+    std::string l = text_.substr(pos_, end - pos_);
+    pos_ = end;
     return l;
   }
   void expect(const std::string& token) {
     const std::string w = word(token.c_str());
-    if (w != token) fail("expected " + token + ", got '" + w + "'");
+    if (w != token) fail("expected " + token + ", got '" + excerpt(w) + "'");
   }
   [[noreturn]] void fail(const std::string& message) const {
-    throw Error(file_ + ": gmsh: " + message);
+    throw Error(fmt::format("{}: gmsh: line {}: {}", file_, token_line_, message));
   }
+  static std::string excerpt(const std::string& w) { return w.size() <= 40 ? w : w.substr(0, 40) + "..."; }
 
  private:
-  std::istream& in_;
+  std::string text_;
   std::string file_;
+  std::size_t pos_ = 0;
+  long long line_ = 1;
+  long long token_line_ = 1;
 };
 
 /// Physical tags of the entities of one dimension: entity tag -> physical tags.
@@ -74,9 +114,12 @@ void skip_section(Tokens& t, const std::string& name) {
 
 Mesh read_gmsh(const std::filesystem::path& path) {
   const std::string file = path.string();
-  std::ifstream in(path);
+  std::ifstream in(path, std::ios::binary);
   if (!in) throw Error(file + ": cannot open mesh file");
-  Tokens t(in, file);
+  if (std::filesystem::is_directory(path)) throw Error(file + ": is a folder, not a mesh file");
+  std::stringstream text;
+  text << in.rdbuf();
+  Tokens t(text.str(), file);
 
   std::map<int, std::string> physical_names;  // (dim 1) tag -> name
   EntityPhysicals curve_physicals;
@@ -87,8 +130,7 @@ Mesh read_gmsh(const std::filesystem::path& path) {
   Mesh mesh;
   bool have_format = false, have_nodes = false, have_elements = false;
 
-  std::string section;
-  while (in >> section) {
+  for (std::string section = t.next(); !section.empty(); section = t.next()) {
     if (section == "$MeshFormat") {
       const std::string version = t.word("version");
       const long long binary = t.integer("file type");
@@ -98,82 +140,82 @@ Mesh read_gmsh(const std::filesystem::path& path) {
       t.expect("$EndMeshFormat");
       have_format = true;
     } else if (section == "$PhysicalNames") {
-      const long long n = t.integer("number of physical names");
-      for (long long k = 0; k < n; ++k) {
+      const std::size_t n = t.count("number of physical names", 3);
+      for (std::size_t k = 0; k < n; ++k) {
         const long long dim = t.integer("physical dimension");
-        const long long tag = t.integer("physical tag");
+        const int tag = t.tag("physical tag");
         std::string rest = t.line();
         const auto a = rest.find('"'), b = rest.rfind('"');
         if (a == std::string::npos || b == a) t.fail("physical name must be quoted");
-        if (dim == 1) physical_names[static_cast<int>(tag)] = rest.substr(a + 1, b - a - 1);
+        if (dim == 1) physical_names[tag] = rest.substr(a + 1, b - a - 1);
       }
       t.expect("$EndPhysicalNames");
     } else if (section == "$Entities") {
-      const long long n_points = t.integer("number of points");
-      const long long n_curves = t.integer("number of curves");
-      const long long n_surfaces = t.integer("number of surfaces");
+      const std::size_t n_points = t.count("number of points", 6);
+      const std::size_t n_curves = t.count("number of curves", 9);
+      const std::size_t n_surfaces = t.count("number of surfaces", 9);
       const long long n_volumes = t.integer("number of volumes");
       if (n_volumes != 0) t.fail("3D meshes are not supported (volume entities present)");
-      for (long long k = 0; k < n_points; ++k) {
+      for (std::size_t k = 0; k < n_points; ++k) {
         t.integer("point tag");
         for (int c = 0; c < 3; ++c) t.real("point coordinate");
-        const long long np = t.integer("number of physical tags");
-        for (long long p = 0; p < np; ++p) t.integer("physical tag");
+        const std::size_t np = t.count("number of physical tags", 1);
+        for (std::size_t p = 0; p < np; ++p) t.integer("physical tag");
       }
       auto read_entity = [&](EntityPhysicals* physicals) {
-        const long long tag = t.integer("entity tag");
+        const int tag = t.tag("entity tag");
         for (int c = 0; c < 6; ++c) t.real("bounding box");
-        const long long np = t.integer("number of physical tags");
-        for (long long p = 0; p < np; ++p) {
-          const long long ph = t.integer("physical tag");
-          if (physicals) (*physicals)[static_cast<int>(tag)].push_back(static_cast<int>(std::llabs(ph)));
+        const std::size_t np = t.count("number of physical tags", 1);
+        for (std::size_t p = 0; p < np; ++p) {
+          const int ph = t.tag("physical tag");
+          if (physicals) (*physicals)[tag].push_back(std::abs(ph));
         }
-        const long long nb = t.integer("number of bounding entities");
-        for (long long b = 0; b < nb; ++b) t.integer("bounding entity");
+        const std::size_t nb = t.count("number of bounding entities", 1);
+        for (std::size_t b = 0; b < nb; ++b) t.integer("bounding entity");
       };
-      for (long long k = 0; k < n_curves; ++k) read_entity(&curve_physicals);
-      for (long long k = 0; k < n_surfaces; ++k) read_entity(nullptr);
+      for (std::size_t k = 0; k < n_curves; ++k) read_entity(&curve_physicals);
+      for (std::size_t k = 0; k < n_surfaces; ++k) read_entity(nullptr);
       t.expect("$EndEntities");
     } else if (section == "$Nodes") {
-      const long long blocks = t.integer("number of node blocks");
-      const long long total = t.integer("number of nodes");
+      const std::size_t blocks = t.count("number of node blocks", 4);
+      const std::size_t total = t.count("number of nodes", 4);  // a tag and x y z each
       t.integer("min node tag");
       t.integer("max node tag");
-      mesh.nodes.reserve(static_cast<std::size_t>(std::max(0LL, total)));
-      for (long long b = 0; b < blocks; ++b) {
+      mesh.nodes.reserve(total);
+      for (std::size_t b = 0; b < blocks; ++b) {
         const long long dim = t.integer("entity dimension");
         t.integer("entity tag");
         const long long parametric = t.integer("parametric flag");
-        const long long n = t.integer("nodes in block");
-        std::vector<long long> tags(static_cast<std::size_t>(n));
+        const std::size_t n = t.count("nodes in block", 4);
+        if (mesh.nodes.size() + n > total)
+          t.fail(fmt::format("node blocks hold more nodes than the $Nodes header announces ({})", total));
+        std::vector<long long> tags(n);
         for (auto& tag : tags) tag = t.integer("node tag");
-        for (long long k = 0; k < n; ++k) {
+        for (std::size_t k = 0; k < n; ++k) {
           const double x = t.real("node x"), y = t.real("node y"), z = t.real("node z");
           if (parametric)
             for (long long p = 0; p < dim; ++p) t.real("parametric coordinate");
           if (std::abs(z) > 1e-12 * (1.0 + std::abs(x) + std::abs(y)))
-            t.fail("node " + std::to_string(tags[k]) + " has z = " + std::to_string(z) +
-                   "; the mesh must lie in the x-y plane");
+            t.fail(fmt::format("node {} has z = {:g}; the mesh must lie in the x-y plane", tags[k], z));
           if (!node_index.emplace(tags[k], static_cast<int>(mesh.nodes.size())).second)
             t.fail("node tag " + std::to_string(tags[k]) + " appears twice");
           mesh.nodes.emplace_back(x, y);
         }
       }
-      if (static_cast<long long>(mesh.nodes.size()) != total)
+      if (mesh.nodes.size() != total)
         t.fail("$Nodes header announces " + std::to_string(total) + " nodes, found " +
                std::to_string(mesh.nodes.size()));
       t.expect("$EndNodes");
       have_nodes = true;
     } else if (section == "$Elements") {
-      const long long blocks = t.integer("number of element blocks");
-      t.integer("number of elements");
+      const std::size_t blocks = t.count("number of element blocks", 4);
+      t.count("number of elements", 2);  // a tag and >= 1 node each
       t.integer("min element tag");
       t.integer("max element tag");
-      for (long long b = 0; b < blocks; ++b) {
+      for (std::size_t b = 0; b < blocks; ++b) {
         const long long dim = t.integer("entity dimension");
-        const long long entity = t.integer("entity tag");
+        const int entity = t.tag("entity tag");
         const long long type = t.integer("element type");
-        const long long n = t.integer("elements in block");
         int nodes_per = 0;
         if (type == 15) nodes_per = 1;
         else if (type == 1) nodes_per = 2;
@@ -184,7 +226,8 @@ Mesh read_gmsh(const std::filesystem::path& path) {
                  " is not supported: only 4-node quadrilaterals (type 3); use Recombine and "
                  "first-order elements");
         else t.fail("element type " + std::to_string(type) + " is not supported");
-        for (long long k = 0; k < n; ++k) {
+        const std::size_t n = t.count("elements in block", 1 + nodes_per);
+        for (std::size_t k = 0; k < n; ++k) {
           const long long tag = t.integer("element tag");
           std::array<long long, 4> v{};
           for (int a = 0; a < nodes_per; ++a) v[a] = t.integer("element node tag");
@@ -192,7 +235,7 @@ Mesh read_gmsh(const std::filesystem::path& path) {
             quads.push_back(v);
             quad_tags.push_back(tag);
           } else if (type == 1) {
-            lines.push_back({static_cast<int>(entity), {v[0], v[1]}});
+            lines.push_back({entity, {v[0], v[1]}});
           }
         }
       }

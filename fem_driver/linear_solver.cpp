@@ -3,7 +3,11 @@
 #include <Eigen/CholmodSupport>
 #include <Eigen/UmfPackSupport>
 
+#include <cmath>
+#include <spdlog/fmt/fmt.h>
+
 #include "core/error.hpp"
+#include "core/log.hpp"
 
 namespace polargrain::fem {
 
@@ -21,7 +25,43 @@ struct LinearSolver::Impl {
   Eigen::Index analysed_nonzeros = -1;
 };
 
-LinearSolver::LinearSolver(LinearSolverKind kind) : kind_(kind), impl_(std::make_unique<Impl>()) {}
+namespace {
+
+/// CHOLMOD reports through its common object; it would print to stdout, which belongs to
+/// the tools' results. Its messages go to the log (stderr) instead.
+void cholmod_message_to_log(int status, const char* file, int line, const char* message) {
+  if (status < 0) log::error("cholmod: {} ({}:{})", message, file, line);
+  else log::warn("cholmod: {} ({}:{})", message, file, line);
+}
+
+/// Entries whose square overflows make the factorization overflow although K is finite.
+constexpr double overflow_limit = 1e150;
+
+double max_abs_entry(const SparseMatrix& K) {
+  double m = 0.0;
+  for (int j = 0; j < K.outerSize(); ++j)
+    for (SparseMatrix::InnerIterator it(K, j); it; ++it) m = std::max(m, std::abs(it.value()));
+  return m;
+}
+
+[[noreturn]] void explain_failed_factorization(const SparseMatrix& K, LinearSolverKind kind) {
+  const double largest = max_abs_entry(K);
+  if (largest > overflow_limit)
+    throw Error(fmt::format("linear solver ({}): the factorization overflows: stiffness entries reach {:g} "
+                            "(overflowing moduli? use units that keep them below about 1e150)",
+                            solver_name(kind), largest));
+  throw Error(fmt::format("linear solver ({}): stiffness is singular{}; are all rigid motions (u1, u2 and the "
+                          "rotation) removed by the boundary conditions?",
+                          solver_name(kind), kind == LinearSolverKind::cholmod ? " or not positive definite" : ""));
+}
+
+}  // namespace
+
+LinearSolver::LinearSolver(LinearSolverKind kind) : kind_(kind), impl_(std::make_unique<Impl>()) {
+  cholmod_common& common = impl_->cholmod.cholmod();
+  common.print = 0;  // nothing printed by CHOLMOD itself ...
+  common.error_handler = cholmod_message_to_log;  // ... every message to the log
+}
 LinearSolver::~LinearSolver() = default;
 LinearSolver::LinearSolver(LinearSolver&&) noexcept = default;
 LinearSolver& LinearSolver::operator=(LinearSolver&&) noexcept = default;
@@ -31,19 +71,21 @@ void LinearSolver::factor(const SparseMatrix& K) {
   // The symbolic analysis depends on the pattern only; redo it when the pattern changes.
   const bool same_pattern = impl_->analysed_size == K.rows() && impl_->analysed_nonzeros == K.nonZeros();
   factored_ = false;
+  for (int j = 0; j < K.outerSize(); ++j)
+    for (SparseMatrix::InnerIterator it(K, j); it; ++it)
+      if (!std::isfinite(it.value()))
+        throw Error(fmt::format("linear solver ({}): the stiffness has non-finite entries (row {}, column {}: {}); "
+                                "overflowing moduli or a degenerate element?",
+                                solver_name(kind_), it.row(), it.col(), it.value()));
   if (kind_ == LinearSolverKind::cholmod) {
     if (!same_pattern) impl_->cholmod.analyzePattern(K);
     impl_->cholmod.factorize(K);
-    if (impl_->cholmod.info() != Eigen::Success)
-      throw Error("linear solver (cholmod): stiffness is not positive definite; are all rigid "
-                  "motions (u1, u2 and the rotation) removed by the boundary conditions?");
+    if (impl_->cholmod.info() != Eigen::Success) explain_failed_factorization(K, kind_);
   } else {
     impl_->umfpack_matrix = K;
     if (!same_pattern) impl_->umfpack.analyzePattern(impl_->umfpack_matrix);
     impl_->umfpack.factorize(impl_->umfpack_matrix);
-    if (impl_->umfpack.info() != Eigen::Success)
-      throw Error("linear solver (umfpack): stiffness is singular; are all rigid motions removed "
-                  "by the boundary conditions?");
+    if (impl_->umfpack.info() != Eigen::Success) explain_failed_factorization(K, kind_);
   }
   impl_->analysed_size = K.rows();
   impl_->analysed_nonzeros = K.nonZeros();

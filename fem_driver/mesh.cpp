@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <set>
+#include <spdlog/fmt/fmt.h>
 
 #include "core/error.hpp"
 #include "fem_driver/quad4.hpp"
@@ -57,7 +58,7 @@ void validate_mesh(const Mesh& mesh, const std::string& source) {
       const double det = jacobian_determinant(x, xi);
       if (!(det > 1e-12 * scale)) {
         throw Error(name + (det < 0 ? " is inverted or not convex" : " is degenerate") +
-                    " (det J = " + std::to_string(det) +
+                    " (det J = " + fmt::format("{:g}", det) +
                     " at a corner; nodes must be counter-clockwise)");
       }
     }

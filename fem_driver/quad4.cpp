@@ -2,6 +2,7 @@
 
 #include <Eigen/LU>
 #include <cmath>
+#include <spdlog/fmt/fmt.h>
 
 #include "core/error.hpp"
 
@@ -58,7 +59,7 @@ std::array<GaussPointKinematics, gauss_points_per_element> element_kinematics(
     const Eigen::Matrix<double, 2, 4> dN = shape_derivatives(points[g]);
     const Eigen::Matrix2d J = x * dN.transpose();
     const double det = J.determinant();
-    if (!(det > 0.0)) throw Error("quad4: non-positive Jacobian determinant " + std::to_string(det));
+    if (!(det > 0.0)) throw Error(fmt::format("quad4: non-positive Jacobian determinant {:g}", det));
     const Eigen::Matrix<double, 2, 4> dN_dx = J.transpose().inverse() * dN;
     GaussPointKinematics& k = out[g];
     k.N = shape_functions(points[g]);

@@ -1,6 +1,7 @@
 #include "fem_driver/static_solver.hpp"
 
 #include <algorithm>
+#include <spdlog/fmt/fmt.h>
 
 #include "core/error.hpp"
 #include "core/log.hpp"
@@ -32,7 +33,31 @@ StaticSolver::StaticSolver(const Mesh& mesh, const LoadCase& loads, Constitutive
   model_.elastic_tangents(tangents_);
   const SparseMatrix K = assembler_.stiffness(tangents_);
   stiffness_scale_ = K.rows() > 0 ? K.diagonal().cwiseAbs().maxCoeff() : 0.0;
+  check_connected(K);
   solver_.factor(K);
+}
+
+void StaticSolver::check_connected(const SparseMatrix& K) const {
+  // A free dof whose stiffness column is empty belongs to a node no element uses: the
+  // matrix is singular for that reason, not for rigid motions.
+  for (int dof = 0; dof < dofs_.dof_count(); ++dof) {
+    const int column = dofs_.equation(dof);
+    if (column < 0) continue;
+    bool stiff = false;
+    for (SparseMatrix::InnerIterator it(K, column); it && !stiff; ++it) stiff = it.value() != 0.0;
+    if (stiff) continue;
+    const int node = dof / dofs_per_node;
+    const bool unused = std::none_of(mesh_.elements.begin(), mesh_.elements.end(), [&](const auto& el) {
+      return std::find(el.begin(), el.end(), node) != el.end();
+    });
+    constexpr const char* names[] = {"u1", "u2", "theta3"};
+    if (unused)
+      throw Error(fmt::format("solver: stiffness is singular: node {} (at {:g}, {:g}) is not connected to any "
+                              "element (remove it from the mesh or prescribe its dofs)",
+                              node, mesh_.nodes[node].x(), mesh_.nodes[node].y()));
+    throw Error(fmt::format("solver: stiffness is singular: dof {} of node {} (at {:g}, {:g}) has no stiffness",
+                            names[dof % dofs_per_node], node, mesh_.nodes[node].x(), mesh_.nodes[node].y()));
+  }
 }
 
 double StaticSolver::evaluate(double load_factor, Eigen::VectorXd& residual_free) {

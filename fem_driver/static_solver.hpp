@@ -54,6 +54,8 @@ class StaticSolver {
  private:
   /// Strains, stresses, F_int at the current d; returns the relative residual.
   double evaluate(double load_factor, Eigen::VectorXd& residual_free);
+  /// Throws naming the node when a free dof has an empty stiffness column.
+  void check_connected(const SparseMatrix& K) const;
 
   const Mesh& mesh_;
   ConstitutiveModel& model_;

@@ -5,6 +5,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
@@ -33,6 +34,63 @@ CliRun run_cli(const std::string& arguments, const fs::path& dir) {
   std::stringstream text;
   text << std::ifstream(err).rdbuf();
   return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, text.str()};
+}
+
+std::string file_bytes(const fs::path& path) {
+  std::stringstream text;
+  text << std::ifstream(path, std::ios::binary).rdbuf();
+  return text.str();
+}
+
+// A small rectangle run whose outputs a later failing run must not touch.
+fs::path write_rectangle_config(const fs::path& dir, const fs::path& out) {
+  fs::create_directories(dir);
+  const fs::path config = dir / "rectangle.json";
+  std::ofstream(config) << R"({
+    "material": {"model": "micropolar_elastic", "E": 5.57e9, "nu": 0.235, "N": 0.362, "l": 0.0359},
+    "mesh": {"generator": "rectangle", "width": 1, "height": 0.5, "nx": 4, "ny": 2},
+    "boundary_conditions": {"left": {"u1": 0, "u2": 0, "theta3": 0}},
+    "loading": {"traction": {"right": [1e6, 0]}, "steps": 2},
+    "output": {"dir": ")" << out.string() << R"("}
+  })";
+  return config;
+}
+
+TEST(FemDriverCli, FailedRunLeavesThePreviousResultsUntouchedAndNamesItsOwn) {
+  const fs::path dir = fs::temp_directory_path() / "polargrain_fem_cli_failed_run";
+  fs::remove_all(dir);
+  const fs::path out = dir / "out";
+  const fs::path config = write_rectangle_config(dir, out);
+  const CliRun good = run_cli(config.string(), dir);
+  ASSERT_EQ(good.status, 0) << good.err;
+  const std::vector<std::string> names = {"summary.json", "solution.pvd", "step_0001.vtu", "step_0002.vtu",
+                                          "results.h5"};
+  std::map<std::string, std::string> before;
+  for (const auto& name : names) {
+    ASSERT_TRUE(fs::exists(out / name)) << name;
+    before[name] = file_bytes(out / name);
+  }
+  // An overflowing traction: the residual is not finite in the first step, after
+  // results.h5 and the staging folder exist.
+  const CliRun bad = run_cli(config.string() + " --set 'loading.traction.right=[1e308,0]'", dir);
+  EXPECT_EQ(bad.status, 1) << bad.err;
+  EXPECT_NE(bad.err.find("failed"), std::string::npos) << bad.err;
+  for (const auto& name : names) EXPECT_TRUE(file_bytes(out / name) == before[name]) << name << " changed";
+  ASSERT_TRUE(fs::exists(out / "failed/summary.json"));
+  const nlohmann::json failed = nlohmann::json::parse(std::ifstream(out / "failed/summary.json"));
+  EXPECT_EQ(failed["converged"], false);
+  EXPECT_NE(failed["error"].get<std::string>().find("not finite"), std::string::npos) << failed.dump();
+  EXPECT_TRUE(failed.contains("run_record"));
+  for (const auto& entry : fs::directory_iterator(out))
+    EXPECT_NE(entry.path().filename().string().rfind(".staging-", 0), 0u) << entry.path();
+  // A later good run with fewer steps replaces the outputs wholly: no step_0002.vtu of the
+  // older run, no failed/ of the failure before it.
+  const CliRun again = run_cli(config.string() + " --set loading.steps=1", dir);
+  ASSERT_EQ(again.status, 0) << again.err;
+  EXPECT_FALSE(fs::exists(out / "step_0002.vtu"));
+  EXPECT_FALSE(fs::exists(out / "failed"));
+  EXPECT_EQ(nlohmann::json::parse(std::ifstream(out / "summary.json"))["steps"], 1);
+  fs::remove_all(dir);
 }
 
 TEST(FemDriverCli, HoleElasticWritesTheContractOutputs) {

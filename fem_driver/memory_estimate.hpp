@@ -1,0 +1,37 @@
+#pragma once
+// Memory a run needs, estimated from the mesh size before anything large is allocated, so
+// an absurd mesh is refused with the estimate instead of running out of memory
+// (docs/fem_driver.md §Size limits). The estimate counts the stored types: per node the
+// coordinates and the adjacency, per free dof the stiffness nonzeros (pattern + values,
+// also CHOLMOD's copy) and the solver vectors, per Gauss point the strain, stress and
+// tangent (and their output copies), plus the sparse factor, whose fill grows like
+// n log2 n for a 2D mesh with a fill-reducing ordering (coefficient measured, see the doc).
+#include <string>
+
+namespace polargrain::fem {
+
+struct MemoryEstimate {
+  double nodes = 0;
+  double elements = 0;
+  double dofs = 0;
+  double bytes = 0;  ///< peak resident memory [B]
+};
+
+/// The estimate for a mesh of `nodes` nodes and `elements` Q4 elements (doubles: the
+/// counts of an absurd config do not fit in an int).
+MemoryEstimate estimate_memory(double nodes, double elements);
+
+/// Physical memory of this machine [B] (sysconf), the bound a run must fit in.
+double physical_memory_bytes();
+
+/// Throws polargrain::Error "<what>: ... needs about X GB, more than the Y GB of memory"
+/// when the estimate exceeds `available_bytes`, or when the dof count does not fit the
+/// 32-bit dof numbering. `what` names the file and key ("cfg.json: mesh.nx x mesh.ny =
+/// 31623 x 31622").
+void check_memory(const MemoryEstimate& estimate, const std::string& what,
+                  double available_bytes = physical_memory_bytes());
+
+/// Bytes as "12.3 GB" / "456 MB" / "7.8 kB".
+std::string format_bytes(double bytes);
+
+}  // namespace polargrain::fem

@@ -1,0 +1,51 @@
+#pragma once
+// A run's outputs are written into a staging folder inside output.dir and moved into place
+// only when the run succeeds, so a failed run never destroys (or half-overwrites) the
+// results of an earlier one (docs/fem_driver.md §Outputs):
+//   <dir>/.staging-<pid>/   while the run writes
+//   <dir>/{summary.json, solution.pvd, step_NNNN.vtu, results.h5}   after success
+//   <dir>/failed/           after a failure: the failed run's partial outputs and a
+//                           summary.json with "converged": false and "error"
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <string>
+
+namespace polargrain::fem {
+
+class OutputStaging {
+ public:
+  /// Creates `final_dir` (when absent) and a fresh staging folder inside it; removes
+  /// staging folders left by processes that no longer run. `run_record` goes into the
+  /// summary written on failure when the run wrote none.
+  OutputStaging(std::filesystem::path final_dir, nlohmann::json run_record);
+  OutputStaging(const OutputStaging&) = delete;
+  OutputStaging& operator=(const OutputStaging&) = delete;
+  /// Removes the staging folder if neither commit() nor fail() ran.
+  ~OutputStaging();
+
+  /// Where the run writes its outputs.
+  const std::filesystem::path& dir() const { return staging_; }
+  const std::filesystem::path& final_dir() const { return final_; }
+
+  /// Success: removes the previous run's outputs (summary.json first, so the folder never
+  /// claims a run it does not hold), moves the new ones into place (summary.json last) and
+  /// removes `failed/` of an earlier failure.
+  void commit();
+  /// Failure: the previous run stays untouched; the staging folder becomes `<dir>/failed/`
+  /// (replacing an earlier one) with summary.json marked "converged": false and "error".
+  /// Never throws (it runs while an error propagates); returns the failed/ folder, or an
+  /// empty path when it could not be written.
+  std::filesystem::path fail(const std::string& reason) noexcept;
+
+ private:
+  std::filesystem::path final_;
+  std::filesystem::path staging_;
+  nlohmann::json run_record_;
+  bool done_ = false;
+};
+
+/// True for the file names a fem_driver run owns in its output folder (summary.json,
+/// solution.pvd, results.h5, step_NNNN.vtu): the files a successful run replaces.
+bool is_run_output(const std::string& file_name);
+
+}  // namespace polargrain::fem
