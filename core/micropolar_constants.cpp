@@ -1,7 +1,7 @@
 #include "core/micropolar_constants.hpp"
 
 #include <cmath>
-#include <sstream>
+#include <spdlog/fmt/fmt.h>
 
 #include "core/error.hpp"
 
@@ -68,19 +68,29 @@ EringenConstants to_eringen(const Table1Constants& t) {
 }
 
 std::string positive_definiteness_violation(const EringenConstants& c) {
-  auto describe = [](const char* condition, double value) {
-    std::ostringstream s;
-    s.precision(6);
-    s << condition << " (got " << value << ")";
-    return s.str();
-  };
-  for (double v : {c.lambda, c.mu, c.kappa, c.gamma})
-    if (!std::isfinite(v)) return describe("all constants must be finite", v);
-  if (!(c.mu > 0.0)) return describe("mu must be > 0", c.mu);
-  if (!(c.kappa > 0.0)) return describe("kappa must be > 0", c.kappa);
-  if (!(c.gamma > 0.0)) return describe("gamma must be > 0", c.gamma);
+  // Eringen's conditions for the isotropic micropolar solid (docs/conventions.md §2). mu
+  // itself may be negative: that is the range 1/sqrt(2) < N < 1 of the coupling number.
+  if (!std::isfinite(c.lambda) || !std::isfinite(c.mu) || !std::isfinite(c.kappa) || !std::isfinite(c.gamma))
+    return fmt::format("all constants must be finite (got lambda = {:g}, mu = {:g}, kappa = {:g}, gamma = {:g})",
+                       c.lambda, c.mu, c.kappa, c.gamma);
+  const double shear = 2.0 * c.mu + c.kappa;
+  if (!(shear > 0.0))
+    return fmt::format("2 mu + kappa must be > 0 (got {:g} with mu = {:g}, kappa = {:g})", shear, c.mu, c.kappa);
+  if (!(c.kappa > 0.0)) return fmt::format("kappa must be > 0 (got {:g})", c.kappa);
+  if (!(c.gamma > 0.0)) return fmt::format("gamma must be > 0 (got {:g})", c.gamma);
   const double bulk = 3.0 * c.lambda + 2.0 * c.mu + c.kappa;
-  if (!(bulk > 0.0)) return describe("3 lambda + 2 mu + kappa must be > 0", bulk);
+  if (!(bulk > 0.0))
+    return fmt::format("3 lambda + 2 mu + kappa must be > 0 (got {:g} with lambda = {:g}, mu = {:g}, kappa = {:g})",
+                       bulk, c.lambda, c.mu, c.kappa);
+  return {};
+}
+
+std::string admissibility_violation(const EngineeringConstants& e) {
+  if (!(std::isfinite(e.E) && e.E > 0.0)) return fmt::format("E must be > 0 (got {:g})", e.E);
+  if (!(e.nu > -1.0 && e.nu < 0.5)) return fmt::format("nu must be in (-1, 0.5) (got {:g})", e.nu);
+  if (!(e.N > 0.0 && e.N < 1.0))
+    return fmt::format("N must be in (0, 1) (got {:g}; N = 0 is kappa = 0, N -> 1 the couple-stress limit)", e.N);
+  if (!(std::isfinite(e.l) && e.l > 0.0)) return fmt::format("l must be > 0 (got {:g})", e.l);
   return {};
 }
 
@@ -88,6 +98,11 @@ void require_positive_definite(const EringenConstants& c, const std::string& con
   const std::string violation = positive_definiteness_violation(c);
   if (!violation.empty())
     throw Error(context + ": micropolar law not positive definite: " + violation);
+}
+
+void require_admissible(const EngineeringConstants& e, const std::string& context) {
+  const std::string violation = admissibility_violation(e);
+  if (!violation.empty()) throw Error(context + ": micropolar law not positive definite: " + violation);
 }
 
 }  // namespace polargrain

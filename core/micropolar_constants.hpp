@@ -1,6 +1,6 @@
 #pragma once
 // Isotropic micropolar elastic constants in the three parametrisations the project meets,
-// and the conversions between them (DESIGN.md §2). All conversions live here.
+// and the conversions between them (docs/conventions.md §2-3). All conversions live here.
 //
 //  Eringen:      lambda, mu, kappa [Pa], gamma [N]
 //                sigma_ab = lambda gamma_cc delta_ab + (mu+kappa) gamma_ab + mu gamma_ba,
@@ -59,10 +59,16 @@ Table1Constants to_table1(const EringenConstants& c);
 /// E_m, G_m, N, l are derived quantities and are not read.
 EringenConstants to_eringen(const Table1Constants& t);
 
-/// Empty when the strain energy is positive definite; otherwise the first violated
-/// condition, e.g. "kappa must be > 0 (got -3)".
+/// Empty when the strain energy is positive definite, i.e. (Eringen) 2 mu + kappa > 0,
+/// kappa > 0, gamma > 0 and 3 lambda + 2 mu + kappa > 0 -- mu itself may be negative;
+/// otherwise the first violated condition with its values, e.g. "kappa must be > 0 (got -3)".
 std::string positive_definiteness_violation(const EringenConstants& c);
 /// Throws polargrain::Error("<context>: <violation>") when not positive definite.
 void require_positive_definite(const EringenConstants& c, const std::string& context);
+
+/// The same conditions on the engineering set: E > 0, -1 < nu < 1/2, 0 < N < 1, l > 0
+/// (N = 0 is kappa = 0, only semi-definite; N -> 1 the couple-stress limit).
+std::string admissibility_violation(const EngineeringConstants& e);
+void require_admissible(const EngineeringConstants& e, const std::string& context);
 
 }  // namespace polargrain

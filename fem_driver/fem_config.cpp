@@ -33,8 +33,8 @@ MaterialConfig parse_material(const ConfigNode& m) {
     m.fail_here("needs the moduli: either {lambda, mu, kappa, gamma} [Pa, Pa, Pa, N] or {E, nu, N, l} [Pa, -, -, m]");
   if (eringen) {
     out.given = "eringen";
-    out.eringen = {m.number("lambda"), m.number("mu", Positive), m.number("kappa", Positive),
-                   m.number("gamma", Positive)};
+    out.eringen = {m.number("lambda"), m.number("mu"), m.number("kappa", Positive),
+                   m.number("gamma", Positive)};  // mu may be negative (docs/conventions.md §2)
     require_positive_definite(out.eringen, m.file() + ": material");
     out.engineering = to_engineering(out.eringen);
   } else {

@@ -3,7 +3,9 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Eigenvalues>
+#include <algorithm>
 #include <cmath>
+#include <utility>
 
 #include "core/error.hpp"
 #include "core/isotropic_law.hpp"
@@ -57,6 +59,31 @@ TEST(IsotropicLaw, MatrixIsSymmetricAndPositiveDefinite) {
   const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> shear_eigen(shear);
   EXPECT_NEAR(shear_eigen.eigenvalues()[0], table1.kappa, 1e-3);
   EXPECT_NEAR(shear_eigen.eigenvalues()[1], 2 * table1.mu + table1.kappa, 1e-3);
+}
+
+TEST(IsotropicLaw, NegativeMuAtHighCouplingNumberIsPositiveDefinite) {
+  // N = 0.9 gives mu < 0. The eigenvalues of D are 3 lambda + 2 mu + kappa, 2 mu + kappa
+  // (three times), kappa and gamma (twice): Eringen's conditions are exactly "all > 0".
+  const EringenConstants c = to_eringen(EngineeringConstants{.E = 5.57e9, .nu = 0.235, .N = 0.9, .l = 0.0359});
+  ASSERT_LT(c.mu, 0.0);
+  const Eigen::SelfAdjointEigenSolver<Matrix7> eigen(isotropic_elastic_matrix(c));
+  const double expected = std::min({3 * c.lambda + 2 * c.mu + c.kappa, 2 * c.mu + c.kappa, c.kappa, c.gamma});
+  EXPECT_GT(eigen.eigenvalues().minCoeff(), 0.0);
+  EXPECT_NEAR(eigen.eigenvalues().minCoeff(), expected, 1e-9 * expected);
+}
+
+TEST(IsotropicLaw, RefusesShearAndBulkViolations) {
+  for (const auto& [set, condition] : {std::pair{EringenConstants{.lambda = 1e9, .mu = -0.6e9, .kappa = 1e9, .gamma = 1},
+                                                 "2 mu + kappa must be > 0"},
+                                       std::pair{EringenConstants{.lambda = -1e9, .mu = 0.5e9, .kappa = 1e9, .gamma = 1},
+                                                 "3 lambda + 2 mu + kappa must be > 0"}}) {
+    try {
+      isotropic_elastic_matrix(set);
+      ADD_FAILURE() << "accepted " << condition;
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find(condition), std::string::npos) << e.what();
+    }
+  }
 }
 
 TEST(IsotropicLaw, RefusesANonPositiveDefiniteSet) {
