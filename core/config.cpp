@@ -3,6 +3,7 @@
 #include <cmath>
 #include <fstream>
 #include <sstream>
+#include <spdlog/fmt/fmt.h>
 
 #include "core/error.hpp"
 
@@ -24,11 +25,73 @@ std::string type_name(const nlohmann::json& v) {
   return "null";
 }
 
-std::string format_number(double v) {
-  std::ostringstream s;
-  s.precision(12);
-  s << v;
-  return s.str();
+std::string format_number(double v) { return fmt::format("{:.12g}", v); }
+
+/// A JSON value as echoed in a message: its text, cut to a short excerpt.
+std::string echo(const nlohmann::json& v) { return excerpt(v.dump()); }
+
+// nlohmann's parser is iterative, but much of what follows a parse (dump, copies, the
+// unread-key walk) recurses; a document deeper than this is refused while it is parsed.
+// Duplicate keys are refused there too: nlohmann keeps the last silently.
+class ParseGuard {
+ public:
+  explicit ParseGuard(std::string name) : name_(std::move(name)) {}
+
+  bool operator()(int /*depth*/, nlohmann::json::parse_event_t event, nlohmann::json& parsed) {
+    using Event = nlohmann::json::parse_event_t;
+    switch (event) {
+      case Event::object_start:
+      case Event::array_start:
+        if (frames_.size() >= max_config_depth)
+          throw Error(name_ + ": invalid JSON: nested deeper than " + std::to_string(max_config_depth) +
+                      " levels at " + excerpt(path(), 80));
+        frames_.push_back({event == Event::object_start, {}, {}, 0});
+        break;
+      case Event::key: {
+        Frame& top = frames_.back();
+        top.key = parsed.get<std::string>();
+        if (!top.keys.insert(top.key).second)
+          throw Error(name_ + ": " + excerpt(path(), 80) + ": duplicate key in a JSON object");
+        break;
+      }
+      case Event::object_end:
+      case Event::array_end:
+        frames_.pop_back();
+        count_element();
+        break;
+      case Event::value:
+        count_element();
+        break;
+    }
+    return true;
+  }
+
+ private:
+  struct Frame {
+    bool object;
+    std::set<std::string> keys;
+    std::string key;    ///< current key of an object
+    std::size_t index;  ///< current element of an array
+  };
+  void count_element() {
+    if (!frames_.empty() && !frames_.back().object) ++frames_.back().index;
+  }
+  // Dotted path of the value being read ("(top level)" for the root).
+  std::string path() const {
+    std::string out;
+    for (const Frame& f : frames_)
+      out = f.object ? join_path(out, f.key) : out + "[" + std::to_string(f.index) + "]";
+    return out.empty() ? "(top level)" : out;
+  }
+
+  std::string name_;
+  std::vector<Frame> frames_;
+};
+
+/// Parses JSON text under the depth and duplicate-key rules; nlohmann's own parse errors
+/// propagate as nlohmann::json::parse_error.
+nlohmann::json parse_guarded(std::string_view text, const std::string& name) {
+  return nlohmann::json::parse(text, ParseGuard(name));
 }
 
 // The first key of `v` (depth first, in document order) that was not read.
@@ -51,6 +114,13 @@ std::optional<std::string> first_unread(const nlohmann::json& v, const std::stri
 }
 
 }  // namespace
+
+std::string excerpt(std::string_view text, std::size_t limit) {
+  if (text.size() <= limit) return std::string(text);
+  std::size_t cut = limit > 3 ? limit - 3 : 0;  // room for the 3-byte "…"
+  while (cut > 0 && (static_cast<unsigned char>(text[cut]) & 0xC0) == 0x80) --cut;  // not inside a UTF-8 character
+  return std::string(text.substr(0, cut)) + "…";
+}
 
 ConfigNode::ConfigNode(const nlohmann::json* value, std::string file, std::string pointer,
                        std::shared_ptr<ConfigState> log)
@@ -101,7 +171,7 @@ std::optional<ConfigNode> ConfigNode::optional_child(std::string_view key) const
 double ConfigNode::checked_number(const nlohmann::json& v, const std::string& path,
                                   const NumberRange& range) const {
   auto error = [&](const std::string& m) { throw Error(file_ + ": " + path + ": " + m); };
-  if (!v.is_number()) error("must be a number, got " + type_name(v) + " " + v.dump());
+  if (!v.is_number()) error("must be a number, got " + type_name(v) + " " + echo(v));
   const double x = v.get<double>();
   if (!std::isfinite(x)) error("must be finite, got " + format_number(x));
   if (range.greater_than && !(x > *range.greater_than))
@@ -141,7 +211,7 @@ long long ConfigNode::integer_or(std::string_view key, long long fallback,
 bool ConfigNode::boolean(std::string_view key) const {
   const nlohmann::json& v = required(key);
   mark_read(key, false);
-  if (!v.is_boolean()) fail(key, "must be true or false, got " + type_name(v) + " " + v.dump());
+  if (!v.is_boolean()) fail(key, "must be true or false, got " + type_name(v) + " " + echo(v));
   return v.get<bool>();
 }
 
@@ -152,7 +222,7 @@ bool ConfigNode::boolean_or(std::string_view key, bool fallback) const {
 std::string ConfigNode::string(std::string_view key) const {
   const nlohmann::json& v = required(key);
   mark_read(key, false);
-  if (!v.is_string()) fail(key, "must be a string, got " + type_name(v) + " " + v.dump());
+  if (!v.is_string()) fail(key, "must be a string, got " + type_name(v) + " " + echo(v));
   return v.get<std::string>();
 }
 
@@ -168,7 +238,7 @@ std::string ConfigNode::choice(std::string_view key,
     if (s == c) return s;
     listed += (listed.empty() ? "" : ", ") + std::string(c);
   }
-  fail(key, "unknown value \"" + s + "\" (expected one of: " + listed + ")");
+  fail(key, "unknown value " + echo(s) + " (expected one of: " + listed + ")");
 }
 
 std::string ConfigNode::choice_or(std::string_view key, std::string fallback,
@@ -231,7 +301,7 @@ std::string ConfigNode::as_string() const {
 
 void ConfigNode::require_all_read() const {
   if (auto key = first_unread(*value_, pointer_, *log_))
-    throw Error(file_ + ": " + *key + ": unknown key");
+    throw Error(file_ + ": " + excerpt(*key) + ": unknown key");
 }
 
 ConfigDocument::ConfigDocument(std::string file, nlohmann::json json)
@@ -248,34 +318,41 @@ ConfigNode ConfigDocument::root() const {
 void apply_override(nlohmann::json& json, const std::string& assignment, const std::string& file) {
   const auto equals = assignment.find('=');
   if (equals == std::string::npos || equals == 0)
-    throw Error(file + ": --set " + assignment + ": expected KEY=VALUE");
+    throw Error(file + ": --set " + excerpt(assignment) + ": expected KEY=VALUE");
   const std::string key = assignment.substr(0, equals);
+  const std::string shown = excerpt(key);
   const std::string text = assignment.substr(equals + 1);
-  nlohmann::json value = nlohmann::json::parse(text, nullptr, /*allow_exceptions=*/false);
-  if (value.is_discarded()) value = text;  // not JSON: a plain string
+  nlohmann::json value;
+  try {
+    value = parse_guarded(text, file + ": --set " + shown);
+  } catch (const nlohmann::json::exception&) {
+    value = text;  // not JSON: a plain string
+  }
 
+  // "a.b", never ".a", "a." or "a..b": every segment names a key.
+  std::vector<std::string> parts;
+  for (std::size_t begin = 0;;) {
+    const std::size_t dot = key.find('.', begin);
+    const std::string segment = key.substr(begin, dot == std::string::npos ? std::string::npos : dot - begin);
+    if (segment.empty()) throw Error(file + ": --set " + shown + ": empty key segment");
+    parts.push_back(segment);
+    if (dot == std::string::npos) break;
+    begin = dot + 1;
+  }
   nlohmann::json* node = &json;
   std::string walked;
-  std::istringstream segments(key);
-  std::string segment;
-  std::vector<std::string> parts;
-  while (std::getline(segments, segment, '.')) {
-    if (segment.empty()) throw Error(file + ": --set " + key + ": empty key segment");
-    parts.push_back(segment);
-  }
-  for (std::size_t i = 0; i < parts.size(); ++i) {
-    const std::string& part = parts[i];
+  for (const std::string& part : parts) {
     walked = join_path(walked, part);
     if (node->is_null()) *node = nlohmann::json::object();
     if (node->is_array()) {
-      const bool numeric = part.find_first_not_of("0123456789") == std::string::npos;
+      const bool numeric = part.size() < 10 && part.find_first_not_of("0123456789") == std::string::npos;
       if (!numeric || std::stoul(part) >= node->size())
-        throw Error(file + ": --set " + key + ": " + walked + " is not an index of the array");
+        throw Error(file + ": --set " + shown + ": " + excerpt(walked) + " is not an index of the array");
       node = &(*node)[std::stoul(part)];
     } else if (node->is_object()) {
       node = &(*node)[part];
     } else {
-      throw Error(file + ": --set " + key + ": cannot set a key inside " + type_name(*node));
+      throw Error(file + ": --set " + shown + ": cannot set a key inside " + type_name(*node));
     }
   }
   *node = std::move(value);
@@ -285,14 +362,14 @@ ConfigDocument parse_config(std::string_view text, std::string name,
                             std::span<const std::string> overrides) {
   nlohmann::json json;
   try {
-    json = nlohmann::json::parse(text);
+    json = parse_guarded(text, name);
   } catch (const nlohmann::json::exception& e) {
     // e.what() is "[json.exception.parse_error.101] parse error at line 3, column 5: ...";
     // drop the bracketed prefix, keep the position and reason.
     std::string what = e.what();
     const auto prefix_end = what.find("] ");
     throw Error(name + ": invalid JSON: " +
-                (prefix_end == std::string::npos ? what : what.substr(prefix_end + 2)));
+                excerpt(prefix_end == std::string::npos ? what : what.substr(prefix_end + 2), 160));
   }
   for (const std::string& assignment : overrides) apply_override(json, assignment, name);
   return ConfigDocument(std::move(name), std::move(json));
@@ -300,6 +377,9 @@ ConfigDocument parse_config(std::string_view text, std::string name,
 
 ConfigDocument load_config(const std::filesystem::path& path,
                            std::span<const std::string> overrides) {
+  std::error_code ignored;
+  if (std::filesystem::is_directory(path, ignored))
+    throw Error(path.string() + ": is a directory, expected a JSON file");
   std::ifstream in(path);
   if (!in) throw Error(path.string() + ": cannot open configuration file");
   std::stringstream buffer;

@@ -1,6 +1,6 @@
 #pragma once
 // JSON configuration: loading, --set overrides, and typed, validated reads that report
-// errors as "<file>: <json.path>: <problem>" (DESIGN.md §7).
+// errors as "<file>: <json.path>: <problem>" (docs/config.md).
 //
 // Usage pattern of every component:
 //   ConfigDocument doc = load_config(path, overrides);   // file + --set, not yet validated
@@ -121,9 +121,17 @@ class ConfigDocument {
   std::shared_ptr<ConfigState> state_;
 };
 
+/// Deepest nesting of arrays/objects a configuration (or a --set value) may have.
+inline constexpr std::size_t max_config_depth = 64;
+
+/// `text` cut to at most `limit` bytes, ending in "…" when cut: how values and keys are
+/// echoed in messages, so that a huge value gives a short line.
+std::string excerpt(std::string_view text, std::size_t limit = 80);
+
 /// Reads a JSON file and applies `--set KEY=VALUE` overrides in order: KEY is a dotted
-/// path (created when absent), VALUE parsed as JSON or else taken as a string; an object
-/// VALUE replaces the key whole. Errors name the file and the problem.
+/// path (created when absent; no empty segment), VALUE parsed as JSON or else taken as a
+/// string; an object VALUE replaces the key whole. Errors name the file and the problem.
+/// Refused: nesting deeper than max_config_depth, duplicate keys in an object, a directory.
 ConfigDocument load_config(const std::filesystem::path& path,
                            std::span<const std::string> overrides = {});
 /// The same from JSON text already in memory (tests, built-in defaults).

@@ -124,5 +124,80 @@ TEST(Config, LoadsFromFile) {
   std::filesystem::remove(path);
 }
 
+TEST(Config, EmptyKeySegmentsAreRefused) {
+  for (const char* assignment : {"mesh.=0.1", ".a=1", "a..b=1", "a.=1", ".=1"}) {
+    const std::vector<std::string> overrides{assignment};
+    const std::string key = std::string(assignment).substr(0, std::string(assignment).find('='));
+    EXPECT_EQ(error_of([&] { parse_config(hole, "hole.json", overrides); }),
+              "hole.json: --set " + key + ": empty key segment")
+        << assignment;
+  }
+}
+
+std::string nested_arrays(std::size_t depth) {
+  return std::string(depth, '[') + "1" + std::string(depth, ']');
+}
+
+TEST(Config, NestingDepthIsBounded) {
+  // 64 levels are fine (the document's own object is one of them)...
+  EXPECT_NO_THROW(parse_config(R"({"x": )" + nested_arrays(max_config_depth - 1) + "}", "ok.json"));
+  // ...65 are not, and 100 000 neither crash nor print the value.
+  for (std::size_t depth : {std::size_t{64}, std::size_t{100'000}}) {
+    const std::string message = error_of([&] { parse_config(R"({"x": )" + nested_arrays(depth) + "}", "deep.json"); });
+    EXPECT_EQ(message.rfind("deep.json: invalid JSON: nested deeper than 64 levels at x[0][0]", 0), 0u) << message;
+    EXPECT_LT(message.size(), 200u);
+  }
+  const std::vector<std::string> deep_set{"mesh.levels=" + nested_arrays(100'000)};
+  const std::string message = error_of([&] { parse_config(hole, "hole.json", deep_set); });
+  EXPECT_EQ(message.rfind("hole.json: --set mesh.levels: invalid JSON: nested deeper than 64 levels at [0][0]", 0), 0u)
+      << message.substr(0, 300);
+  EXPECT_LT(message.size(), 200u);
+}
+
+TEST(Config, EchoedValuesAreShortExcerpts) {
+  const std::string long_string(10'000, 'x');
+  const ConfigDocument doc = parse_config(R"({"a": ")" + long_string + R"(", "b": )" + nested_arrays(60) + "}", "e.json");
+  const std::string as_number = error_of([&] { doc.root().number("a"); });
+  EXPECT_EQ(as_number, "e.json: a: must be a number, got a string \"" + std::string(76, 'x') + "…");
+  const std::string nested = error_of([&] { doc.root().boolean("b"); });
+  EXPECT_EQ(nested, "e.json: b: must be true or false, got an array " + std::string(60, '[') + "1" + std::string(16, ']') + "…");
+  const std::array<std::string_view, 1> choices{"dem"};
+  EXPECT_LT(error_of([&] { doc.root().choice("a", choices); }).size(), 160u);
+  EXPECT_EQ(excerpt("short"), "short");
+  EXPECT_EQ(excerpt(std::string(81, 'y')), std::string(77, 'y') + "…");
+  // Never cut inside a UTF-8 character: "é" is two bytes.
+  std::string accents;
+  for (int i = 0; i < 60; ++i) accents += "é";
+  EXPECT_EQ(excerpt(accents), accents.substr(0, 76) + "…");
+  EXPECT_EQ(excerpt(accents, 10), accents.substr(0, 6) + "…");
+}
+
+TEST(Config, DuplicateKeysAreRefusedWithTheirPath) {
+  EXPECT_EQ(error_of([&] { parse_config(R"({"mesh": {"nx": 4, "nx": 8}})", "dup.json"); }),
+            "dup.json: mesh.nx: duplicate key in a JSON object");
+  EXPECT_EQ(error_of([&] { parse_config(R"({"a": 1, "list": [1, {"k": 1}, {"k": 2, "k": 3}], "a": 2})", "dup.json"); }),
+            "dup.json: list[2].k: duplicate key in a JSON object");
+  EXPECT_EQ(error_of([&] { parse_config(R"({"a": 1, "b": [], "a": 2})", "dup.json"); }),
+            "dup.json: a: duplicate key in a JSON object");
+  // The same key in sibling objects is no duplicate.
+  EXPECT_NO_THROW(parse_config(R"({"x": {"k": 1}, "y": {"k": 2}, "z": [{"k": 1}, {"k": 2}]})", "ok.json"));
+  const std::vector<std::string> set_duplicate{R"(material={"mu": 1, "mu": 2})"};
+  EXPECT_EQ(error_of([&] { parse_config(hole, "hole.json", set_duplicate); }),
+            "hole.json: --set material: mu: duplicate key in a JSON object");
+}
+
+TEST(Config, ADirectoryIsNotAConfig) {
+  const auto dir = std::filesystem::temp_directory_path() / "polargrain_config_dir_test";
+  std::filesystem::create_directories(dir);
+  EXPECT_EQ(error_of([&] { load_config(dir); }), dir.string() + ": is a directory, expected a JSON file");
+  std::filesystem::remove(dir);
+}
+
+TEST(Config, SmallNumbersKeepTheirDigits) {
+  const ConfigDocument doc = parse_config(R"({"t": 1e-9})", "t.json");
+  EXPECT_EQ(error_of([&] { doc.root().number("t", {.greater_than = 1e-6}); }),
+            "t.json: t: must be > 1e-06, got 1e-09");
+}
+
 }  // namespace
 }  // namespace polargrain
