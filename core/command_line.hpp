@@ -1,6 +1,6 @@
 #pragma once
-// The shared command-line contract of every polargrain CLI (DESIGN.md §7):
-//   TOOL CONFIG.json [--set KEY=VALUE]... [--log-level LEVEL] [--help]
+// The shared command-line contract of every polargrain CLI (docs/config.md §1):
+//   TOOL CONFIG.json [--set KEY=VALUE]... [--log-level LEVEL] [--help] [--version]
 // and the top-level guard that turns any error into one line on stderr and exit status 1.
 #include <CLI/CLI.hpp>
 #include <functional>
@@ -18,8 +18,12 @@ struct ConfigArguments {
 /// Adds CONFIG, --set and --log-level to `app` (or a subcommand).
 void add_config_arguments(CLI::App& app, ConfigArguments& arguments);
 
-/// Runs `body` and converts exceptions into "PROGRAM: message" on stderr and exit code 1.
-/// CLI11 parse errors (and --help) are handled by CLI11's own exit codes.
+/// "PROGRAM VERSION (git describe)", the build type and compiler, the library versions.
+std::string version_text(const std::string& program);
+
+/// Parses the arguments (adding --version) and runs `body`. Any error -- a CLI11 argument
+/// error or an exception from `body` -- becomes one line "PROGRAM: error: message" on
+/// stderr and exit status 1; --help and --version print to stdout and exit 0.
 int guarded_main(const std::string& program, CLI::App& app, int argc, char** argv,
                  const std::function<int()>& body);
 
