@@ -1,5 +1,6 @@
 #include "dem/contact_detection.hpp"
 
+#include <spdlog/fmt/fmt.h>
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -80,9 +81,8 @@ void detect_contacts(std::span<const double> x, std::span<const double> y,
   const double cutoff = 2.0 * settings.range_factor * max_radius + settings.skin;
   if (box != nullptr) {
     if (box->length_x() < 2.0 * cutoff || box->length_y() < 2.0 * cutoff)
-      throw Error("contact detection: periodic box " + std::to_string(box->length_x()) + " x " +
-                  std::to_string(box->length_y()) + " m is smaller than two interaction cutoffs (" +
-                  std::to_string(2.0 * cutoff) + " m)");
+      throw Error(fmt::format("contact detection: periodic box {:g} x {:g} m is smaller than two interaction "
+                              "cutoffs ({:g} m)", box->length_x(), box->length_y(), 2.0 * cutoff));
     lo_x = box->x_low; hi_x = box->x_high; lo_y = box->y_low; hi_y = box->y_high;
   } else if (n > 0) {
     lo_x = *std::min_element(px.begin(), px.end());

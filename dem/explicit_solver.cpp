@@ -1,5 +1,6 @@
 #include "dem/explicit_solver.hpp"
 
+#include <spdlog/fmt/fmt.h>
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -107,9 +108,9 @@ ExplicitSolver::ExplicitSolver(const ContactLaw& law, ExplicitOptions options)
     : law_(&law), options_(options) {
   const auto& o = options_;
   if (!(o.local_damping >= 0.0 && o.local_damping < 1.0))
-    throw Error("explicit solver: local_damping must be in [0, 1), got " + std::to_string(o.local_damping));
+    throw Error(fmt::format("explicit solver: local_damping must be in [0, 1), got {:g}", o.local_damping));
   if (!(o.time_step >= 0.0) || !std::isfinite(o.time_step))
-    throw Error("explicit solver: time_step must be >= 0, got " + std::to_string(o.time_step));
+    throw Error(fmt::format("explicit solver: time_step must be >= 0, got {:g}", o.time_step));
   if (!(o.time_step_safety > 0.0 && o.time_step_safety <= 1.0))
     throw Error("explicit solver: time_step_safety must be in (0, 1]");
   if (!(o.skin >= 0.0)) throw Error("explicit solver: skin must be >= 0");

@@ -1,5 +1,6 @@
 #include "dem/particles.hpp"
 
+#include <spdlog/fmt/fmt.h>
 #include <algorithm>
 #include <cmath>
 #include <numbers>
@@ -17,13 +18,12 @@ void Particles::reserve(std::size_t n) {
 }
 
 std::size_t Particles::add(double px, double py, double r, double density) {
-  const std::string where = "particle " + std::to_string(size());
   if (!std::isfinite(px) || !std::isfinite(py))
-    throw Error(where + ": position must be finite");
+    throw Error(fmt::format("particle {}: position must be finite, got ({:g}, {:g})", size(), px, py));
   if (!(r > 0.0) || !std::isfinite(r))
-    throw Error(where + ": radius must be > 0, got " + std::to_string(r));
+    throw Error(fmt::format("particle {}: radius must be > 0, got {:g}", size(), r));
   if (!(density > 0.0) || !std::isfinite(density))
-    throw Error(where + ": density must be > 0, got " + std::to_string(density));
+    throw Error(fmt::format("particle {}: density must be > 0, got {:g}", size(), density));
   const double m = density * std::numbers::pi * r * r;
   x.push_back(px);
   y.push_back(py);
@@ -43,7 +43,7 @@ std::size_t Particles::add(double px, double py, double r, double density) {
 
 void Particles::set_radius(std::size_t i, double r) {
   if (!(r > 0.0) || !std::isfinite(r))
-    throw Error("particle " + std::to_string(i) + ": radius must be > 0, got " + std::to_string(r));
+    throw Error(fmt::format("particle {}: radius must be > 0, got {:g}", i, r));
   const double ratio = r / radius[i];
   mass[i] *= ratio * ratio;
   radius[i] = r;

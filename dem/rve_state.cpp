@@ -1,5 +1,6 @@
 #include "dem/rve_state.hpp"
 
+#include <spdlog/fmt/fmt.h>
 #include <cmath>
 #include <string>
 
@@ -9,7 +10,7 @@ namespace polargrain::dem {
 
 RveState make_rve_state(const Particles& particles, double volume, const ContactLaw& law) {
   if (!(volume > 0.0) || !std::isfinite(volume))
-    throw Error("RVE: volume must be > 0, got " + std::to_string(volume));
+    throw Error(fmt::format("RVE: volume must be > 0, got {:g}", volume));
   const std::size_t n = particles.size();
   if (n == 0) throw Error("RVE: no particles");
   RveState rve;
