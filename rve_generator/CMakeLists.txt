@@ -6,6 +6,7 @@ add_library(polargrain_rve_generator
   lattice.cpp
   material_scaling.cpp
   material_validation.cpp
+  memory_estimate.cpp
   random_packing.cpp
   rve.cpp
   rve_file.cpp

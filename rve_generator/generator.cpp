@@ -1,5 +1,6 @@
 #include "rve_generator/generator.hpp"
 
+#include <spdlog/fmt/fmt.h>
 #include <array>
 #include <cmath>
 #include <string_view>
@@ -10,6 +11,7 @@
 #include "rve_generator/lattice.hpp"
 #include "rve_generator/material_scaling.hpp"
 #include "rve_generator/material_validation.hpp"
+#include "rve_generator/memory_estimate.hpp"
 #include "rve_generator/random_packing.hpp"
 
 namespace polargrain::rve {
@@ -23,10 +25,11 @@ std::array<int, 2> lattice_count(const ConfigNode& packing, double radius, doubl
     const auto count = packing.numbers("count", 2, Positive);
     std::array<int, 2> n{};
     for (int k = 0; k < 2; ++k) {
-      if (count[k] != std::floor(count[k]) || count[k] > 100000)
-        packing.fail("count", "must be two whole numbers >= 1");
-      n[k] = static_cast<int>(count[k]);
+      if (count[k] != std::floor(count[k]) || count[k] > 1e9)
+        packing.fail("count", fmt::format("must be two whole numbers >= 1, got {:g}", count[k]));
     }
+    require_memory_for(packing, "count", count[0] * count[1], false);
+    for (int k = 0; k < 2; ++k) n[k] = static_cast<int>(count[k]);
     return n;
   }
   const auto size = packing.numbers("size", 2, Positive);
@@ -35,11 +38,11 @@ std::array<int, 2> lattice_count(const ConfigNode& packing, double radius, doubl
   for (int k = 0; k < 2; ++k) {
     const double cells = size[k] / pitch[k];
     const double whole = std::round(cells);
-    if (whole < 1.0 || std::abs(cells - whole) > 1e-9 * whole)
-      packing.fail("size", "must be a whole number of lattice cells (" + std::to_string(pitch[k]) +
-                               " m) in each direction");
+    if (whole < 1.0 || whole > 1e9 || std::abs(cells - whole) > 1e-9 * whole)
+      packing.fail("size", fmt::format("must be a whole number of lattice cells ({:g} m) in each direction", pitch[k]));
     n[k] = static_cast<int>(whole);
   }
+  require_memory_for(packing, "size", static_cast<double>(n[0]) * n[1], false);
   return n;
 }
 

@@ -1,5 +1,6 @@
 #include "rve_generator/random_packing.hpp"
 
+#include <spdlog/fmt/fmt.h>
 #include <algorithm>
 #include <cmath>
 #include <memory>
@@ -11,6 +12,7 @@
 #include "core/log.hpp"
 #include "dem/contact_law_registry.hpp"
 #include "dem/explicit_solver.hpp"
+#include "rve_generator/memory_estimate.hpp"
 
 namespace polargrain::rve {
 
@@ -40,6 +42,14 @@ RandomPackingSettings read_random_packing_settings(const ConfigNode& packing, co
   if (s.size && !s.porosity)
     packing.fail("size", "a cell of given size needs target.porosity (with a confining pressure "
                          "the cell size is an outcome: give n_grains)");
+  {
+    // Grains of the cell of given size: solid area over the area of a grain of the mean
+    // radius (an upper bound: the mean area is at least that of the mean radius).
+    const double r = mean_radius_of(s.radii);
+    const double grains = s.n_grains ? static_cast<double>(*s.n_grains)
+                                     : (1.0 - *s.porosity) * (*s.size)[0] * (*s.size)[1] / (std::numbers::pi * r * r);
+    require_memory_for(packing, s.n_grains ? "n_grains" : "size", grains, true);
+  }
   s.boundary_layer = packing.number_or("boundary_layer", s.boundary_layer, NonNegative);
 
   CompactionSettings& c = s.compaction;
@@ -142,9 +152,9 @@ struct Compaction {
 
   void advance(std::size_t n) {
     if (steps + n > static_cast<std::size_t>(settings.compaction.max_steps))
-      throw Error(settings.where + ".compaction.max_steps: the packing did not reach equilibrium in " +
-                  std::to_string(settings.compaction.max_steps) + " steps (unbalanced-force ratio " +
-                  std::to_string(last_unbalanced) + "); raise max_steps or the tolerance");
+      throw Error(settings.where + fmt::format(".compaction.max_steps: the packing did not reach equilibrium in {} "
+                                               "steps (unbalanced-force ratio {:g}); raise max_steps or the tolerance",
+                                               settings.compaction.max_steps, last_unbalanced));
     const auto report = solver->advance(assembly, n);
     steps += report.steps;
     last_unbalanced = report.unbalanced_ratio;
@@ -233,11 +243,10 @@ double grow_to_porosity(Compaction& run, const std::string& where, double porosi
     if (run.last_unbalanced >= 10.0 * c.tolerance || std::abs(strain) > 1e-6) continue;
     const double overlap = overlap_and_network(run.assembly, mean_radius).first;
     if (overlap > c.overlap_tolerance)
-      throw Error(where + ".target.porosity: " + std::to_string(porosity) +
-                  " is out of reach: frictionless, the grains jam at porosity " +
-                  std::to_string(1.0 - run.scale * run.scale * solid_fraction_at_full_size) +
-                  " with overlaps of " + std::to_string(overlap) + " mean radii (tolerance " +
-                  std::to_string(c.overlap_tolerance) + "); raise the porosity");
+      throw Error(where + fmt::format(".target.porosity: {:g} is out of reach: frictionless, the grains jam at "
+                                      "porosity {:g} with overlaps of {:g} mean radii (tolerance {:g}); raise the porosity",
+                                      porosity, 1.0 - run.scale * run.scale * solid_fraction_at_full_size, overlap,
+                                      c.overlap_tolerance));
     servo_pressure *= 1.5;
   }
   log::debug("random packing: porosity reached at step {}, friction {:.4g}, servo pressure {:.4g}", run.steps, friction,
@@ -292,9 +301,8 @@ PackingGeometry random_packing(const RandomPackingSettings& s) {
   }
   const double max_radius = *std::max_element(radii.begin(), radii.end());
   if (std::min(lx, ly) < 8.0 * max_radius)
-    throw Error(s.where + ": the cell (" + std::to_string(lx) + " x " + std::to_string(ly) +
-                " m) is too small for grains of radius " + std::to_string(max_radius) +
-                " m; use more grains or a larger size");
+    throw Error(s.where + fmt::format(": the cell ({:g} x {:g} m) is too small for grains of radius {:g} m; use more "
+                                      "grains or a larger size", lx, ly, max_radius));
 
   const CompactionSettings& c = s.compaction;
   Compaction run(s);
@@ -344,18 +352,18 @@ PackingGeometry random_packing(const RandomPackingSettings& s) {
   const double cell_area = a.box->area();
   const double porosity = 1.0 - solid / cell_area;
   if (max_overlap > c.overlap_tolerance)
-    throw Error(s.where + (s.porosity ? ".target.porosity: " + std::to_string(*s.porosity) +
-                                            " is out of reach: the packing settles there with overlaps of " +
-                                            std::to_string(max_overlap) + " mean radii (tolerance " +
-                                            std::to_string(c.overlap_tolerance) + "); raise the porosity"
-                                      : ".target.confining_pressure: overlaps of " + std::to_string(max_overlap) +
-                                            " mean radii exceed compaction.overlap_tolerance; lower the pressure or raise kn"));
+    throw Error(s.where + (s.porosity ? fmt::format(".target.porosity: {:g} is out of reach: the packing settles there "
+                                                    "with overlaps of {:g} mean radii (tolerance {:g}); raise the porosity",
+                                                    *s.porosity, max_overlap, c.overlap_tolerance)
+                                      : fmt::format(".target.confining_pressure: overlaps of {:g} mean radii exceed "
+                                                    "compaction.overlap_tolerance; lower the pressure or raise kn",
+                                                    max_overlap)));
   if (!(pressure > 0.0) || loaded_fraction < minimum_loaded_fraction)
     throw Error(s.where + (s.porosity ? ".target.porosity: " : ".target.confining_pressure: porosity ") +
-                std::to_string(porosity) +
-                " is out of reach: the grains do not form a load-bearing network at this porosity (" +
-                std::to_string(100.0 * loaded_fraction) + " % with two or more contacts, compaction friction " +
-                std::to_string(c.friction) + "); lower the porosity or raise compaction.friction");
+                fmt::format("{:g} is out of reach: the grains do not form a load-bearing network at this porosity "
+                            "({:.3g} % with two or more contacts, compaction friction {:g}); lower the porosity or "
+                            "raise compaction.friction",
+                            porosity, 100.0 * loaded_fraction, c.friction));
 
   // 3. The RVE: the grains whose centres lie in the cell (wrapped), V = cell area, outer layer driven.
   PackingGeometry g;

@@ -1,5 +1,5 @@
 // Generator configs: lattices by count or size, sweeps and scaling batches, and the one-line
-// errors of DESIGN.md §7 for bad configs.
+// errors of docs/config.md §3 for bad configs.
 #include <gtest/gtest.h>
 
 #include "core/config.hpp"
@@ -87,6 +87,17 @@ TEST(Generator, BadConfigsGiveOneLineErrorsNamingFileAndKey) {
   EXPECT_EQ(error_of(random, {}), "cfg.json: packing.radii.min_radius: must be > 0, got -0.03");
   EXPECT_NE(error_of(random, {"packing.radii.min_radius=0.03", "packing.target.porosity=1.5"}).find("cfg.json: packing.target.porosity: must be < 1"), std::string::npos);
   EXPECT_NE(error_of(random, {"packing.radii.min_radius=0.03", "packing.radii.distribution=gaussian"}).find("cfg.json: packing.radii.distribution: unknown value"), std::string::npos);
+}
+
+TEST(Generator, SmallNumbersInMessagesKeepTheirMagnitude) {
+  // A lattice of nanometre grains: the pitch is 2e-09 m, not "0.000000".
+  EXPECT_EQ(error_of(cubic, {R"(packing={"type":"square_lattice","radius":1e-9,"size":[1.1e-8,1e-8]})"}),
+            "cfg.json: packing.size: must be a whole number of lattice cells (2e-09 m) in each direction");
+  const std::string random = R"({"output": "r.h5", "packing": {"type": "random", "seed": 1, "n_grains": 4,
+      "radii": {"distribution": "uniform", "min_radius": 3e-9, "max_radius": 3e-9}, "target": {"porosity": 0.18}},
+      "material": {"law": "linear_frictional", "kn": 1e8, "ks": 5e7, "friction": 0.5}})";
+  const std::string small_cell = error_of(random, {});
+  EXPECT_NE(small_cell.find("is too small for grains of radius 3e-09 m"), std::string::npos) << small_cell;
 }
 
 }  // namespace
