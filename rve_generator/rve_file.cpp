@@ -5,6 +5,7 @@
 #include <system_error>
 
 #include "core/error.hpp"
+#include "rve_generator/output_file.hpp"
 
 namespace polargrain::rve {
 namespace {
@@ -147,10 +148,17 @@ Rve read_rve(const std::filesystem::path& path, const std::string& key) {
 
 void write_rve_file(const std::filesystem::path& path, std::span<const Rve> rves,
                     const nlohmann::json& run_record) {
-  std::filesystem::path temporary = path;
-  temporary += ".tmp-" + std::to_string(::getpid());
+  // Through a symbolic link to its target: the link stays a link.
+  const std::filesystem::path target = resolve_symlinks(path);
+  if (target.has_parent_path()) {
+    std::error_code error;
+    std::filesystem::create_directories(target.parent_path(), error);
+    if (error) throw Error(path.string() + ": cannot write RVE file: " + error.message());
+  }
+  remove_stale_temporaries(target);
+  const std::filesystem::path temporary = temporary_for(target);
   try {
-    if (path.has_parent_path()) std::filesystem::create_directories(path.parent_path());
+    const TemporaryFileGuard guard(temporary);
     {
       Hdf5File file(temporary, Hdf5File::Mode::create_truncate);
       file.write_attribute("/", "format", std::string(rve_file_format));
@@ -159,7 +167,7 @@ void write_rve_file(const std::filesystem::path& path, std::span<const Rve> rves
       for (const Rve& rve : rves) write_rve(file, rve);
       file.flush();
     }
-    std::filesystem::rename(temporary, path);
+    std::filesystem::rename(temporary, target);
   } catch (const std::filesystem::filesystem_error& e) {
     std::error_code ignored;
     std::filesystem::remove(temporary, ignored);

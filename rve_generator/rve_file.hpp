@@ -26,8 +26,10 @@ Rve read_rve(const Hdf5File& file, const std::string& key);
 std::vector<std::string> list_rve_keys(const std::filesystem::path& path);
 Rve read_rve(const std::filesystem::path& path, const std::string& key);
 
-/// Writes a whole RVE file crash-safely: into "<path>.tmp-<pid>" first, renamed onto
-/// `path` only when complete, so an existing file is never half-overwritten. A non-null
+/// Writes a whole RVE file crash-safely (rve_generator/output_file.hpp): into
+/// "<target>.tmp-<pid>" first, renamed onto the target only when complete, so an existing
+/// file is never half-overwritten; a symbolic link `path` is written through to its target;
+/// the temporary is removed on SIGTERM/SIGINT/SIGHUP, stale ones of dead processes first. A non-null
 /// `run_record` (core/run_record.hpp) is stored as the root attribute "run_record".
 void write_rve_file(const std::filesystem::path& path, std::span<const Rve> rves,
                     const nlohmann::json& run_record = nullptr);

@@ -3,11 +3,18 @@
 // an existing output file untouched.
 #include <gtest/gtest.h>
 
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <map>
 #include <sstream>
+#include <utility>
+#include <vector>
 
 #include "rve_generator/rve_file.hpp"
 
@@ -121,6 +128,97 @@ TEST(Cli, BadConfigFailsCleanlyAndKeepsTheExistingFile) {
   EXPECT_EQ(run_cli(dir, "--help").status, 0);
   for (const auto& entry : fs::directory_iterator(dir / "rves"))
     EXPECT_EQ(entry.path().filename(), "cubic_5x5.h5") << "left behind: " << entry.path();
+}
+
+/// Concatenation through a stream (see run_cli on GCC 12's -Wrestrict).
+template <typename... Parts>
+std::string cat(const Parts&... parts) {
+  std::ostringstream s;
+  (s << ... << parts);
+  return s.str();
+}
+
+/// Starts the CLI on a large lattice writing `dir/out.h5`, waits until its temporary file
+/// exists (the write has begun) and sends `signal_number`; returns the wait status, or -1
+/// when the run ended before its temporary was seen.
+int signal_during_write(const fs::path& dir, int signal_number, int side) {
+  const std::string config = (config_dir / "cubic_5x5.json").string();
+  const std::string count = cat("packing.count=[", side, ",", side, "]");
+  const std::string output = cat("output=", (dir / "out.h5").string());
+  const pid_t child = ::fork();
+  if (child == 0) {
+    if (std::freopen("/dev/null", "w", stderr) == nullptr) ::_exit(126);
+    ::execl(executable.c_str(), "rve_generator", config.c_str(), "--set", count.c_str(), "--set", output.c_str(),
+            "--log-level", "warn", static_cast<char*>(nullptr));
+    ::_exit(127);
+  }
+  const std::string temporary = cat("out.h5.tmp-", child);
+  int status = 0;
+  for (;;) {
+    if (fs::exists(dir / temporary)) {
+      ::kill(child, signal_number);
+      ::waitpid(child, &status, 0);
+      return status;
+    }
+    if (::waitpid(child, &status, WNOHANG) == child) return -1;
+    ::usleep(500);
+  }
+}
+
+std::vector<std::string> temporaries_in(const fs::path& dir) {
+  std::vector<std::string> out;
+  for (const auto& e : fs::directory_iterator(dir))
+    if (e.path().filename().string().find(".tmp-") != std::string::npos) out.push_back(e.path().filename().string());
+  return out;
+}
+
+TEST(Cli, SigtermDuringTheWriteRemovesTheTemporaryAndKeepsTheOldFile) {
+  const fs::path dir = fresh_directory("sigterm");
+  std::ofstream(dir / "out.h5") << "earlier result";
+  int status = -1;
+  // The write of a 200 x 200 lattice lasts tens of milliseconds; grow it if the machine is faster.
+  for (int side = 200; status == -1 && side <= 800; side *= 2) status = signal_during_write(dir, SIGTERM, side);
+  ASSERT_NE(status, -1) << "the write was never caught in progress";
+  EXPECT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == SIGTERM) << status;  // died of the signal itself
+  EXPECT_EQ(temporaries_in(dir), std::vector<std::string>{});
+  EXPECT_EQ(bytes_of(dir / "out.h5"), "earlier result");
+  fs::remove_all(dir);
+}
+
+TEST(Cli, ARunRemovesTheTemporaryAKilledRunLeft) {
+  const fs::path dir = fresh_directory("sigkill");
+  int status = -1;
+  for (int side = 200; status == -1 && side <= 800; side *= 2) status = signal_during_write(dir, SIGKILL, side);
+  ASSERT_NE(status, -1) << "the write was never caught in progress";
+  ASSERT_EQ(temporaries_in(dir).size(), 1u);  // SIGKILL cannot be caught
+  std::ostringstream arguments;
+  arguments << "'" << (config_dir / "cubic_5x5.json").string() << "' --set output=out.h5 --log-level info";
+  const fs::path err = dir / "stderr.txt";
+  const std::string command =
+      cat("cd '", dir.string(), "' && '", executable.string(), "' ", arguments.str(), " 2> '", err.string(), "'");
+  ASSERT_EQ(std::system(command.c_str()), 0);
+  EXPECT_EQ(temporaries_in(dir), std::vector<std::string>{});
+  EXPECT_NE(bytes_of(err).find("that no longer runs"), std::string::npos) << bytes_of(err);
+  EXPECT_EQ(list_rve_keys(dir / "out.h5").size(), 1u);
+  fs::remove_all(dir);
+}
+
+TEST(Cli, ArgumentErrorsFollowTheContract) {
+  const fs::path dir = fresh_directory("arguments");
+  const std::string config = cat("'", (config_dir / "cubic_5x5.json").string(), "'");
+  const std::pair<std::string, std::string> cases[] = {
+      {cat("run ", config), "rve_generator: error: unexpected argument 'run' (see --help)\n"},
+      {cat(config, " --bogus"), "rve_generator: error: unknown option '--bogus' (see --help)\n"},
+      {"", "rve_generator: error: missing CONFIG, the JSON configuration file (see --help)\n"},
+      {cat("'", dir.string(), "'"), cat("rve_generator: error: ", dir.string(), ": is a directory, expected a JSON file\n")},
+  };
+  for (const auto& [arguments, expected] : cases) {
+    const Result r = run_cli(dir, arguments);
+    EXPECT_EQ(r.status, 1) << arguments;
+    EXPECT_EQ(r.stderr_text, expected) << arguments;
+  }
+  EXPECT_EQ(run_cli(dir, "--version").status, 0);
+  fs::remove_all(dir);
 }
 
 }  // namespace
