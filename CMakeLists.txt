@@ -19,7 +19,7 @@ include(Warnings)
 
 enable_testing()
 
-# One library per folder of DESIGN.md §1, in dependency order; a folder (and its tests/ and
+# One library per folder (docs/design.md §1), in dependency order; a folder (and its tests/ and
 # bench/ folders) joins the build when its issue lands.
 set(POLARGRAIN_COMPONENTS core dem rve_generator rve_sampler database fem_driver)
 function(polargrain_add_component_folders parent)

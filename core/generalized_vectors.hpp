@@ -1,6 +1,6 @@
 #pragma once
 // Generalized strain and stress 7-vectors of the 2D plane-strain micropolar continuum
-// (paper eq 20-21, DESIGN.md §2).
+// (paper eq 20-21, docs/conventions.md §1).
 //
 //   index   0      1      2      3      4      5      6
 //   E     gamma11 gamma22 gamma33 gamma12 gamma21 kappa31 kappa32     [-, -, -, -, -, 1/m, 1/m]

@@ -1,5 +1,5 @@
 #pragma once
-// The isotropic linear micropolar law S = D E in 7-vector form (DESIGN.md §2).
+// The isotropic linear micropolar law S = D E in 7-vector form (docs/conventions.md §2).
 #include "core/generalized_vectors.hpp"
 #include "core/micropolar_constants.hpp"
 

@@ -1,5 +1,5 @@
 #pragma once
-// Structure-of-arrays store of 2D discs per unit thickness (DESIGN.md §3).
+// Structure-of-arrays store of 2D discs per unit thickness (docs/dem.md §1).
 //
 //   polargrain::dem::Particles particles;
 //   std::size_t i = particles.add(0.0, 0.0, 0.05, 2650.0);  // x [m], y [m], R [m], rho [kg/m^3]

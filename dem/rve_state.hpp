@@ -8,7 +8,7 @@
 //   solver.apply(rve, E);                  // boundary by the second-order map, interior relaxed
 //   RveResponse r = homogenize(rve, *law); // sigma, couple stress, statistics
 //
-// Boundary control (DESIGN.md §3, the uniform-displacement BC of the paper): a driven
+// Boundary control (docs/dem.md §7, the uniform-displacement BC of the paper): a driven
 // particle at X (from the centroid) gets
 //   u = H X + 1/2 (kappa . X) W X,  theta = theta_bar + kappa . X,  H = gamma + theta_bar W,
 // W = [[0,-1],[1,0]]; free particles are relaxed. Periodic BCs are not implemented.

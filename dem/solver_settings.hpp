@@ -1,5 +1,5 @@
 #pragma once
-// Solver options from and to JSON, for configs and content hashes (DESIGN.md §4: a job's
+// Solver options from and to JSON, for configs and content hashes (docs/design.md §3: a job's
 // key covers its solver settings).
 //
 //   ConfigNode node = root.child("quasi_static");      // e.g. {"tolerance": 1e-10}
