@@ -37,6 +37,24 @@ TEST_P(HoleTest, KcMatchesClosedForm) {
 
 INSTANTIATE_TEST_SUITE_P(RatiosOfHoleRadiusToLength, HoleTest, ::testing::Values(0.5, 1.0, 3.0, 10.0, 30.0, 100.0));
 
+// N = 0.9 (mu < 0, admissible since 2 mu + kappa > 0: docs/conventions.md §2), where the
+// micropolar effect is strongest: at r/l = 1 the closed form drops Kc to about 2.10.
+class HighCouplingHoleTest : public ::testing::TestWithParam<double> {};
+
+TEST_P(HighCouplingHoleTest, KcMatchesClosedForm) {
+  constexpr double high_N = 0.9;
+  const double r_over_l = GetParam();
+  const EringenConstants c = constants_for(r_over_l, high_N);
+  ASSERT_LT(c.mu, 0.0);
+  const double expected = testing::closed_form_hole_kc(nu, high_N, r / r_over_l, r);
+  const double kc = testing::solve_hole(large_plate(), c).Kc;
+  std::printf("N = 0.9, r/l = %g: Kc FEM %.5f, closed form %.5f, difference %.3f %%\n", r_over_l, kc, expected,
+              100 * (kc / expected - 1));
+  EXPECT_NEAR(kc / expected, 1.0, 0.002);  // measured -0.025 % (r/l = 1) and -0.068 % (r/l = 10)
+}
+
+INSTANTIATE_TEST_SUITE_P(RatiosOfHoleRadiusToLength, HighCouplingHoleTest, ::testing::Values(1.0, 10.0));
+
 TEST(HoleTest, ClassicalLimitIsThree) {
   // kappa, gamma -> 0: N = 0.01, l = r / 100.
   const double kc = testing::solve_hole(large_plate(), constants_for(100.0, 0.01)).Kc;
