@@ -1,3 +1,4 @@
 polargrain_add_test(dem_tests
   SOURCES contact_law_test.cpp rve_test.cpp explicit_test.cpp solver_settings_test.cpp
+          messages_test.cpp
   LIBRARIES polargrain::dem)
