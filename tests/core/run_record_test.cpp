@@ -24,7 +24,10 @@ TEST(RunRecord, RecordsConfigHashVersionAndDependencies) {
   const nlohmann::json record = run_record(config);
   EXPECT_EQ(record["config"], config);
   EXPECT_EQ(record["config_hash"], content_hash(config));
-  EXPECT_FALSE(record["version"].get<std::string>().empty());
+  // The configured git describe (tests/core/command_line_test.cpp checks it is one of this
+  // repository's commits), not merely non-empty: the fallback "unknown" is non-empty.
+  EXPECT_EQ(record["version"], project_version());
+  EXPECT_NE(project_version(), "unknown");
   for (const char* library : {"eigen", "hdf5", "sqlite", "cholmod", "umfpack", "nlohmann_json"})
     EXPECT_TRUE(record["dependencies"].contains(library)) << library;
   EXPECT_EQ(record["dependencies"]["eigen"].get<std::string>().substr(0, 3), "3.4");

@@ -106,7 +106,7 @@ TEST(Rve, ContactSumsEqualBoundaryFormsAtEquilibrium) {
   }
 }
 
-// DESIGN.md expected "about half"; with ks/kn = 0.2 and no rolling stiffness we measure
+// The design notes expected "about half" (docs/dem.md §8); with ks/kn = 0.2 and no rolling stiffness we measure
 // 0.19 (docs/dem.md tabulates it against ks/kn and kr): assert the gap, not a number.
 TEST(Rve, PaperEq9FallsWellShortOfTheConsistentCoupleStressOnThe5x5Lattice) {
   Lattice l(5, cohesive_spec());
@@ -371,7 +371,7 @@ TEST(Rve, BondBreakageUnderTensionConverges) {
   ASSERT_TRUE(report.converged) << report.residual_ratio;
   const RveResponse r = homogenize(rve, *law);
   EXPECT_GT(r.bonds_broken, 0u);
-  EXPECT_LT(r.bonds_intact, 72u);
+  EXPECT_EQ(r.bonds_intact + r.bonds_broken, 72u);  // (bonds_intact < 72 would follow from the line above)
   const double elastic = condensed_tangent(elastic_reference, *law)(0, 0) * 1e-4;
   EXPECT_LT(r.stress.sigma11(), 0.9 * elastic);
   EXPECT_NEAR(r.stress.sigma11(), r.boundary_stress.sigma11(), 1e-10 * elastic);

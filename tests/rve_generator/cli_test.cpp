@@ -12,6 +12,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <set>
 #include <sstream>
 #include <utility>
 #include <vector>
@@ -62,10 +63,10 @@ fs::path fresh_directory(const std::string& name) {
 TEST(Cli, EveryShippedConfigRuns) {
   const std::map<std::string, std::size_t> expected{
       {"cubic_5x5.json", 1}, {"cubic_series.json", 5}, {"random_400.json", 1}};
-  std::size_t seen = 0;
+  std::set<std::string> seen;
   for (const auto& entry : fs::directory_iterator(config_dir)) {
     if (entry.path().extension() != ".json") continue;
-    ++seen;
+    seen.insert(entry.path().filename().string());
     const fs::path dir = fresh_directory(entry.path().stem().string());
     std::ostringstream quoted;
     quoted << "'" << entry.path().string() << "'";
@@ -93,7 +94,8 @@ TEST(Cli, EveryShippedConfigRuns) {
       EXPECT_NEAR(rve.statistics.porosity, rve.generator_config.at("packing").at("target").at("porosity").get<double>(), 1e-12);
     }
   }
-  EXPECT_GE(seen, 3u);
+  // Every config named above ran ("at least 3 configs" would be met by any three).
+  for (const auto& [name, count] : expected) EXPECT_TRUE(seen.count(name)) << name << " not in " << config_dir;
 }
 
 TEST(Cli, BadConfigFailsCleanlyAndKeepsTheExistingFile) {

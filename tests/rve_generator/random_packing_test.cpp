@@ -78,6 +78,7 @@ TEST(RandomPacking, PorosityWindowFromFrictionalToFrictionlessJamming) {
   // distribution at compaction friction 0.5: a loose packing (the friction hardly lowered)
   // and a dense one (close to frictionless jamming), each on target, load-bearing, in
   // equilibrium and within the overlap tolerance.
+  std::vector<double> lowest_friction;
   for (const double target : {0.21, 0.16}) {
     const std::string overrides[] = {"packing.target.porosity=" + std::to_string(target)};
     const Rve rve = generate_one(random_config(""), overrides);
@@ -87,9 +88,15 @@ TEST(RandomPacking, PorosityWindowFromFrictionalToFrictionlessJamming) {
     EXPECT_LT(rve.generation.at("unbalanced_ratio").get<double>(), 1e-4);
     EXPECT_GE(rve.generation.at("loaded_fraction").get<double>(), 0.75);
     const auto& compaction = rve.generation.at("compaction");
-    EXPECT_LE(compaction.at("lowest_friction").get<double>(), 0.5);
+    // (lowest_friction <= the initial 0.5 holds by construction: not a check.) The loose
+    // target is held by friction (measured 0.226), the dense one is reached by sliding into
+    // it, at a friction well below the loose one's.
+    lowest_friction.push_back(compaction.at("lowest_friction").get<double>());
     if (target < 0.2) {
-      EXPECT_LT(compaction.at("lowest_friction").get<double>(), 0.25);  // slid into it
+      EXPECT_LT(lowest_friction.back(), 0.25);  // slid into it
+      EXPECT_LT(lowest_friction.back(), 0.5 * lowest_friction.front());
+    } else {
+      EXPECT_GT(lowest_friction.back(), 0.1);
     }
   }
 }
