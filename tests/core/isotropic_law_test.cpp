@@ -1,4 +1,4 @@
-// The 7x7 isotropic micropolar D against the component formulas of DESIGN.md §2, its
+// The 7x7 isotropic micropolar D against the component formulas of docs/conventions.md §2, its
 // symmetry and its positive definiteness (checked through the eigenvalues).
 #include <gtest/gtest.h>
 
