@@ -1,5 +1,5 @@
 #pragma once
-// Boundary conditions and loads by boundary name (DESIGN.md §6), as spatial functions so
+// Boundary conditions and loads by boundary name (docs/fem_driver.md §3), as spatial functions so
 // that tests can prescribe exact fields; configs give constants. All values are scaled by
 // the load factor of the step (linear load stepping).
 #include <Eigen/Core>
@@ -11,7 +11,7 @@
 
 namespace polargrain::fem {
 
-/// Nodal unknowns in the order of d = [u1 u2 theta3] (DESIGN.md §2).
+/// Nodal unknowns in the order of d = [u1 u2 theta3] (docs/conventions.md §1).
 enum class NodalComponent : int { u1 = 0, u2 = 1, theta3 = 2 };
 /// "u1", "u2", "theta3".
 const char* component_name(NodalComponent c);

@@ -1,5 +1,5 @@
 #pragma once
-// The seam between the element routines and where stresses come from (DESIGN.md §6).
+// The seam between the element routines and where stresses come from (docs/fem_driver.md §1).
 // The FEM holds one material state per Gauss point and asks the model, for all Gauss
 // points at once, for the generalized stress S and a 7x7 tangent dS/dE at trial strains.
 // `commit` accepts the trial states as the start of the next load step, `rollback` returns

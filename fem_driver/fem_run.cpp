@@ -104,7 +104,7 @@ nlohmann::json run_fem(const ConfigDocument& doc) {
   const LoadCase loads = make_load_case(config);
   check_boundaries_exist(mesh, loads, doc.file());
   const std::optional<HoleResolution> hole_check =
-      check_hole_resolution(mesh, config.material.engineering.l, config.mesh.allow_coarse_hole, doc.file());
+      check_hole_resolution(mesh, config.material.engineering.l, config.mesh.allow_coarse_hole, doc.file() + ": mesh");
 
   MicropolarElasticModel model(config.material.eringen, mesh.element_count() * gauss_points_per_element);
   SolverOptions options = config.solver;
@@ -196,7 +196,7 @@ nlohmann::json solve_and_write(const FemConfig& config, const Mesh& mesh, const 
   summary["material"] = {{"model", config.material.model}, {"given", config.material.given},
                          {"lambda", e.lambda}, {"mu", e.mu}, {"kappa", e.kappa}, {"gamma", e.gamma},
                          {"E", g.E}, {"nu", g.nu}, {"G", shear_modulus(e)}, {"N", g.N}, {"l", g.l}};
-  // Kc = sigma11 at (0, r) / P with P the x traction on `right` (DESIGN.md §6).
+  // Kc = sigma11 at (0, r) / P with P the x traction on `right` (docs/fem_driver.md §4).
   const auto right = config.loading.traction.find("right");
   summary["P"] = right != config.loading.traction.end() ? nlohmann::json(right->second.x()) : nlohmann::json();
   summary["Kc"] = nullptr;
@@ -207,7 +207,7 @@ nlohmann::json solve_and_write(const FemConfig& config, const Mesh& mesh, const 
     summary["Kc_point"] = {mesh.nodes[*node].x(), mesh.nodes[*node].y()};
     summary["Kc_method"] = "nodal sigma11 at (0, r), Gauss-point extrapolation + nodal averaging, / P";
     // The paper reads max(sigma_xx)/P; from Gauss points (no recovery) this is lower on a
-    // coarse mesh, which is one candidate explanation of its "about 2.6" (DESIGN.md §8).
+    // coarse mesh, which is one candidate explanation of its "about 2.6" (docs/fem_driver.md §4).
     std::size_t best = 0;
     for (std::size_t g = 0; g < last.gauss_stress.size(); ++g)
       if (last.gauss_stress[g][component::gamma11] > last.gauss_stress[best][component::gamma11]) best = g;
@@ -237,7 +237,7 @@ nlohmann::json solve_and_write(const FemConfig& config, const Mesh& mesh, const 
                             options.tolerance,
                             // Round-off bounds the relative residual from below at about
                             // n_dofs * 1e-16: a smaller tolerance cannot be met.
-                            options.tolerance < 1e-13 ? " (round-off keeps a relative residual above about 1e-15)" : ""));
+                            options.tolerance < 1e-13 ? " (below about 1e-13 round-off decides whether it can be met)" : ""));
   return summary;
 }
 

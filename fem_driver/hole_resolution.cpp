@@ -50,8 +50,8 @@ std::optional<HoleResolution> check_hole_resolution(const Mesh& mesh, std::optio
   if (c.h >= c.r) {
     if (!allow_coarse)
       throw Error(source + ": the mesh cannot resolve the hole: " + numbers +
-                  "; refine it (more mesh.n_radial or a larger mesh.radial_growth) or set "
-                  "mesh.allow_coarse_hole: true");
+                  "; refine the mesh at the hole (plate_with_hole: more mesh.n_radial or a larger "
+                  "mesh.radial_growth) or set mesh.allow_coarse_hole: true");
     c.verdict = "coarse_allowed";
   }
   if (c.verdict != "ok")

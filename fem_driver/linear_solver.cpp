@@ -31,7 +31,7 @@ namespace {
 /// the tools' results. Its messages go to the log (stderr) instead.
 void cholmod_message_to_log(int status, const char* file, int line, const char* message) {
   if (status < 0) log::error("cholmod: {} ({}:{})", message, file, line);
-  else log::warn("cholmod: {} ({}:{})", message, file, line);
+  else log::info("cholmod: {} ({}:{})", message, file, line);  // our own error explains it
 }
 
 /// Entries whose square overflows make the factorization overflow although K is finite.

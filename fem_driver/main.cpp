@@ -1,5 +1,5 @@
 // fem_driver CONFIG.json [--set KEY=VALUE]... [--log-level LEVEL] [--help]
-// Micropolar Q4 finite elements (DESIGN.md §6-7); see docs/fem_driver.md.
+// Micropolar Q4 finite elements; see docs/fem_driver.md (the command line: docs/config.md §1).
 #include <CLI/CLI.hpp>
 
 #include "core/command_line.hpp"

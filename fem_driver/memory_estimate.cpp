@@ -62,8 +62,10 @@ std::string format_bytes(double bytes) {
 
 void check_memory(const MemoryEstimate& m, const std::string& what, double available_bytes) {
   if (m.dofs > static_cast<double>(std::numeric_limits<int>::max()))
-    throw Error(fmt::format("{}: {:.4g} nodes ({:.4g} dofs) exceed the 32-bit dof numbering ({} dofs at most)",
-                            what, m.nodes, m.dofs, std::numeric_limits<int>::max()));
+    throw Error(fmt::format("{}: {:.4g} nodes ({:.4g} dofs) exceed the 32-bit dof numbering ({} dofs at most) "
+                            "and would need about {} of memory (this machine has {})",
+                            what, m.nodes, m.dofs, std::numeric_limits<int>::max(), format_bytes(m.bytes),
+                            format_bytes(available_bytes)));
   if (m.bytes > available_bytes)
     throw Error(fmt::format("{}: {:.4g} elements, {:.4g} dofs need about {} of memory, more than the {} of "
                             "this machine; use a coarser mesh",

@@ -1,5 +1,5 @@
 #pragma once
-// Built-in structured meshes (DESIGN.md §6-7).
+// Built-in structured meshes (docs/fem_driver.md §2).
 #include "fem_driver/mesh.hpp"
 
 namespace polargrain::fem {

@@ -1,5 +1,5 @@
 #pragma once
-// Linear isotropic micropolar elasticity S = D E with D from core (DESIGN.md §2).
+// Linear isotropic micropolar elasticity S = D E with D from core (docs/conventions.md §2).
 // Stateless apart from its size, so commit/rollback have nothing to do.
 #include "core/micropolar_constants.hpp"
 #include "fem_driver/constitutive_model.hpp"

@@ -114,7 +114,7 @@ fs::path OutputStaging::fail(const std::string& reason) noexcept {
     write_summary(staged_summary, summary);
     fs::remove_all(failed);
     fs::rename(staging_, failed);
-    log::warn("fem_driver: the run failed; its partial outputs are in {} (the previous results in {} are untouched)",
+    log::info("fem_driver: the run failed; its partial outputs are in {} (the previous results in {} are untouched)",
               failed.string(), final_.string());
     return failed;
   } catch (const std::exception& e) {

@@ -1,5 +1,5 @@
 #pragma once
-// Quasi-static load stepping (DESIGN.md §6). The stiffness is assembled from the model's
+// Quasi-static load stepping (docs/fem_driver.md §1). The stiffness is assembled from the model's
 // elastic tangents K^e and factored ONCE; every step then iterates
 //     K^e dd = F_ext(s_n) - F_int(d),   d <- d + dd
 // until ||r_free|| <= tolerance * max(||F_ext||, ||reactions||, max K_ii |d|_inf). For the linear elastic

@@ -93,6 +93,69 @@ TEST(FemDriverCli, FailedRunLeavesThePreviousResultsUntouchedAndNamesItsOwn) {
   fs::remove_all(dir);
 }
 
+struct CliOutput {
+  int status;
+  std::string out, err;
+};
+
+CliOutput run_cli_with_stdout(const std::string& arguments, const fs::path& dir) {
+  const CliRun r = run_cli(arguments, dir);
+  return {r.status, file_bytes(dir / "stdout.txt"), r.err};
+}
+
+std::size_t occurrences(const std::string& text, const std::string& what) {
+  std::size_t n = 0;
+  for (auto at = text.find(what); at != std::string::npos; at = text.find(what, at + 1)) ++n;
+  return n;
+}
+
+// Each message names what is wrong: one line, the tool's name once, no "0.000000" for a
+// small number, nothing from the solver libraries on stdout.
+TEST(FemDriverCli, MessagesSayWhatIsWrong) {
+  const fs::path dir = fs::temp_directory_path() / "polargrain_fem_cli_messages";
+  fs::remove_all(dir);
+  const std::string config = (source / "configs/fem/hole_elastic.json").string();
+  const std::string out = " --set output.dir=" + (dir / "out").string();
+  struct Case {
+    std::string arguments;
+    std::vector<std::string> expected;
+  };
+  const std::vector<Case> cases = {
+      // overflowing moduli: not "rigid motions"
+      {config + out + " --set material.lambda=1e305 --set material.mu=1e305 --set material.kappa=1e305 --set material.gamma=1e305",
+       {"non-finite entries"}},
+      // no boundary conditions at all: rigid motions (and CHOLMOD's warning on stderr only)
+      {config + out + " --set boundary_conditions={}", {"rigid motions"}},
+      {config + out + " --set solver.tolerance=1e-300", {"did not converge", "solver.tolerance = 1e-300", "e-16"}},
+      {config + out + " --set mesh.hole_radius=1e-9", {"hole_elastic.json: mesh: ", "cannot resolve the hole", "h/r = ",
+                                                      "mesh.allow_coarse_hole"}},
+      // absurd sizes: refused with the estimate before anything is allocated
+      {config + out + " --set 'mesh={\"generator\":\"rectangle\",\"width\":1,\"height\":1,\"nx\":31623,\"ny\":31622}'",
+       {"mesh.nx x mesh.ny = 31623 x 31622", "32-bit dof numbering", "of memory"}},
+      {config + out + " --set 'mesh={\"generator\":\"rectangle\",\"width\":1,\"height\":1,\"nx\":20000,\"ny\":20000}'",
+       {"mesh.nx x mesh.ny = 20000 x 20000", "of memory, more than the"}},
+      {config + out + " --set mesh.n_radial=10000000", {"mesh.n_radial x mesh.n_circumferential = 10000000 x 32", "of memory"}},
+      {config + out + " --set mesh.hole_radius=0.6", {"must be < half_width (0.5)"}},
+      // a node no element uses: named, not "rigid motions"
+      {config + out + " --set mesh={\\\"generator\\\":\\\"gmsh\\\",\\\"file\\\":\\\"" +
+           (source / "tests/fem_driver/data/unconnected_node.msh").string() + "\\\"}" +
+           " --set boundary_conditions={\\\"left\\\":{\\\"u1\\\":0,\\\"u2\\\":0,\\\"theta3\\\":0}}" +
+           " --set loading.traction={\\\"right\\\":[1e6,0]}",
+       {"node 6 (at 3, 3) is not connected to any element"}},
+  };
+  for (const Case& c : cases) {
+    const CliOutput r = run_cli_with_stdout(c.arguments, dir);
+    EXPECT_EQ(r.status, 1) << c.arguments;
+    EXPECT_EQ(occurrences(r.err, "fem_driver: error: "), 1u) << r.err;
+    EXPECT_EQ(occurrences(r.err, "fem_driver:"), occurrences(r.err, "fem_driver: error: ")) << r.err;
+    EXPECT_EQ(r.err.find("0.000000"), std::string::npos) << r.err;
+    for (const auto& e : c.expected) EXPECT_NE(r.err.find(e), std::string::npos) << e << " in " << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    EXPECT_EQ(r.out, "") << c.arguments;  // the libraries' messages go to the log (stderr)
+  }
+  fs::remove_all(dir);
+}
+
 TEST(FemDriverCli, HoleElasticWritesTheContractOutputs) {
   const fs::path dir = fs::temp_directory_path() / "polargrain_fem_cli_hole";
   fs::remove_all(dir);

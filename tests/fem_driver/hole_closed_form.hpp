@@ -2,11 +2,11 @@
 // Closed-form stress concentration at a circular hole in an infinite micropolar plate under
 // uniaxial tension P, plane strain (Kaloni & Ariman 1967; Cowin 1970; Mindlin 1963 for the
 // couple-stress limit N = 1; the form below as in Sadd, "Elasticity", micropolar hole
-// example; DESIGN.md §8):
+// example; docs/fem_driver.md §7.3):
 //   Kc = (3 + F) / (1 + F),   F = 8 (1 - nu) N^2 / (4 + x^2 + 2 x K0(x) / K1(x)),
 //   x = r / c,  c = l / N,
 // with nu = lambda / (2 lambda + 2 mu + kappa), N = sqrt(kappa / (2 (mu + kappa))) and
-// l = sqrt(gamma / (4 G)), G = mu + kappa/2 (DESIGN.md §2; core's to_engineering).
+// l = sqrt(gamma / (4 G)), G = mu + kappa/2 (docs/conventions.md §3; core's to_engineering).
 // Written here, independently of the code under test.
 #include <cmath>
 

@@ -78,6 +78,20 @@ TEST(Gmsh, InvertedElementIsRejectedWithItsNumber) {
   EXPECT_EQ(message.find('\n'), std::string::npos);
 }
 
+// A count the file cannot hold is refused at its line before anything of that size is
+// allocated (it used to reserve 1e15 nodes, or throw std::length_error for -6).
+TEST(Gmsh, CountsThatCannotBeRightNameTheFileAndLine) {
+  const std::string huge = error_of([] { read_gmsh(data / "huge_node_count.msh"); });
+  EXPECT_NE(huge.find("huge_node_count.msh: gmsh: line 25: number of nodes = 1000000000000000 cannot be right"),
+            std::string::npos) << huge;
+  const std::string negative = error_of([] { read_gmsh(data / "negative_block_size.msh"); });
+  EXPECT_NE(negative.find("negative_block_size.msh: gmsh: line 26: nodes in block is negative (-6)"),
+            std::string::npos) << negative;
+  const std::string word = error_of([] { read_gmsh(data / "non_numeric_count.msh"); });
+  EXPECT_NE(word.find("non_numeric_count.msh: gmsh: line 41: expected an integer for number of elements, got 'eight'"),
+            std::string::npos) << word;
+}
+
 TEST(Gmsh, TruncatedAndMissingFilesAreErrors) {
   EXPECT_NE(error_of([] { read_gmsh(data / "truncated.msh"); }).find("truncated.msh: gmsh:"), std::string::npos);
   EXPECT_NE(error_of([] { read_gmsh(data / "absent.msh"); }).find("cannot open"), std::string::npos);
