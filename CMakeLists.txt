@@ -13,9 +13,11 @@ list(APPEND CMAKE_MODULE_PATH ${CMAKE_SOURCE_DIR}/cmake)
 
 option(POLARGRAIN_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(POLARGRAIN_BENCHMARKS "Build the Google Benchmark programs in bench/" ON)
+option(POLARGRAIN_FUZZ "Build the libFuzzer targets of tests/fuzz/ (clang; scripts/fuzz)" OFF)
 
 include(Dependencies)
 include(Warnings)
+include(Fuzzing)
 
 enable_testing()
 

@@ -11,10 +11,11 @@
 
 namespace polargrain::fem {
 
-/// Thresholds from the mesh-convergence study of docs/fem_driver.md §Hole resolution:
-/// below both ratios the first-ring error in Kc is under about 0.5 %.
-inline constexpr double hole_warn_h_over_r = 0.02;
-inline constexpr double hole_warn_h_over_l = 0.1;
+/// Thresholds from the mesh-convergence study of docs/fem_driver.md §7.4: the Kc error
+/// grows about as 0.11 h/r (0.16 % at h/r = 0.016, 0.7-0.8 % at 0.07), whatever l; h/l
+/// adds little (+0.13 % at h/l = 3.4). Below both thresholds the error is under ~0.5 %.
+inline constexpr double hole_warn_h_over_r = 0.04;
+inline constexpr double hole_warn_h_over_l = 1.0;
 
 struct HoleResolution {
   double h = 0;  ///< largest radial size of the first ring [m] (over the hole nodes)

@@ -10,3 +10,5 @@ function(polargrain_add_test name)
 endfunction()
 
 polargrain_add_component_folders(${CMAKE_CURRENT_SOURCE_DIR})
+# Fuzzing feeders and the regression test of their findings (tests/fuzz/CMakeLists.txt).
+add_subdirectory(fuzz)

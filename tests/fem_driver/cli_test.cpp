@@ -169,6 +169,13 @@ TEST(FemDriverCli, HoleElasticWritesTheContractOutputs) {
     EXPECT_TRUE(s["material"].contains(key)) << key;
   for (const char* key : {"config", "config_hash", "version", "dependencies"})
     EXPECT_TRUE(s["run_record"].contains(key)) << key;
+  // Values, not only keys: a fallback ("unknown", 0, null) would satisfy the key checks.
+  EXPECT_EQ(s["run_record"]["config_hash"].get<std::string>().size(), 64u);
+  EXPECT_NE(s["run_record"]["version"].get<std::string>(), "unknown");
+  EXPECT_EQ(s["run_record"]["config"]["output"]["dir"], dir.string());
+  EXPECT_GT(s["wall_seconds"].get<double>(), 0.0);
+  EXPECT_GT(s["n_dofs"].get<int>(), s["n_free_dofs"].get<int>());
+  EXPECT_EQ(s["mesh_check"]["verdict"], "ok");
   EXPECT_EQ(s["mode"], "micropolar_elastic");
   EXPECT_EQ(s["converged"], true);
   EXPECT_DOUBLE_EQ(s["P"].get<double>(), 1e6);

@@ -31,8 +31,9 @@ TEST_P(HoleTest, KcMatchesClosedForm) {
   const double kc = testing::solve_hole(large_plate(), constants_for(r_over_l, N)).Kc;
   std::printf("r/l = %g: Kc FEM %.5f, closed form %.5f, difference %.3f %%\n", r_over_l, kc,
               expected, 100 * (kc / expected - 1));
-  EXPECT_NEAR(kc / expected, 1.0, 0.02);   // the requirement
-  EXPECT_NEAR(kc / expected, 1.0, 0.002);  // what this mesh achieves (measured 0.04 %)
+  // What this mesh achieves (measured 0.04 %); it implies the requirement (2 %), which a
+  // second check could never fail once this one passes.
+  EXPECT_NEAR(kc / expected, 1.0, 0.002);
 }
 
 INSTANTIATE_TEST_SUITE_P(RatiosOfHoleRadiusToLength, HoleTest, ::testing::Values(0.5, 1.0, 3.0, 10.0, 30.0, 100.0));
