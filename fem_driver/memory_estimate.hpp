@@ -5,7 +5,8 @@
 // coordinates and the adjacency, per free dof the stiffness nonzeros (pattern + values,
 // also CHOLMOD's copy) and the solver vectors, per Gauss point the strain, stress and
 // tangent (and their output copies), plus the sparse factor, whose fill grows like
-// n log2 n for a 2D mesh with a fill-reducing ordering (coefficient measured, see the doc).
+// n log2 n for a 2D mesh with a fill-reducing ordering (checked against the measured peak
+// memory, see the doc).
 #include <string>
 
 namespace polargrain::fem {
