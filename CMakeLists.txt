@@ -13,13 +13,15 @@ list(APPEND CMAKE_MODULE_PATH ${CMAKE_SOURCE_DIR}/cmake)
 
 option(POLARGRAIN_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(POLARGRAIN_BENCHMARKS "Build the Google Benchmark programs in bench/" ON)
+option(POLARGRAIN_FUZZ "Build the libFuzzer targets of tests/fuzz/ (clang; scripts/fuzz)" OFF)
 
 include(Dependencies)
 include(Warnings)
+include(Fuzzing)
 
 enable_testing()
 
-# One library per folder of DESIGN.md §1, in dependency order; a folder (and its tests/ and
+# One library per folder (docs/design.md §1), in dependency order; a folder (and its tests/ and
 # bench/ folders) joins the build when its issue lands.
 set(POLARGRAIN_COMPONENTS core dem rve_generator rve_sampler database fem_driver)
 function(polargrain_add_component_folders parent)

@@ -10,12 +10,15 @@ add_library(polargrain_fem_driver
   field_output.cpp
   gmsh_reader.cpp
   json_file.cpp
+  hole_resolution.cpp
   linear_solver.cpp
+  memory_estimate.cpp
   mesh.cpp
   mesh_generators.cpp
   micropolar_elastic_model.cpp
   model_registry.cpp
   probes.cpp
+  output_staging.cpp
   quad4.cpp
   results_file.cpp
   rve_source.cpp

@@ -12,7 +12,10 @@
 #include "core/run_record.hpp"
 #include "fem_driver/fem_config.hpp"
 #include "fem_driver/gmsh_reader.hpp"
+#include "fem_driver/hole_resolution.hpp"
 #include "fem_driver/json_file.hpp"
+#include "fem_driver/memory_estimate.hpp"
+#include "fem_driver/output_staging.hpp"
 #include "fem_driver/probes.hpp"
 #include "fem_driver/results_file.hpp"
 #include "fem_driver/static_solver.hpp"
@@ -48,10 +51,11 @@ std::vector<Vector7> values_of(std::span<const Generalized> s) {
 // step's fields for the probes.
 class StepOutputs {
  public:
-  StepOutputs(const FemConfig& config, const Mesh& mesh, const StaticSolver& solver, const nlohmann::json& record)
-      : config_(config), mesh_(mesh), solver_(solver) {
+  StepOutputs(const FemConfig& config, const Mesh& mesh, const StaticSolver& solver, const nlohmann::json& record,
+              std::filesystem::path dir)
+      : config_(config), mesh_(mesh), solver_(solver), dir_(std::move(dir)) {
     if (config.output.hdf5)
-      results_.emplace(config.output.dir / "results.h5", mesh, solver.assembler(),
+      results_.emplace(dir_ / "results.h5", mesh, solver.assembler(),
                        record["config_hash"].get<std::string>(), record["version"].get<std::string>());
   }
 
@@ -66,9 +70,9 @@ class StepOutputs {
     f.nodal_stress = recover_nodal_values(mesh_, f.gauss_stress);
     if (config_.output.vtu) {
       const std::string name = fmt::format("step_{:04d}.vtu", report.step);
-      write_vtu(config_.output.dir / name, mesh_, f);
+      write_vtu(dir_ / name, mesh_, f);
       pvd_entries_.emplace_back(report.load_factor, name);
-      write_pvd(config_.output.dir / "solution.pvd", pvd_entries_);
+      write_pvd(dir_ / "solution.pvd", pvd_entries_);
     }
     if (results_) results_->write_step(f, report);
     last_ = std::move(f);
@@ -87,6 +91,7 @@ class StepOutputs {
   const FemConfig& config_;
   const Mesh& mesh_;
   const StaticSolver& solver_;
+  std::filesystem::path dir_;
   std::optional<ResultsFile> results_;
   std::vector<std::pair<double, std::string>> pvd_entries_;
   StepFields last_;
@@ -111,6 +116,37 @@ void summarize_steps(const std::vector<StepReport>& reports, int steps, nlohmann
   if (!converged) summary["failure"] = reports.empty() ? "no step ran" : reports.back().failure;
 }
 
+/// The built-in generators' sizes are known from the config: refuse an absurd one before
+/// allocating it (fem_driver/memory_estimate.hpp).
+void check_memory_before_meshing(const MeshConfig& m, const std::string& file) {
+  if (m.generator == "rectangle") {
+    const auto& r = m.rectangle;
+    check_memory(estimate_memory((r.nx + 1.0) * (r.ny + 1.0), double(r.nx) * r.ny),
+                 fmt::format("{}: mesh.nx x mesh.ny = {} x {}", file, r.nx, r.ny));
+  } else if (m.generator == "plate_with_hole") {
+    const auto& p = m.plate_with_hole;
+    check_memory(estimate_memory((p.n_radial + 1.0) * (p.n_circumferential + 1.0), double(p.n_radial) * p.n_circumferential),
+                 fmt::format("{}: mesh.n_radial x mesh.n_circumferential = {} x {}", file, p.n_radial,
+                             p.n_circumferential));
+  }
+}
+
+using ProbeList = std::vector<std::pair<std::string, std::unique_ptr<Probe>>>;
+
+/// The solve and every output of the run, written into `dir` (the staging folder); fills
+/// `result` (summary.json's content without mesh_check).
+void solve_and_write(const FemConfig& config, const Mesh& mesh, const LoadCase& loads, ConstitutiveModel& model,
+                     const SolverOptions& options, const ProbeList& probes, const nlohmann::json& record,
+                     std::chrono::steady_clock::time_point start, const std::filesystem::path& dir,
+                     RunResult& result);
+
+/// The material length of the model, when it has one (the hole-resolution check).
+std::optional<double> material_length(const nlohmann::json& description) {
+  const auto l = description.find("l");
+  if (l == description.end() || !l->is_number()) return std::nullopt;
+  return l->get<double>();
+}
+
 }  // namespace
 
 RunResult run_problem(const ConfigDocument& doc) {
@@ -119,8 +155,12 @@ RunResult run_problem(const ConfigDocument& doc) {
   const nlohmann::json record = run_record(doc.resolved());
 
   RunResult result;
+  check_memory_before_meshing(config.mesh, doc.file());
   result.mesh = build_mesh(config.mesh, doc.file() + ": mesh");
   const Mesh& mesh = result.mesh;
+  if (config.mesh.generator == "gmsh")
+    check_memory(estimate_memory(static_cast<double>(mesh.node_count()), static_cast<double>(mesh.element_count())),
+                 config.mesh.file.string());
   const LoadCase loads = make_load_case(config);
   check_boundaries_exist(mesh, loads, doc.file());
   // Probes are resolved against the mesh before the solve: a bad probe costs no run.
@@ -131,16 +171,47 @@ RunResult run_problem(const ConfigDocument& doc) {
   options.linear_solver = choose_linear_solver(config.linear_solver, *model);
   log::info("fem_driver: {} elements, {} nodes, model {}, solver {}", mesh.element_count(), mesh.node_count(),
             model->name(), solver_name(options.linear_solver));
+  const std::optional<HoleResolution> hole_check = check_hole_resolution(
+      mesh, material_length(model->describe()), config.mesh.allow_coarse_hole, doc.file() + ": mesh");
 
-  std::filesystem::create_directories(config.output.dir);
-  StaticSolver solver(mesh, loads, *model, options);
-  StepOutputs outputs(config, mesh, solver, record);
+  // Into a staging folder, moved into place only on success (fem_driver/output_staging.hpp):
+  // a failed run never destroys or half-overwrites an earlier one.
+  OutputStaging staging(config.output.dir, record);
+  try {
+    solve_and_write(config, mesh, loads, *model, options, probes, record, start, staging.dir(), result);
+    if (hole_check) result.summary["mesh_check"] = hole_check->to_json();
+    write_json_file(staging.dir() / "summary.json", result.summary);
+  } catch (const Error& e) {
+    const std::filesystem::path failed = staging.fail(e.what());
+    if (failed.empty()) throw;
+    throw Error(std::string(e.what()) + "; the partial outputs are in " + failed.string());
+  } catch (const std::exception& e) {
+    staging.fail(e.what());
+    throw;
+  }
+  if (result.converged()) {
+    staging.commit();
+  } else {
+    const std::filesystem::path failed = staging.fail(result.summary["failure"].get<std::string>());
+    result.summary["failed_outputs"] = failed.string();
+  }
+  return result;
+}
+
+namespace {
+
+void solve_and_write(const FemConfig& config, const Mesh& mesh, const LoadCase& loads, ConstitutiveModel& model,
+                     const SolverOptions& options, const ProbeList& probes, const nlohmann::json& record,
+                     std::chrono::steady_clock::time_point start, const std::filesystem::path& dir,
+                     RunResult& result) {
+  StaticSolver solver(mesh, loads, model, options);
+  StepOutputs outputs(config, mesh, solver, record, dir);
   const std::vector<StepReport> reports = solver.run(std::ref(outputs));
   result.last = outputs.take_last();
   result.gauss_weights = solver.assembler().gauss_point_weights();
 
   nlohmann::json& summary = result.summary;
-  summary["mode"] = model->name();
+  summary["mode"] = model.name();
   summary["n_elements"] = mesh.element_count();
   summary["n_nodes"] = mesh.node_count();
   summary["n_dofs"] = solver.dofs().dof_count();
@@ -149,7 +220,7 @@ RunResult run_problem(const ConfigDocument& doc) {
   summary["linear_solver"] = solver_name(options.linear_solver);
   summary["factorizations"] = solver.linear_solver().factorizations();
   summary["model_seconds"] = solver.model_seconds();
-  summary["material"] = model->describe();
+  summary["material"] = model.describe();
   summary["Kc"] = nullptr;
   summary["P"] = nullptr;
   if (result.converged()) {
@@ -166,9 +237,9 @@ RunResult run_problem(const ConfigDocument& doc) {
   summary["outputs"] = outputs.files();
   summary["run_record"] = record;
   summary["wall_seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  write_json_file(config.output.dir / "summary.json", summary);
-  return result;
 }
+
+}  // namespace
 
 nlohmann::json run_fem(const ConfigDocument& doc) {
   RunResult result = run_problem(doc);

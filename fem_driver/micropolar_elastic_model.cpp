@@ -16,8 +16,8 @@ EringenConstants read_micropolar_constants(const ConfigNode& m, std::string* giv
     m.fail_here("needs the moduli: either {lambda, mu, kappa, gamma} [Pa, Pa, Pa, N] or {E, nu, N, l} [Pa, -, -, m]");
   EringenConstants out;
   if (eringen) {
-    out = {m.number("lambda"), m.number("mu", Positive), m.number("kappa", Positive),
-           m.number("gamma", Positive)};
+    out = {m.number("lambda"), m.number("mu"), m.number("kappa", Positive),
+           m.number("gamma", Positive)};  // mu may be negative (docs/conventions.md §2)
   } else {
     out = to_eringen(EngineeringConstants{
         m.number("E", Positive), m.number("nu", NumberRange{.greater_than = -1.0, .less_than = 0.5}),

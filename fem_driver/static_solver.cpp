@@ -53,7 +53,31 @@ StaticSolver::StaticSolver(const Mesh& mesh, const LoadCase& loads, Constitutive
   double area = 0.0;
   for (double w : assembler_.gauss_point_weights()) area += w;
   if (mesh.element_count() > 0) element_size_ = std::sqrt(area / static_cast<double>(mesh.element_count()));
+  check_connected(K);
   solver_.factor(K);
+}
+
+void StaticSolver::check_connected(const SparseMatrix& K) const {
+  // A free dof whose stiffness column is empty belongs to a node no element uses: the
+  // matrix is singular for that reason, not for rigid motions.
+  for (int dof = 0; dof < dofs_.dof_count(); ++dof) {
+    const int column = dofs_.equation(dof);
+    if (column < 0) continue;
+    bool stiff = false;
+    for (SparseMatrix::InnerIterator it(K, column); it && !stiff; ++it) stiff = it.value() != 0.0;
+    if (stiff) continue;
+    const int node = dof / dofs_per_node;
+    const bool unused = std::none_of(mesh_.elements.begin(), mesh_.elements.end(), [&](const auto& el) {
+      return std::find(el.begin(), el.end(), node) != el.end();
+    });
+    constexpr const char* names[] = {"u1", "u2", "theta3"};
+    if (unused)
+      throw Error(fmt::format("solver: stiffness is singular: node {} (at {:g}, {:g}) is not connected to any "
+                              "element (remove it from the mesh or prescribe its dofs)",
+                              node, mesh_.nodes[node].x(), mesh_.nodes[node].y()));
+    throw Error(fmt::format("solver: stiffness is singular: dof {} of node {} (at {:g}, {:g}) has no stiffness",
+                            names[dof % dofs_per_node], node, mesh_.nodes[node].x(), mesh_.nodes[node].y()));
+  }
 }
 
 bool StaticSolver::evaluate(double load_factor, Eigen::VectorXd& residual_free, Residuals& out,

@@ -86,6 +86,10 @@ class StaticSolver {
                 std::string& failure, int& point_iterations);
   /// One increment from the committed state to `load_factor`; true when accepted.
   bool increment(double load_factor, StepReport& report);
+  /// Strains, stresses, F_int at the current d; returns the relative residual.
+  double evaluate(double load_factor, Eigen::VectorXd& residual_free);
+  /// Throws naming the node when a free dof has an empty stiffness column.
+  void check_connected(const SparseMatrix& K) const;
 
   const Mesh& mesh_;
   ConstitutiveModel& model_;

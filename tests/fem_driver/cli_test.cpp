@@ -5,6 +5,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
@@ -35,6 +36,126 @@ CliRun run_cli(const std::string& arguments, const fs::path& dir) {
   return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, text.str()};
 }
 
+std::string file_bytes(const fs::path& path) {
+  std::stringstream text;
+  text << std::ifstream(path, std::ios::binary).rdbuf();
+  return text.str();
+}
+
+// A small rectangle run whose outputs a later failing run must not touch.
+fs::path write_rectangle_config(const fs::path& dir, const fs::path& out) {
+  fs::create_directories(dir);
+  const fs::path config = dir / "rectangle.json";
+  std::ofstream(config) << R"({
+    "material": {"model": "micropolar_elastic", "E": 5.57e9, "nu": 0.235, "N": 0.362, "l": 0.0359},
+    "mesh": {"generator": "rectangle", "width": 1, "height": 0.5, "nx": 4, "ny": 2},
+    "boundary_conditions": {"left": {"u1": 0, "u2": 0, "theta3": 0}},
+    "loading": {"traction": {"right": [1e6, 0]}, "steps": 2},
+    "output": {"dir": ")" << out.string() << R"("}
+  })";
+  return config;
+}
+
+TEST(FemDriverCli, FailedRunLeavesThePreviousResultsUntouchedAndNamesItsOwn) {
+  const fs::path dir = fs::temp_directory_path() / "polargrain_fem_cli_failed_run";
+  fs::remove_all(dir);
+  const fs::path out = dir / "out";
+  const fs::path config = write_rectangle_config(dir, out);
+  const CliRun good = run_cli(config.string(), dir);
+  ASSERT_EQ(good.status, 0) << good.err;
+  const std::vector<std::string> names = {"summary.json", "solution.pvd", "step_0001.vtu", "step_0002.vtu",
+                                          "results.h5"};
+  std::map<std::string, std::string> before;
+  for (const auto& name : names) {
+    ASSERT_TRUE(fs::exists(out / name)) << name;
+    before[name] = file_bytes(out / name);
+  }
+  // An overflowing traction: the residual is not finite in the first step, after
+  // results.h5 and the staging folder exist.
+  const CliRun bad = run_cli(config.string() + " --set 'loading.traction.right=[1e308,0]'", dir);
+  EXPECT_EQ(bad.status, 1) << bad.err;
+  EXPECT_NE(bad.err.find("failed"), std::string::npos) << bad.err;
+  for (const auto& name : names) EXPECT_TRUE(file_bytes(out / name) == before[name]) << name << " changed";
+  ASSERT_TRUE(fs::exists(out / "failed/summary.json"));
+  const nlohmann::json failed = nlohmann::json::parse(std::ifstream(out / "failed/summary.json"));
+  EXPECT_EQ(failed["converged"], false);
+  EXPECT_NE(failed["error"].get<std::string>().find("not finite"), std::string::npos) << failed.dump();
+  EXPECT_TRUE(failed.contains("run_record"));
+  for (const auto& entry : fs::directory_iterator(out))
+    EXPECT_NE(entry.path().filename().string().rfind(".staging-", 0), 0u) << entry.path();
+  // A later good run with fewer steps replaces the outputs wholly: no step_0002.vtu of the
+  // older run, no failed/ of the failure before it.
+  const CliRun again = run_cli(config.string() + " --set loading.steps=1", dir);
+  ASSERT_EQ(again.status, 0) << again.err;
+  EXPECT_FALSE(fs::exists(out / "step_0002.vtu"));
+  EXPECT_FALSE(fs::exists(out / "failed"));
+  EXPECT_EQ(nlohmann::json::parse(std::ifstream(out / "summary.json"))["steps"], 1);
+  fs::remove_all(dir);
+}
+
+struct CliOutput {
+  int status;
+  std::string out, err;
+};
+
+CliOutput run_cli_with_stdout(const std::string& arguments, const fs::path& dir) {
+  const CliRun r = run_cli(arguments, dir);
+  return {r.status, file_bytes(dir / "stdout.txt"), r.err};
+}
+
+std::size_t occurrences(const std::string& text, const std::string& what) {
+  std::size_t n = 0;
+  for (auto at = text.find(what); at != std::string::npos; at = text.find(what, at + 1)) ++n;
+  return n;
+}
+
+// Each message names what is wrong: one line, the tool's name once, no "0.000000" for a
+// small number, nothing from the solver libraries on stdout.
+TEST(FemDriverCli, MessagesSayWhatIsWrong) {
+  const fs::path dir = fs::temp_directory_path() / "polargrain_fem_cli_messages";
+  fs::remove_all(dir);
+  const std::string config = (source / "configs/fem/hole_elastic.json").string();
+  const std::string out = " --set output.dir=" + (dir / "out").string();
+  struct Case {
+    std::string arguments;
+    std::vector<std::string> expected;
+  };
+  const std::vector<Case> cases = {
+      // overflowing moduli: not "rigid motions"
+      {config + out + " --set material.lambda=1e305 --set material.mu=1e305 --set material.kappa=1e305 --set material.gamma=1e305",
+       {"non-finite entries"}},
+      // no boundary conditions at all: rigid motions (and CHOLMOD's warning on stderr only)
+      {config + out + " --set boundary_conditions={}", {"rigid motions"}},
+      {config + out + " --set solver.tolerance=1e-300", {"did not converge", "solver.tolerance = 1e-300", "e-16"}},
+      {config + out + " --set mesh.hole_radius=1e-9", {"hole_elastic.json: mesh: ", "cannot resolve the hole", "h/r = ",
+                                                      "mesh.allow_coarse_hole"}},
+      // absurd sizes: refused with the estimate before anything is allocated
+      {config + out + " --set 'mesh={\"generator\":\"rectangle\",\"width\":1,\"height\":1,\"nx\":31623,\"ny\":31622}'",
+       {"mesh.nx x mesh.ny = 31623 x 31622", "32-bit dof numbering", "of memory"}},
+      {config + out + " --set 'mesh={\"generator\":\"rectangle\",\"width\":1,\"height\":1,\"nx\":20000,\"ny\":20000}'",
+       {"mesh.nx x mesh.ny = 20000 x 20000", "of memory, more than the"}},
+      {config + out + " --set mesh.n_radial=10000000", {"mesh.n_radial x mesh.n_circumferential = 10000000 x 32", "of memory"}},
+      {config + out + " --set mesh.hole_radius=0.6", {"must be < half_width (0.5)"}},
+      // a node no element uses: named, not "rigid motions"
+      {config + out + " --set mesh={\\\"generator\\\":\\\"gmsh\\\",\\\"file\\\":\\\"" +
+           (source / "tests/fem_driver/data/unconnected_node.msh").string() + "\\\"}" +
+           " --set boundary_conditions={\\\"left\\\":{\\\"u1\\\":0,\\\"u2\\\":0,\\\"theta3\\\":0}}" +
+           " --set loading.traction={\\\"right\\\":[1e6,0]}",
+       {"node 6 (at 3, 3) is not connected to any element"}},
+  };
+  for (const Case& c : cases) {
+    const CliOutput r = run_cli_with_stdout(c.arguments, dir);
+    EXPECT_EQ(r.status, 1) << c.arguments;
+    EXPECT_EQ(occurrences(r.err, "fem_driver: error: "), 1u) << r.err;
+    EXPECT_EQ(occurrences(r.err, "fem_driver:"), occurrences(r.err, "fem_driver: error: ")) << r.err;
+    EXPECT_EQ(r.err.find("0.000000"), std::string::npos) << r.err;
+    for (const auto& e : c.expected) EXPECT_NE(r.err.find(e), std::string::npos) << e << " in " << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    EXPECT_EQ(r.out, "") << c.arguments;  // the libraries' messages go to the log (stderr)
+  }
+  fs::remove_all(dir);
+}
+
 TEST(FemDriverCli, HoleElasticWritesTheContractOutputs) {
   const fs::path dir = fs::temp_directory_path() / "polargrain_fem_cli_hole";
   fs::remove_all(dir);
@@ -48,6 +169,13 @@ TEST(FemDriverCli, HoleElasticWritesTheContractOutputs) {
     EXPECT_TRUE(s["material"].contains(key)) << key;
   for (const char* key : {"config", "config_hash", "version", "dependencies"})
     EXPECT_TRUE(s["run_record"].contains(key)) << key;
+  // Values, not only keys: a fallback ("unknown", 0, null) would satisfy the key checks.
+  EXPECT_EQ(s["run_record"]["config_hash"].get<std::string>().size(), 64u);
+  EXPECT_NE(s["run_record"]["version"].get<std::string>(), "unknown");
+  EXPECT_EQ(s["run_record"]["config"]["output"]["dir"], dir.string());
+  EXPECT_GT(s["wall_seconds"].get<double>(), 0.0);
+  EXPECT_GT(s["n_dofs"].get<int>(), s["n_free_dofs"].get<int>());
+  EXPECT_EQ(s["mesh_check"]["verdict"], "ok");
   EXPECT_EQ(s["mode"], "micropolar_elastic");
   EXPECT_EQ(s["converged"], true);
   EXPECT_DOUBLE_EQ(s["P"].get<double>(), 1e6);

@@ -1,5 +1,5 @@
 // The hole in tension against the closed-form micropolar Kc (hole_closed_form.hpp), for
-// r/l = 0.5 ... 100 (the required 1, 3, 10, 30 and DESIGN.md §8's range).
+// r/l = 0.5 ... 100 (the required 1, 3, 10, 30 and the range of docs/fem_driver.md §7.3).
 // The plate must be large for the infinite-plate formula: with half-width a = 200 r the
 // finite-width excess is below 0.05 % (docs/fem_driver.md has the study); on the
 // paper's 1 m plate (a = 10 r) it is +0.062 (micropolar, Table 1) and +0.088 (classical).
@@ -31,11 +31,30 @@ TEST_P(HoleTest, KcMatchesClosedForm) {
   const double kc = testing::solve_hole(large_plate(), constants_for(r_over_l, N)).Kc;
   std::printf("r/l = %g: Kc FEM %.5f, closed form %.5f, difference %.3f %%\n", r_over_l, kc,
               expected, 100 * (kc / expected - 1));
-  EXPECT_NEAR(kc / expected, 1.0, 0.02);   // the requirement
-  EXPECT_NEAR(kc / expected, 1.0, 0.002);  // what this mesh achieves (measured 0.04 %)
+  // What this mesh achieves (measured 0.04 %); it implies the requirement (2 %), which a
+  // second check could never fail once this one passes.
+  EXPECT_NEAR(kc / expected, 1.0, 0.002);
 }
 
 INSTANTIATE_TEST_SUITE_P(RatiosOfHoleRadiusToLength, HoleTest, ::testing::Values(0.5, 1.0, 3.0, 10.0, 30.0, 100.0));
+
+// N = 0.9 (mu < 0, admissible since 2 mu + kappa > 0: docs/conventions.md §2), where the
+// micropolar effect is strongest: at r/l = 1 the closed form drops Kc to about 2.10.
+class HighCouplingHoleTest : public ::testing::TestWithParam<double> {};
+
+TEST_P(HighCouplingHoleTest, KcMatchesClosedForm) {
+  constexpr double high_N = 0.9;
+  const double r_over_l = GetParam();
+  const EringenConstants c = constants_for(r_over_l, high_N);
+  ASSERT_LT(c.mu, 0.0);
+  const double expected = testing::closed_form_hole_kc(nu, high_N, r / r_over_l, r);
+  const double kc = testing::solve_hole(large_plate(), c).Kc;
+  std::printf("N = 0.9, r/l = %g: Kc FEM %.5f, closed form %.5f, difference %.3f %%\n", r_over_l, kc, expected,
+              100 * (kc / expected - 1));
+  EXPECT_NEAR(kc / expected, 1.0, 0.002);  // measured -0.025 % (r/l = 1) and -0.068 % (r/l = 10)
+}
+
+INSTANTIATE_TEST_SUITE_P(RatiosOfHoleRadiusToLength, HighCouplingHoleTest, ::testing::Values(1.0, 10.0));
 
 TEST(HoleTest, ClassicalLimitIsThree) {
   // kappa, gamma -> 0: N = 0.01, l = r / 100.
@@ -47,7 +66,7 @@ TEST(HoleTest, ClassicalLimitIsThree) {
 
 TEST(HoleTest, FinitePaperPlateRaisesKc) {
   // The paper's 1 m x 1 m plate (a = 10 r) with Table 1's moduli: the finite width raises Kc
-  // above the infinite-plate closed form 2.7146 by about 0.06 (DESIGN.md §8 says ~0.05).
+  // above the infinite-plate closed form 2.7146 by about 0.06 (docs/fem_driver.md §7.3).
   const EringenConstants table1 = to_eringen(paper_table1());
   const EngineeringConstants e = to_engineering(table1);
   const double infinite = testing::closed_form_hole_kc(e.nu, e.N, e.l, r);
