@@ -156,6 +156,25 @@ TEST(FemDriverCli, MessagesSayWhatIsWrong) {
   fs::remove_all(dir);
 }
 
+// mesh.allow_coarse_hole runs the refused mesh and records the check's numbers.
+TEST(FemDriverCli, CoarseHoleRunsWhenAllowedAndRecordsTheCheck) {
+  const fs::path dir = fs::temp_directory_path() / "polargrain_fem_cli_coarse_hole";
+  fs::remove_all(dir);
+  const CliRun r = run_cli((source / "configs/fem/hole_elastic.json").string() + " --set output.dir=" + dir.string() +
+                               " --set mesh.hole_radius=1e-9 --set mesh.allow_coarse_hole=true --set output.vtu=false",
+                           dir);
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.err.find("[warning]"), std::string::npos) << r.err;  // still warned, with the numbers
+  EXPECT_NE(r.err.find("h/r = "), std::string::npos) << r.err;
+  const nlohmann::json s = nlohmann::json::parse(std::ifstream(dir / "summary.json"));
+  EXPECT_EQ(s["mesh_check"]["verdict"], "coarse_allowed");
+  EXPECT_DOUBLE_EQ(s["mesh_check"]["r"].get<double>(), 1e-9);
+  EXPECT_GT(s["mesh_check"]["h_over_r"].get<double>(), 1.0);
+  EXPECT_DOUBLE_EQ(s["mesh_check"]["h_over_l"].get<double>(),
+                   s["mesh_check"]["h"].get<double>() / s["material"]["l"].get<double>());
+  fs::remove_all(dir);
+}
+
 TEST(FemDriverCli, HoleElasticWritesTheContractOutputs) {
   const fs::path dir = fs::temp_directory_path() / "polargrain_fem_cli_hole";
   fs::remove_all(dir);
