@@ -244,8 +244,8 @@ void solve_and_write(const FemConfig& config, const Mesh& mesh, const LoadCase& 
 nlohmann::json run_fem(const ConfigDocument& doc) {
   RunResult result = run_problem(doc);
   if (!result.converged())
-    throw Error("fem_driver: " + result.summary["failure"].get<std::string>() +
-                "; summary written with converged = false");
+    throw Error(result.summary["failure"].get<std::string>() + "; its summary (converged = false) and partial outputs are in " +
+                result.summary.value("failed_outputs", std::string("the output folder")));
   return std::move(result.summary);
 }
 

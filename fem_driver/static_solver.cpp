@@ -141,8 +141,12 @@ bool StaticSolver::increment(double load_factor, StepReport& report) {
   int iterations = 0;
   while (ok && res.max() > options_.tolerance) {
     if (iterations >= options_.max_iterations) {
-      failure = fmt::format("not converged in {} iterations (force residual {:.3e}, moment residual {:.3e})",
-                            iterations, res.force, res.moment);
+      failure = fmt::format("did not converge in {} iterations (relative force residual {:.3e}, moment residual "
+                            "{:.3e}, above solver.tolerance = {:g}{})",
+                            iterations, res.force, res.moment, options_.tolerance,
+                            // Round-off bounds the relative residual from below at about
+                            // n_dofs * 1e-16: a smaller tolerance cannot be met.
+                            options_.tolerance < 1e-13 ? "; below about 1e-13 round-off decides whether it can be met" : "");
       ok = false;
       break;
     }

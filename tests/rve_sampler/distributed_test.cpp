@@ -136,7 +136,19 @@ TEST(Distributed, KillMinus9AtRandomMomentsThenRerunCompletesEveryJobOnce) {
     for (int kill_number = 0; kill_number < 2; ++kill_number) {
       const pid_t pid = spawn_sampler(run);
       ASSERT_GT(pid, 0);
-      std::this_thread::sleep_for(std::chrono::duration<double>(moment(random) * full_seconds));
+      if (kill_number == 0) {
+        // The first kill of a trial waits for the first committed batch, so that at least
+        // these kills land part-way whatever the machine's speed (the campaign commits in
+        // batches, and a kill before the first one tests only the start).
+        const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(3 * full_seconds + 5);
+        while (std::chrono::steady_clock::now() < deadline) {
+          const Result count = run_shell(run, "test -f db/catalog.sqlite && sqlite3 -readonly db/catalog.sqlite 'select count(*) from jobs' 2>/dev/null");
+          if (count.status == 0 && !count.output.empty() && std::stol(count.output) > 0) break;
+          std::this_thread::sleep_for(std::chrono::milliseconds(5));
+        }
+      } else {
+        std::this_thread::sleep_for(std::chrono::duration<double>(moment(random) * full_seconds));
+      }
       kill(pid, SIGKILL);
       int status = 0;
       waitpid(pid, &status, 0);
