@@ -3,6 +3,8 @@
 #include <omp.h>
 
 #include <array>
+#include <optional>
+#include <utility>
 #include <spdlog/fmt/fmt.h>
 #include <string_view>
 
@@ -10,7 +12,10 @@
 #include "core/log.hpp"
 #include "dem/contact_law_registry.hpp"
 #include "dem/elastic_tangent.hpp"
+#include "database/database.hpp"
 #include "dem/solver_settings.hpp"
+#include "fem_driver/database_model.hpp"
+#include "fem_driver/rve_source.hpp"
 #include "rve_generator/rve_file.hpp"
 
 namespace polargrain::fem {
@@ -56,14 +61,49 @@ DemRveModel::DemRveModel(std::shared_ptr<const dem::RveDefinition> definition, c
   solvers_.resize(static_cast<std::size_t>(threads_));
 }
 
+namespace {
+
+/// The RVE of a database source (docs/fem_driver.md §1: `database` + `rve` key or generator,
+/// optional `campaign`) and its stored elastic tangent of that boundary mode, when there.
+std::pair<rve::Rve, std::optional<Matrix7>> rve_from_database(const ConfigNode& m, const ModelContext& context,
+                                                              const std::string& boundary) {
+  const RveSource source = read_rve_source(m, context.config_dir);
+  ensure_moduli(m, source, boundary);
+  if (!database::Database::exists(source.database))
+    m.fail("database", fmt::format("'{}' is not an RVE database", source.database.string()));
+  const database::Database store(source.database, database::Database::Mode::read_only);
+  if (!store.has_rve(source.key))
+    m.fail("rve", fmt::format("database {}: no RVE {}", source.database.string(), source.key));
+  std::optional<Matrix7> elastic;
+  if (has_moduli(source, boundary)) elastic = embed_in_plane_tangent(store.moduli(source.key, boundary).D);
+  return {store.read_rve(source.key), elastic};
+}
+
+}  // namespace
+
 std::unique_ptr<ConstitutiveModel> DemRveModel::from_config(const ConfigNode& m, const ModelContext& context) {
-  if (m.has("database"))
-    m.fail("database", "the RVE database as a source of the live model is not in this build yet; give the RVE "
-                       "`file` (and `rve` key) instead");
+  constexpr std::array<std::string_view, 2> boundaries = {"relaxed", "affine"};
+  if (m.has("database")) {
+    if (m.has("file")) m.fail("file", "give the RVE either by `file` or by `database`, not both");
+    const std::string boundary = m.choice_or("boundary", "relaxed", boundaries);
+    const double density = m.number_or("density", 2650.0, Positive);
+    dem::QuasiStaticOptions options;
+    if (auto q = m.optional_child("quasi_static")) options = dem::read_quasi_static_options(*q);
+    auto [rve, stored] = rve_from_database(m, context, boundary);
+    DemRve dem_rve = make_dem_rve(rve, boundary == "affine" ? RveBoundary::affine : RveBoundary::relaxed, density);
+    auto definition = dem::make_rve_definition(dem_rve.state, dem_rve.law, options);
+    // K^e: the identified D of the database when it holds one for this boundary mode (the
+    // perturbation tangent, equal to the condensed one in the elastic regime), else the
+    // condensed tangent at the reference state.
+    const Matrix7 elastic = stored ? *stored : dem::to_matrix7(dem::condensed_tangent(dem_rve.state, *dem_rve.law));
+    auto model = std::make_unique<DemRveModel>(std::move(definition), elastic, context.gauss_points, context.threads);
+    model->set_source({{"database", m.json().at("database")}, {"rve", rve.key}, {"boundary", boundary},
+                       {"elastic_tangent", stored ? "identified D of the database" : "dem condensed tangent at the reference state"}});
+    return model;
+  }
   std::filesystem::path file = m.string("file");
   if (file.is_relative()) file = context.config_dir / file;
   if (!std::filesystem::exists(file)) m.fail("file", fmt::format("'{}' does not exist", file.string()));
-  constexpr std::array<std::string_view, 2> boundaries = {"relaxed", "affine"};
   const std::string boundary = m.choice_or("boundary", "relaxed", boundaries);
   const double density = m.number_or("density", 2650.0, Positive);
   dem::QuasiStaticOptions options;

@@ -3,7 +3,7 @@
 // driver has no problem-specific code (docs/fem_driver.md §5). A probe reads the last
 // converged step and writes its results under summary["probes"][name]; the probe named
 // "Kc" also fills the contract keys Kc, P, Kc_point, ... at the top level of summary.json
-// (DESIGN.md §7).
+// (docs/fem_driver.md).
 //
 //   "probes": [{"type": "stress_concentration", "boundary": "hole", "point": "axis_y",
 //               "traction_boundary": "right", "component": "sigma11"},

@@ -11,7 +11,7 @@
 //
 // Boundary modes:
 //   relaxed  the RVE's driven (outer) particles follow the second-order map, the interior
-//            relaxes to equilibrium (the paper's uniform-displacement BC, DESIGN.md §3);
+//            relaxes to equilibrium (the paper's uniform-displacement BC, docs/dem.md §7);
 //   affine   every particle follows the map (no relaxation): the Voigt-type upper bound.
 // A solve that does not converge makes the identification `converged = false` with the
 // reason; D and the fits are then not meaningful and to_json() stores no moduli.
@@ -30,7 +30,7 @@ namespace polargrain::sampler {
 
 enum class Boundary { relaxed, affine };
 /// second_order: dem's map u = H X + 1/2 (kappa.X) W X, theta = theta_bar + kappa.X
-/// (DESIGN §3, the default). rotation_only: u = H X, theta = theta_bar + kappa.X -- the
+/// (docs/dem.md §7, the default). rotation_only: u = H X, theta = theta_bar + kappa.X -- the
 /// curvature prescribed on the rotations alone; its work conjugate couple stress is
 /// (1/V) sum_p m_p X_pj, i.e. eq 9 as printed (docs/identification.md §4).
 enum class CurvatureMap { second_order, rotation_only };

@@ -12,6 +12,8 @@
 #include "fem_driver/mesh_generators.hpp"
 #include "fem_driver/static_solver.hpp"
 #include "fem_driver/stress_recovery.hpp"
+#include "database_fixture.hpp"
+#include "fem_driver/database_model.hpp"
 #include "live_support.hpp"
 #include "rve_generator/rve_file.hpp"
 
@@ -145,6 +147,53 @@ TEST(LiveDem, BreakingBondsConvergeWithAndWithoutAnderson) {
   EXPECT_NEAR(Kc[1], Kc[0], 1e-6 * Kc[0]);
   std::printf("breaking bonds (%zu / %zu broken pairs): %d global iterations plain, %d with Anderson (depth 5); Kc %.6f / %.6f\n",
               broken[0], broken[1], iterations[0], iterations[1], Kc[0], Kc[1]);
+}
+
+// The RVE taken from a database (`database` + `rve`): same RVE, same solution as from its
+// file; K^e is the database's identified D for that boundary mode when there (here 1.1 x the
+// true tangent, so the fixed point needs more iterations but lands on the same fields), else
+// the condensed tangent.
+TEST(LiveDem, DatabaseSourceGivesTheFileSolutionWithTheStoredTangent) {
+  const Mesh mesh = small_hole_mesh();
+  const std::size_t n_gauss = mesh.element_count() * gauss_points_per_element;
+  const rve::Rve rve = rve::read_rve(testing::cubic_5x5_rve_file(), rve::list_rve_keys(testing::cubic_5x5_rve_file()).at(0));
+  const DemRve reference = make_dem_rve(rve, RveBoundary::relaxed);
+  const dem::Matrix6 D = dem::condensed_tangent(reference.state, *reference.law);
+  const auto dir = testing::scratch_directory("polargrain_live_database");
+  std::filesystem::remove_all(dir);
+  const std::string key = testing::store_test_moduli(dir / "db", 1.1 * D, EringenConstants{2e9, 2e9, 5e8, 1e7});
+  ASSERT_EQ(key, rve.key);
+
+  const auto from_file = testing::model_from({{"model", "dem"}, {"file", testing::cubic_5x5_rve_file().string()}}, n_gauss);
+  const auto from_database = testing::model_from({{"model", "dem"}, {"database", (dir / "db").string()}, {"rve", key}}, n_gauss);
+  const auto& live = dynamic_cast<const DemRveModel&>(*from_database);
+  Matrix7 stored = embed_in_plane_tangent(1.1 * D);
+  stored = (0.5 * (stored + stored.transpose())).eval();
+  EXPECT_LT((live.elastic_tangent() - stored).cwiseAbs().maxCoeff(), 1e-12 * stored.cwiseAbs().maxCoeff());
+  EXPECT_EQ(live.describe()["elastic_tangent"], "identified D of the database");
+
+  const HoleRun a = run_hole(*from_file, mesh, 1);
+  const HoleRun b = run_hole(*from_database, mesh, 1);
+  ASSERT_TRUE(b.reports.at(0).converged) << b.reports.at(0).failure;
+  EXPECT_GT(b.reports.at(0).iterations, a.reports.at(0).iterations);  // K^e is not the tangent
+  EXPECT_LT((a.d - b.d).cwiseAbs().maxCoeff(), 1e-8 * a.d.cwiseAbs().maxCoeff());
+  EXPECT_NEAR(a.Kc, b.Kc, 1e-8 * a.Kc);
+
+  // No affine moduli stored: the condensed tangent of the affine RVE.
+  const auto affine = testing::model_from(
+      {{"model", "dem"}, {"database", (dir / "db").string()}, {"rve", key}, {"boundary", "affine"}}, 4);
+  EXPECT_EQ(affine->describe()["elastic_tangent"], "dem condensed tangent at the reference state");
+  // A key the database does not hold: one line naming both.
+  try {
+    testing::model_from({{"model", "dem"}, {"database", (dir / "db").string()}, {"rve", "0123abcd"}}, 4);
+    ADD_FAILURE() << "an unknown RVE key was accepted";
+  } catch (const Error& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("0123abcd"), std::string::npos) << m;
+    EXPECT_NE(m.find((dir / "db").string()), std::string::npos) << m;
+    EXPECT_EQ(m.find('\n'), std::string::npos) << m;
+  }
+  std::filesystem::remove_all(dir);
 }
 
 TEST(LiveDem, ConfigErrorsNameTheKey) {

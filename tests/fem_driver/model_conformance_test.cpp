@@ -9,6 +9,9 @@
 
 #include "core/error.hpp"
 #include "core/hdf5_file.hpp"
+#include "core/isotropic_law.hpp"
+#include "database_fixture.hpp"
+#include "fem_driver/database_model.hpp"
 #include "live_support.hpp"
 
 namespace polargrain::fem {
@@ -20,8 +23,24 @@ struct Case {
   double strain;  ///< amplitude of the test strains (inside the model's linear range)
 };
 
+/// A database holding the 5 x 5 RVE with a non-symmetric anisotropic D (per process).
+nlohmann::json lookup_material(const std::string& lookup) {
+  static const std::pair<std::filesystem::path, std::string> store = [] {
+    const auto dir = testing::scratch_directory("polargrain_conformance_db");
+    std::filesystem::remove_all(dir);
+    const EringenConstants e{2e9, 1.9e9, 0.7e9, 1.2e7};
+    InPlaneMatrix D = in_plane_block(isotropic_elastic_matrix(e));
+    D(0, 2) += 0.1e9;  // anisotropic and non-symmetric: the full lookup must not assume either
+    D(3, 1) -= 0.2e9;
+    return std::pair{dir / "db", testing::store_test_moduli(dir / "db", D, e)};
+  }();
+  return {{"model", "database"}, {"database", store.first.string()}, {"rve", store.second}, {"lookup", lookup}};
+}
+
 std::vector<Case> cases() {
   return {
+      {"database_full", [] { return lookup_material("full"); }, 1e-4},
+      {"database_isotropic", [] { return lookup_material("isotropic"); }, 1e-4},
       {"micropolar_elastic",
        [] { return nlohmann::json{{"model", "micropolar_elastic"}, {"lambda", 2e9}, {"mu", 1.9e9}, {"kappa", 0.7e9}, {"gamma", 1.2e7}}; },
        1e-4},

@@ -7,6 +7,7 @@
 // (finite-plate excess of the 1 m plate, docs/fem_driver.md §7.3); hole_dem.json gives the
 // compare run's dem Kc. The figures of docs/fem_driver.md §11 come from the full meshes.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cstdlib>
 #include <filesystem>
@@ -40,7 +41,7 @@ std::string text_of(const fs::path& path) {
 }
 
 TEST(PaperExample, HoleCompareAndHoleDemEndToEnd) {
-  const fs::path dir = fs::temp_directory_path() / "polargrain_paper_example";
+  const fs::path dir = fs::temp_directory_path() / ("polargrain_paper_example_" + std::to_string(::getpid()));
   fs::remove_all(dir);
   fs::create_directories(dir);
   // The RVE file (what `rve_generator configs/rve/cubic_5x5.json` writes) and a campaign
@@ -55,8 +56,8 @@ TEST(PaperExample, HoleCompareAndHoleDemEndToEnd) {
   const std::string mesh = " --set mesh.n_radial=12 --set mesh.n_circumferential=8 --set mesh.radial_growth=1.2";
   const std::string compare_args =
       "compare " + (source / "configs/fem/hole_compare.json").string() + mesh + " --set output.dir=" +
-      (dir / "compare").string() + " --set output.hdf5=false --set compare.rve.file=" + (dir / "cubic_5x5.h5").string() +
-      " --set compare.rve.database=" + (dir / "db").string() + " --set compare.rve.campaign=" +
+      (dir / "compare").string() + " --set output.hdf5=false --set compare.rve.database=" + (dir / "db").string() +
+      " --set compare.rve.campaign=" +
       (dir / "campaign.json").string();
   ASSERT_EQ(run(compare_args, dir), 0) << text_of(dir / "stderr.txt");
   const nlohmann::json report = nlohmann::json::parse(std::ifstream(dir / "compare/report.json"));
@@ -95,9 +96,19 @@ TEST(PaperExample, HoleCompareAndHoleDemEndToEnd) {
                             (dir / "compare/report.json").string();
   EXPECT_EQ(std::system(check.c_str()), 0);
 
-  // hole_dem.json: the live run alone gives the compare run's dem Kc.
+  // hole_dem.json (RVE and K^e from the database the compare run filled) and the same live
+  // run from the RVE file: both give the compare run's dem Kc.
   ASSERT_EQ(run((source / "configs/fem/hole_dem.json").string() + mesh + " --set output.dir=" + (dir / "dem").string() +
-                    " --set material.file=" + (dir / "cubic_5x5.h5").string(),
+                    " --set material.database=" + (dir / "db").string() + " --set material.campaign=" +
+                    (dir / "campaign.json").string(),
+                dir),
+            0)
+      << text_of(dir / "stderr.txt");
+  const nlohmann::json from_database = nlohmann::json::parse(std::ifstream(dir / "dem/summary.json"));
+  EXPECT_EQ(from_database["material"]["elastic_tangent"], "identified D of the database");
+  EXPECT_NEAR(from_database["Kc"].get<double>(), report["modes"]["dem"]["Kc"].get<double>(), 1e-9);
+  ASSERT_EQ(run((source / "configs/fem/hole_dem.json").string() + mesh + " --set output.dir=" + (dir / "dem").string() +
+                    " --set 'material={\"model\":\"dem\",\"file\":\"" + (dir / "cubic_5x5.h5").string() + "\"}'",
                 dir),
             0)
       << text_of(dir / "stderr.txt");

@@ -44,7 +44,7 @@ TEST(ModuliFit, IsotropicTangentGivesBackItsConstants) {
   expect_relative(fit.eringen.kappa, table1.kappa, 1e-10, "kappa");
   expect_relative(fit.eringen.gamma, table1.gamma, 1e-10, "gamma");
   EXPECT_LT(fit.residual, 1e-14);
-  // Derived set against Table 1 (DESIGN values: nu 0.235, N 0.3616, l 0.03591 m, G 2.255e9).
+  // Derived set against Table 1 (docs/conventions.md §3 values: nu 0.235, N 0.3616, l 0.03591 m, G 2.255e9).
   EXPECT_NEAR(fit.engineering.nu, 0.235, 1e-9);
   EXPECT_NEAR(fit.engineering.N, 0.3616, 1e-4);
   EXPECT_NEAR(fit.G, 2.255e9, 1e-3 * 2.255e9);
@@ -53,14 +53,14 @@ TEST(ModuliFit, IsotropicTangentGivesBackItsConstants) {
 }
 
 TEST(ModuliFit, NegativeMuIsFitted) {
-  // N > 1/sqrt(2) means mu < 0, still positive definite (DESIGN §2).
+  // N > 1/sqrt(2) means mu < 0, still positive definite (docs/conventions.md §2).
   const EringenConstants c = to_eringen(EngineeringConstants{.E = 5e9, .nu = 0.2, .N = 0.8, .l = 0.01});
   ASSERT_LT(c.mu, 0.0);
   const IsotropicFit fit = fit_isotropic(isotropic_matrix(c), R);
   expect_relative(fit.eringen.mu, c.mu, 1e-10, "mu");
   EXPECT_NEAR(fit.engineering.N, 0.8, 1e-10);
   // (Admissibility of mu < 0 is core's positive_definiteness_violation, being widened to
-  // DESIGN §2's range in parallel; not asserted here.)
+  // docs/conventions.md §2's range in parallel; not asserted here.)
 }
 
 CubicFit some_cubic() {
