@@ -4,5 +4,9 @@ target_compile_options(polargrain_warnings INTERFACE -Wall -Wextra -Werror)
 
 if(POLARGRAIN_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  # GCC 12 reports maybe-uninitialized false positives under the sanitizers' instrumentation
+  # (e.g. std::variant's move of a fully initialized struct at -O1); the Release build keeps
+  # the warning an error.
+  add_compile_options(-Wno-error=maybe-uninitialized)
   add_link_options(-fsanitize=address,undefined)
 endif()
