@@ -12,6 +12,12 @@
 #include "core/error.hpp"
 #include "fuzz_inputs.hpp"
 
+// Under ASan (the sanitizer suite): three RVE-file inputs make libhdf5 itself ask malloc for
+// absurd sizes (which a normal malloc refuses with NULL, and HDF5 then reports an error) and
+// leak 56 bytes (docs/fuzzing.md). Those are HDF5's, not ours: let the allocator return NULL
+// as a normal one does and leave leak checking to the other test binaries.
+extern "C" const char* __asan_default_options() { return "allocator_may_return_null=1:detect_leaks=0"; }
+
 namespace polargrain::fuzz {
 namespace {
 
