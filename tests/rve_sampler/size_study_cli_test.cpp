@@ -77,6 +77,23 @@ assert by[('lattice_3x3', 'affine')]['n_particles'] == 9
   EXPECT_NE(read(d.dir / "table.txt").find("lattice_5x5"), std::string::npos);
 }
 
+// The shipped configs/identification/table1.json (docs/identification.md §4) runs, and its
+// affine N is Table 1's.
+TEST(SizeStudyCli, Table1ConfigRuns) {
+  StudyDirectory d;
+  ASSERT_EQ(run(quoted(executable), " ", quoted(fs::path(POLARGRAIN_SOURCE_DIR) / "configs/identification/table1.json"),
+                " --set output=", quoted(d.dir / "table1.json"), " --log-level warn > /dev/null"),
+            0);
+  const std::string script = R"(
+import json, sys
+rows = json.load(open(sys.argv[1]))['rows']
+assert len(rows) >= 4 and all(r['converged'] for r in rows), len(rows)
+assert any(r['boundary'] == 'affine' and abs(r['isotropic']['N'] - 0.3628) < 1e-3 for r in rows)
+)";
+  std::ofstream(d.dir / "check.py") << script;
+  EXPECT_EQ(run("/usr/bin/python3 ", quoted(d.dir / "check.py"), " ", quoted(d.dir / "table1.json")), 0);
+}
+
 TEST(SizeStudyCli, BadKeyIsOneLineNamingIt) {
   StudyDirectory d;
   const fs::path err = d.dir / "err.txt";
