@@ -17,15 +17,6 @@ std::string join_path(const std::string& parent, std::string_view key) {
   return parent + "." + std::string(key);
 }
 
-std::string type_name(const nlohmann::json& v) {
-  if (v.is_number()) return "a number";
-  if (v.is_string()) return "a string";
-  if (v.is_boolean()) return "a boolean";
-  if (v.is_array()) return "an array";
-  if (v.is_object()) return "an object";
-  return "null";
-}
-
 std::string format_number(double v) { return fmt::format("{:.12g}", v); }
 
 /// A JSON value as echoed in a message: its text, cut to a short excerpt.

@@ -3,7 +3,6 @@
 #include "core/error.hpp"
 
 namespace polargrain {
-namespace {
 
 std::string type_name(const nlohmann::json& v) {
   if (v.is_number()) return "a number";
@@ -13,6 +12,8 @@ std::string type_name(const nlohmann::json& v) {
   if (v.is_object()) return "an object";
   return "null";
 }
+
+namespace {
 
 // Every segment, empty ones included (so "a..b", ".a" and "a." are errors, not silently
 // shortened paths).

@@ -20,6 +20,9 @@
 
 namespace polargrain {
 
+/// "a number", "a string", ... for messages about a JSON value of the wrong type.
+std::string type_name(const nlohmann::json& v);
+
 /// Sets `value` at the dotted `path` of `json`; errors are polargrain::Error
 /// "<context>: <problem>" (e.g. "<context>: a.b is not an index of the array").
 void set_dotted(nlohmann::json& json, std::string_view path, nlohmann::json value,

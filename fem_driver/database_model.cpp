@@ -1,3 +1,4 @@
+#include "fem_driver/linear_model.hpp"
 #include "fem_driver/database_model.hpp"
 
 #include <spdlog/fmt/fmt.h>
@@ -134,16 +135,7 @@ std::unique_ptr<ConstitutiveModel> DatabaseModel::from_config(const ConfigNode& 
 
 void DatabaseModel::update(std::span<const GeneralizedStrain> strains, std::span<GeneralizedStress> stresses,
                            std::span<PointStatus> status, std::span<Matrix7> tangents) {
-  if (strains.size() != count_ || stresses.size() != count_ || status.size() != count_ ||
-      (!tangents.empty() && tangents.size() != count_))
-    throw Error(fmt::format("database: update called with {} strains, {} stresses, {} statuses, "
-                            "{} tangents for {} Gauss points",
-                            strains.size(), stresses.size(), status.size(), tangents.size(), count_));
-  for (std::size_t i = 0; i < count_; ++i) {
-    stresses[i].values.noalias() = D_ * strains[i].values;
-    status[i] = PointStatus{};
-  }
-  for (Matrix7& t : tangents) t = D_;
+  linear_model::update(name(), D_, count_, strains, stresses, status, tangents);
 }
 
 void DatabaseModel::elastic_tangents(std::span<Matrix7> tangents) const {
@@ -151,19 +143,11 @@ void DatabaseModel::elastic_tangents(std::span<Matrix7> tangents) const {
 }
 
 void DatabaseModel::write_state(Hdf5File& file, const std::string& group) const {
-  // A linear lookup has no history: the state is what identifies the law (checked on read).
-  file.create_group(group);
-  file.write_attribute(group, "model", name());
-  file.write_attribute(group, "gauss_points", static_cast<double>(count_));
+  linear_model::write_state(file, group, name(), count_);
 }
 
 void DatabaseModel::read_state(const Hdf5File& file, const std::string& group) {
-  const std::string where = file.path().string() + ": " + group;
-  if (!file.exists(group) || file.read_string_attribute(group, "model") != name())
-    throw Error(where + ": no database state");
-  if (file.read_number_attribute(group, "gauss_points") != static_cast<double>(count_))
-    throw Error(fmt::format("{}: state of {} Gauss points, the model has {}", where,
-                            file.read_number_attribute(group, "gauss_points"), count_));
+  linear_model::read_state(file, group, name(), count_);
 }
 
 }  // namespace polargrain::fem

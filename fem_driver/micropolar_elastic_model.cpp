@@ -1,3 +1,4 @@
+#include "fem_driver/linear_model.hpp"
 #include "fem_driver/micropolar_elastic_model.hpp"
 
 #include <spdlog/fmt/fmt.h>
@@ -44,16 +45,7 @@ std::unique_ptr<ConstitutiveModel> MicropolarElasticModel::from_config(const Con
 void MicropolarElasticModel::update(std::span<const GeneralizedStrain> strains,
                                     std::span<GeneralizedStress> stresses,
                                     std::span<PointStatus> status, std::span<Matrix7> tangents) {
-  if (strains.size() != count_ || stresses.size() != count_ || status.size() != count_ ||
-      (!tangents.empty() && tangents.size() != count_))
-    throw Error(fmt::format("micropolar_elastic: update called with {} strains, {} stresses, {} statuses, "
-                            "{} tangents for {} Gauss points",
-                            strains.size(), stresses.size(), status.size(), tangents.size(), count_));
-  for (std::size_t i = 0; i < count_; ++i) {
-    stresses[i].values.noalias() = D_ * strains[i].values;
-    status[i] = PointStatus{};
-  }
-  for (Matrix7& t : tangents) t = D_;
+  linear_model::update(name(), D_, count_, strains, stresses, status, tangents);
 }
 
 void MicropolarElasticModel::elastic_tangents(std::span<Matrix7> tangents) const {
@@ -61,18 +53,11 @@ void MicropolarElasticModel::elastic_tangents(std::span<Matrix7> tangents) const
 }
 
 void MicropolarElasticModel::write_state(Hdf5File& file, const std::string& group) const {
-  file.create_group(group);
-  file.write_attribute(group, "model", name());
-  file.write_attribute(group, "gauss_points", static_cast<double>(count_));
+  linear_model::write_state(file, group, name(), count_);
 }
 
 void MicropolarElasticModel::read_state(const Hdf5File& file, const std::string& group) {
-  const std::string where = file.path().string() + ": " + group;
-  if (!file.exists(group) || file.read_string_attribute(group, "model") != name())
-    throw Error(where + ": no micropolar_elastic state");
-  if (file.read_number_attribute(group, "gauss_points") != static_cast<double>(count_))
-    throw Error(fmt::format("{}: state of {} Gauss points, the model has {}", where,
-                            file.read_number_attribute(group, "gauss_points"), count_));
+  linear_model::read_state(file, group, name(), count_);
 }
 
 nlohmann::json MicropolarElasticModel::describe() const {
