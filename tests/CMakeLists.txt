@@ -10,5 +10,7 @@ function(polargrain_add_test name)
 endfunction()
 
 polargrain_add_component_folders(${CMAKE_CURRENT_SOURCE_DIR})
+# The Python reading examples of tools/examples/ (tests/tools/CMakeLists.txt).
+add_subdirectory(tools)
 # Fuzzing feeders and the regression test of their findings (tests/fuzz/CMakeLists.txt).
 add_subdirectory(fuzz)
