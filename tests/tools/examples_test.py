@@ -13,6 +13,7 @@ here say. Exit status 0 when every check holds; each failed check is one line on
 import argparse
 import json
 import math
+import re
 import subprocess
 import sys
 import tempfile
@@ -53,6 +54,29 @@ def example(name, *arguments, cwd):
     print(f"--- {name}", *lines, sep="\n")
     return lines, {line.split()[0]: line.split()[1:] for line in lines if line.strip()}
 
+
+# The guide's code excerpts are copied from the scripts (`<!-- excerpt: PATH -->` before a
+# python block): each must still be a verbatim part of its script. Its links to other pages
+# must name existing files and headings (GitHub's anchors: lower case, punctuation dropped,
+# spaces to '-').
+guide = (source / "docs/user_guide.md").read_text()
+excerpts = re.findall(r"<!-- excerpt: (\S+) -->\n```python\n(.*?)```", guide, re.S)
+check(len(excerpts) >= 3, f"{len(excerpts)} excerpts in docs/user_guide.md")
+for path, code in excerpts:
+    check(code in (source / path).read_text(), f"docs/user_guide.md: the excerpt of {path} is not in {path}")
+
+
+def anchors(page):
+    text = re.sub(r"```.*?```", "", page.read_text(), flags=re.S)
+    return {re.sub(r"[^\w\- ]", "", h.strip().lower()).replace(" ", "-")
+            for h in re.findall(r"^#+ (.*)$", text, re.M)}
+
+
+for target, anchor in re.findall(r"\]\(([A-Za-z_]+\.md)(?:#([^)]*))?\)", guide):
+    page = source / "docs" / target
+    check(page.exists(), f"docs/user_guide.md links to a missing page {target}")
+    check(not anchor or not page.exists() or anchor in anchors(page),
+          f"docs/user_guide.md links to {target}#{anchor}: no such heading")
 
 with tempfile.TemporaryDirectory(prefix="polargrain-examples-") as tmp_name:
     tmp = Path(tmp_name)
