@@ -28,6 +28,9 @@ parser.add_argument("--source", required=True, type=Path, help="repository root"
 args = parser.parse_args()
 bin_dir, source = args.bin.resolve(), args.source.resolve()
 examples = source / "tools" / "examples"
+for tool in ("rve_generator", "rve_sampler", "rvedb", "fem_driver"):
+    if not (bin_dir / tool).is_file():
+        sys.exit(f"{bin_dir / tool}: not built (the test runs rve_generator, rve_sampler, rvedb and fem_driver)")
 failures = []
 
 
