@@ -1,11 +1,13 @@
 add_library(polargrain_fem_driver
   assembly.cpp
   boundary_conditions.cpp
+  checkpoint.cpp
   dem_rve_model.cpp
   compare.cpp
   database_model.cpp
   dof_map.cpp
   fem_config.cpp
+  gauss_point_partition.cpp
   fem_run.cpp
   field_output.cpp
   gmsh_reader.cpp
@@ -30,6 +32,11 @@ target_include_directories(polargrain_fem_driver PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(polargrain_fem_driver
   PUBLIC polargrain::core polargrain::dem polargrain::rve_generator polargrain::database polargrain::rve_sampler Eigen3::Eigen SuiteSparse::CHOLMOD SuiteSparse::UMFPACK
   PRIVATE polargrain_warnings OpenMP::OpenMP_CXX)
+
+# Distributed Gauss points of the live model under mpirun (docs/fem_driver.md §15).
+if(MPI_CXX_FOUND)
+  target_link_libraries(polargrain_fem_driver PRIVATE MPI::MPI_CXX)
+endif()
 
 add_executable(fem_driver main.cpp)
 target_link_libraries(fem_driver PRIVATE polargrain::fem_driver polargrain_warnings)

@@ -21,8 +21,16 @@
 //  - elastic_tangents(): K^e of eq 28 at every Gauss point, fixed for the whole run (the
 //    driver factors the stiffness once).
 //  - Results do not depend on the number of OpenMP threads.
-//  - write_state/read_state store and restore the committed state under an HDF5 group
-//    (restart); read_state checks that the stored state fits this model.
+//  - write_state/read_state store and restore the committed state of every Gauss point
+//    (all the history the next update depends on) under an HDF5 group: checkpoints and
+//    `--restart` (docs/fem_driver.md §14). After read_state, update() gives bit for bit
+//    what it gave after the commit that wrote the state. read_state throws (naming file and
+//    group) when the stored state does not fit this model (name, point count, RVE, ...).
+//    A model that cannot be restarted says so: restartable() false (the driver then
+//    refuses `output.checkpoint_every` and `--restart` with one line).
+//  - Distributed models (MPI, each rank holding part of the points) gather every point's
+//    state on rank 0 in gather_state() (called on every rank before rank 0's write_state)
+//    and read their own points in read_state (called on every rank).
 #include <cstddef>
 #include <filesystem>
 #include <nlohmann/json.hpp>
@@ -72,9 +80,13 @@ class ConstitutiveModel {
   /// Forgets the trial (the next update starts from the committed state again).
   virtual void rollback() = 0;
 
-  /// Committed state under `group` of an open file / back from it.
+  /// Committed state under `group` of an open file / back from it (restart).
   virtual void write_state(Hdf5File& file, const std::string& group) const = 0;
   virtual void read_state(const Hdf5File& file, const std::string& group) = 0;
+  /// False for a model whose write_state/read_state cannot restore it.
+  virtual bool restartable() const { return true; }
+  /// Collective (every rank) before rank 0's write_state; a no-op for undistributed models.
+  virtual void gather_state() {}
 
   /// What the model is, for summary.json's "material" (moduli, RVE key, ...).
   virtual nlohmann::json describe() const = 0;

@@ -3,6 +3,7 @@
 #include <omp.h>
 
 #include <array>
+#include <chrono>
 #include <optional>
 #include <utility>
 #include <spdlog/fmt/fmt.h>
@@ -56,7 +57,8 @@ DemRveModel::DemRveModel(std::shared_ptr<const dem::RveDefinition> definition, c
   // The condensed tangent of a symmetric contact stiffness is symmetric up to round-off:
   // use its symmetric part so that CHOLMOD sees an exactly symmetric K^e.
   if (symmetric_) elastic_ = 0.5 * (elastic_ + elastic_.transpose()).eval();
-  committed_.assign(gauss_points, dem::initial_history(*definition_));
+  partition_ = GaussPointPartition::of_world(gauss_points);
+  committed_.assign(partition_.local_count(), dem::initial_history(*definition_));
   trial_ = committed_;
   solvers_.resize(static_cast<std::size_t>(threads_));
 }
@@ -133,7 +135,7 @@ std::unique_ptr<ConstitutiveModel> DemRveModel::from_config(const ConfigNode& m,
 
 void DemRveModel::update(std::span<const GeneralizedStrain> strains, std::span<GeneralizedStress> stresses,
                          std::span<PointStatus> status, std::span<Matrix7> tangents) {
-  const std::size_t n = committed_.size();
+  const std::size_t n = partition_.count;
   if (strains.size() != n || stresses.size() != n || status.size() != n || (!tangents.empty() && tangents.size() != n))
     throw Error(fmt::format("dem model: update called with {} strains, {} stresses, {} statuses, {} tangents for {} "
                             "Gauss points", strains.size(), stresses.size(), status.size(), tangents.size(), n));
@@ -141,19 +143,45 @@ void DemRveModel::update(std::span<const GeneralizedStrain> strains, std::span<G
     if (!e.values.allFinite()) throw Error("dem model: a trial strain is not finite");
   const dem::RveDefinition& d = *definition_;
   const bool want_tangents = !tangents.empty();
-  const auto count = static_cast<std::ptrdiff_t>(n);
+  // Distributed: this rank's results go into rows of `exchanged` (S, converged,
+  // iterations[, tangent]) and are all-gathered below.
+  const bool distributed = partition_.distributed();
+  const std::size_t row = 9 + (want_tangents ? 49 : 0);
+  std::vector<double> exchanged(distributed ? committed_.size() * row : 0);
+  const auto count = static_cast<std::ptrdiff_t>(committed_.size());
 #pragma omp parallel for schedule(dynamic, 16) num_threads(threads_)
   for (std::ptrdiff_t i = 0; i < count; ++i) {
-    const auto k = static_cast<std::size_t>(i);
+    const auto k = static_cast<std::size_t>(i), g = partition_.global(k);
     dem::RveSolver& solver = solvers_[static_cast<std::size_t>(omp_get_thread_num())];
-    GeneralizedStrain e = strains[k];
+    GeneralizedStrain e = strains[g];
     e.gamma33() = 0.0;  // plane strain: the 2D RVE has no out-of-plane strain
     const dem::RveTrial t = solver.solve(d, committed_[k], e, trial_[k]);
-    stresses[k] = t.stress;
-    status[k] = PointStatus{.converged = t.report.converged,
+    if (distributed) {
+      double* r = exchanged.data() + k * row;
+      Eigen::Map<Vector7>{r} = t.stress.values;
+      r[7] = t.report.converged ? 1.0 : 0.0;
+      r[8] = t.report.iterations;
+      if (want_tangents) Eigen::Map<Matrix7>{r + 9} = dem::to_matrix7(dem::condensed_tangent(d, trial_[k]));
+      continue;
+    }
+    stresses[g] = t.stress;
+    status[g] = PointStatus{.converged = t.report.converged,
                             .iterations = t.report.iterations,
                             .reason = t.report.converged ? "" : not_converged};
-    if (want_tangents) tangents[k] = dem::to_matrix7(dem::condensed_tangent(d, trial_[k]));
+    if (want_tangents) tangents[g] = dem::to_matrix7(dem::condensed_tangent(d, trial_[k]));
+  }
+  if (distributed) {
+    const auto start = std::chrono::steady_clock::now();
+    const std::vector<double> all = gather_points(partition_, exchanged, row, false);
+    exchange_seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    for (std::size_t g = 0; g < n; ++g) {
+      const double* r = all.data() + g * row;
+      stresses[g].values = Eigen::Map<const Vector7>(r);
+      const bool converged = r[7] != 0.0;
+      status[g] = PointStatus{.converged = converged, .iterations = static_cast<int>(r[8]),
+                              .reason = converged ? "" : not_converged};
+      if (want_tangents) tangents[g] = Eigen::Map<const Matrix7>(r + 9);
+    }
   }
   has_trial_ = true;
 }
@@ -170,22 +198,54 @@ void DemRveModel::commit() {
 
 void DemRveModel::rollback() { has_trial_ = false; }
 
+void DemRveModel::gather_state() {
+  if (!partition_.distributed()) return;
+  // One row per point: free dofs, shear, rolling, flags (small integers, exact as
+  // doubles), strain.
+  const std::size_t m = definition_->pair_count(), f = 3 * definition_->free_indices.size(), row = f + 3 * m + 7;
+  std::vector<double> local;
+  local.reserve(committed_.size() * row);
+  for (const auto& h : committed_) {
+    local.insert(local.end(), h.free_dofs.begin(), h.free_dofs.end());
+    local.insert(local.end(), h.shear.begin(), h.shear.end());
+    local.insert(local.end(), h.rolling.begin(), h.rolling.end());
+    local.insert(local.end(), h.flags.begin(), h.flags.end());
+    local.insert(local.end(), h.strain.values.data(), h.strain.values.data() + 7);
+  }
+  const std::vector<double> all = gather_points(partition_, local, row, true);
+  gathered_.clear();
+  if (all.empty()) return;  // not rank 0
+  gathered_.assign(partition_.count, dem::initial_history(*definition_));
+  for (std::size_t g = 0; g < partition_.count; ++g) {
+    const auto* r = all.data() + g * row;
+    dem::RveHistory& h = gathered_[g];
+    h.free_dofs.assign(r, r + f);
+    h.shear.assign(r + f, r + f + m);
+    h.rolling.assign(r + f + m, r + f + 2 * m);
+    for (std::size_t c = 0; c < m; ++c) h.flags[c] = static_cast<std::uint8_t>(r[f + 2 * m + c]);
+    for (int c = 0; c < 7; ++c) h.strain.values[c] = r[f + 3 * m + static_cast<std::size_t>(c)];
+  }
+}
+
 void DemRveModel::write_state(Hdf5File& file, const std::string& group) const {
-  const std::size_t n = committed_.size(), m = definition_->pair_count(), f = 3 * definition_->free_indices.size();
+  if (partition_.distributed() && gathered_.size() != partition_.count)
+    throw Error("dem model: write_state on a distributed model needs gather_state() first, on rank 0");
+  const std::vector<dem::RveHistory>& states = partition_.distributed() ? gathered_ : committed_;
+  const std::size_t n = states.size(), m = definition_->pair_count(), f = 3 * definition_->free_indices.size();
   file.create_group(group);
   file.write_attribute(group, "model", name());
   file.write_attribute(group, "gauss_points", static_cast<double>(n));
   if (source_.contains("rve")) file.write_attribute(group, "rve", source_["rve"].get<std::string>());
-  file.write(group + "/free_dofs", flatten(committed_, &dem::RveHistory::free_dofs), {n, f});
-  file.write(group + "/shear", flatten(committed_, &dem::RveHistory::shear), {n, m});
-  file.write(group + "/rolling", flatten(committed_, &dem::RveHistory::rolling), {n, m});
+  file.write(group + "/free_dofs", flatten(states, &dem::RveHistory::free_dofs), {n, f});
+  file.write(group + "/shear", flatten(states, &dem::RveHistory::shear), {n, m});
+  file.write(group + "/rolling", flatten(states, &dem::RveHistory::rolling), {n, m});
   std::vector<std::int64_t> flags;
   flags.reserve(n * m);
-  for (const auto& h : committed_) flags.insert(flags.end(), h.flags.begin(), h.flags.end());
+  for (const auto& h : states) flags.insert(flags.end(), h.flags.begin(), h.flags.end());
   file.write(group + "/flags", flags, {n, m});
   std::vector<double> strain;
   strain.reserve(n * 7);
-  for (const auto& h : committed_) strain.insert(strain.end(), h.strain.values.data(), h.strain.values.data() + 7);
+  for (const auto& h : states) strain.insert(strain.end(), h.strain.values.data(), h.strain.values.data() + 7);
   file.write(group + "/strain", strain, {n, 7});
 }
 
@@ -193,7 +253,7 @@ void DemRveModel::read_state(const Hdf5File& file, const std::string& group) {
   const std::string where = file.path().string() + ": " + group;
   if (!file.exists(group) || file.read_string_attribute(group, "model") != name())
     throw Error(where + ": no dem state");
-  const std::size_t n = committed_.size(), m = definition_->pair_count(), f = 3 * definition_->free_indices.size();
+  const std::size_t n = partition_.count, m = definition_->pair_count(), f = 3 * definition_->free_indices.size();
   if (source_.contains("rve") && file.has_attribute(group, "rve") &&
       file.read_string_attribute(group, "rve") != source_["rve"].get<std::string>())
     throw Error(where + ": state of RVE '" + file.read_string_attribute(group, "rve") + "', the model runs '" +
@@ -210,8 +270,9 @@ void DemRveModel::read_state(const Hdf5File& file, const std::string& group) {
   std::vector<std::size_t> dims;
   const auto flags = file.read_integers(group + "/flags", &dims);
   if (dims != std::vector<std::size_t>{n, m}) throw Error(fmt::format("{}/flags: expected {} x {} values", where, n, m));
-  for (std::size_t i = 0; i < n; ++i) {
-    dem::RveHistory& h = committed_[i];
+  for (std::size_t k = 0; k < committed_.size(); ++k) {
+    const std::size_t i = partition_.global(k);  // this rank's points only
+    dem::RveHistory& h = committed_[k];
     h.free_dofs.assign(free_dofs.begin() + static_cast<std::ptrdiff_t>(i * f), free_dofs.begin() + static_cast<std::ptrdiff_t>((i + 1) * f));
     h.shear.assign(shear.begin() + static_cast<std::ptrdiff_t>(i * m), shear.begin() + static_cast<std::ptrdiff_t>((i + 1) * m));
     h.rolling.assign(rolling.begin() + static_cast<std::ptrdiff_t>(i * m), rolling.begin() + static_cast<std::ptrdiff_t>((i + 1) * m));
@@ -232,6 +293,9 @@ nlohmann::json DemRveModel::describe() const {
   out["bytes_per_point"] = bytes_per_point();
   out["definition_bytes"] = definition_->bytes();
   out["elastic_tangent_asymmetry"] = asymmetry_;
+  if (partition_.distributed())
+    out["distributed"] = {{"ranks", partition_.ranks}, {"points_on_rank_0", partition_.local_count(0)},
+                          {"exchange_seconds_rank_0", exchange_seconds_}};
   nlohmann::json D = nlohmann::json::array();
   for (int i = 0; i < 7; ++i) {
     nlohmann::json row = nlohmann::json::array();

@@ -5,6 +5,11 @@
 // dem::RveSolver workspace per thread; results do not depend on the thread count since a
 // point's answer depends only on its committed history and strain); commit swaps trial and
 // committed (a move, no copy); rollback just forgets the trial.
+// Under mpirun the points are split over the ranks (gauss_point_partition.hpp): each rank
+// holds and relaxes only its own points' histories, and update() all-gathers the stresses
+// and statuses so every rank returns every point's answer (bitwise the one-rank answer: a
+// point's result does not depend on where it runs). gather_state() collects the histories
+// on rank 0 for a checkpoint; read_state() reads each rank's own points.
 //
 // Config (`material`):
 //   "model": "dem",
@@ -25,6 +30,7 @@
 #include "core/config.hpp"
 #include "dem/rve_definition.hpp"
 #include "fem_driver/constitutive_model.hpp"
+#include "fem_driver/gauss_point_partition.hpp"
 #include "rve_generator/rve.hpp"
 
 namespace polargrain::fem {
@@ -40,7 +46,7 @@ class DemRveModel final : public ConstitutiveModel {
   static std::unique_ptr<ConstitutiveModel> from_config(const ConfigNode& material, const ModelContext& context);
 
   std::string name() const override { return "dem"; }
-  std::size_t state_count() const override { return committed_.size(); }
+  std::size_t state_count() const override { return partition_.count; }
   void update(std::span<const GeneralizedStrain> strains, std::span<GeneralizedStress> stresses,
               std::span<PointStatus> status, std::span<Matrix7> tangents = {}) override;
   void elastic_tangents(std::span<Matrix7> tangents) const override;
@@ -49,11 +55,14 @@ class DemRveModel final : public ConstitutiveModel {
   void rollback() override;
   void write_state(Hdf5File& file, const std::string& group) const override;
   void read_state(const Hdf5File& file, const std::string& group) override;
+  void gather_state() override;
   nlohmann::json describe() const override;
   std::size_t bytes_per_point() const override;
 
   const dem::RveDefinition& definition() const { return *definition_; }
+  /// Committed history of local point `point` (= the global point on one rank).
   const dem::RveHistory& committed(std::size_t point) const { return committed_[point]; }
+  const GaussPointPartition& partition() const { return partition_; }
   const Matrix7& elastic_tangent() const { return elastic_; }
   /// Source of the RVE for describe() (file, key, boundary); set by from_config.
   void set_source(nlohmann::json source) { source_ = std::move(source); }
@@ -64,7 +73,10 @@ class DemRveModel final : public ConstitutiveModel {
   bool symmetric_ = true;
   double asymmetry_ = 0.0;
   int threads_;
-  std::vector<dem::RveHistory> committed_, trial_;
+  GaussPointPartition partition_;
+  std::vector<dem::RveHistory> committed_, trial_;  ///< this rank's points
+  std::vector<dem::RveHistory> gathered_;           ///< rank 0, after gather_state(): every point
+  double exchange_seconds_ = 0.0;                   ///< in the all-gathers (waiting for the slowest rank included)
   std::vector<dem::RveSolver> solvers_;  ///< one per thread
   bool has_trial_ = false;
   nlohmann::json source_ = nlohmann::json::object();

@@ -128,6 +128,8 @@ FemConfig parse_fem_config(const ConfigDocument& doc) {
   if (c.output.dir.empty()) out.fail("dir", "must not be empty");
   c.output.vtu = out.boolean_or("vtu", c.output.vtu);
   c.output.hdf5 = out.boolean_or("hdf5", c.output.hdf5);
+  c.output.checkpoint_every =
+      static_cast<int>(out.integer_or("checkpoint_every", c.output.checkpoint_every, NumberRange{.at_least = 0, .at_most = 100000000}));
   c.probes = parse_probe_specs(root);
   root.require_all_read();
   return c;

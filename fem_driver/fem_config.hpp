@@ -50,6 +50,7 @@ struct OutputConfig {
   std::filesystem::path dir;  ///< required
   bool vtu = true;
   bool hdf5 = true;
+  int checkpoint_every = 0;  ///< steps between checkpoints (docs/fem_driver.md §14); 0 = none
 };
 
 struct FemConfig {

@@ -1,6 +1,7 @@
 #pragma once
 // One fem_driver run from a configuration: mesh, model, load steps, probes, outputs
 // (summary.json, VTU + PVD per step, results.h5) in <output.dir>.
+#include <filesystem>
 #include <nlohmann/json.hpp>
 #include <vector>
 
@@ -20,13 +21,24 @@ struct RunResult {
   bool converged() const { return summary.value("converged", false); }
 };
 
+/// How a run starts and ends (docs/fem_driver.md §14).
+struct RunControl {
+  /// `--restart DIR`: continue from the newest checkpoint in DIR (or DIR/checkpoints).
+  std::filesystem::path restart;
+  /// `--stop-after-step N`: write a checkpoint after step N and stop there (no outputs are
+  /// committed: the checkpoint holds them); 0 = run to the last step.
+  int stop_after_step = 0;
+};
+
 /// Runs the configured problem and writes its outputs. A step that does not converge is
 /// not an exception here: the result (and summary.json) say converged = false with the
-/// reason in "failure". Throws polargrain::Error on bad input.
-RunResult run_problem(const ConfigDocument& doc);
+/// reason in "failure". Throws polargrain::Error on bad input. Under mpirun every rank
+/// calls it (the live model's Gauss points are split over the ranks); only rank 0 writes.
+RunResult run_problem(const ConfigDocument& doc, const RunControl& control = {});
 
 /// run_problem for the CLI: returns summary.json's content and throws polargrain::Error
 /// (after writing the summary with "converged": false) when a step does not converge.
-nlohmann::json run_fem(const ConfigDocument& doc);
+/// A run stopped by stop_after_step returns its summary with "stopped_after_step".
+nlohmann::json run_fem(const ConfigDocument& doc, const RunControl& control = {});
 
 }  // namespace polargrain::fem

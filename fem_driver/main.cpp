@@ -1,9 +1,11 @@
-// fem_driver CONFIG.json [--set KEY=VALUE]... [--log-level LEVEL] [--help]
+// fem_driver CONFIG.json [--set KEY=VALUE]... [--log-level LEVEL] [--restart DIR] [--stop-after-step N] [--help]
+// mpirun -n P fem_driver CONFIG.json ...  (the live model's Gauss points split over P ranks)
 // fem_driver compare CONFIG.json [--set KEY=VALUE]... [--log-level LEVEL]
 // Micropolar Q4 finite elements (docs/fem_driver.md; the contract of docs/fem_driver.md §5).
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <filesystem>
+#include <optional>
 #include <string>
 
 #include "core/command_line.hpp"
@@ -12,6 +14,7 @@
 #include "core/log.hpp"
 #include "fem_driver/compare.hpp"
 #include "fem_driver/fem_run.hpp"
+#include "rve_sampler/mpi_queue.hpp"
 
 namespace {
 
@@ -41,6 +44,13 @@ int main(int argc, char** argv) {
       ->allow_extra_args(false);
   app.add_option("--log-level", arguments.log_level, "trace, debug, info, warn, error or off")
       ->capture_default_str();
+  polargrain::fem::RunControl control;
+  app.add_option("--restart", control.restart,
+                 "continue the run of CONFIG from the newest checkpoint in DIR (its output.dir or a checkpoints "
+                 "folder); the config must be the one that wrote it (output keys aside)");
+  app.add_option("--stop-after-step", control.stop_after_step,
+                 "write a checkpoint after step N and stop (continue with --restart)")
+      ->check(CLI::Range(1, 100000000));
   CLI::App* compare = app.add_subcommand(
       "compare", "run the modes of CONFIG's `compare` key on one problem; writes <output.dir>/report.json, "
                  "report.md and each mode's outputs in <output.dir>/<label>/");
@@ -48,8 +58,18 @@ int main(int argc, char** argv) {
   polargrain::add_config_arguments(*compare, compare_arguments);
   app.require_subcommand(0, 1);
 
-  return polargrain::guarded_main("fem_driver", app, argc, argv, [&] {
+  // Under mpirun every rank runs the driver (fem_driver/gauss_point_partition.hpp).
+  std::optional<polargrain::sampler::MpiSession> mpi;
+  try {
+    mpi.emplace(&argc, &argv);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "fem_driver: error: %s\n", e.what());
+    return 1;
+  }
+  const int rank = mpi->context().rank;
+  const int status = polargrain::guarded_main("fem_driver", app, argc, argv, [&] {
     if (compare->parsed()) {
+      if (mpi->context().size > 1) throw polargrain::Error("fem_driver compare runs on one rank (not under mpirun -n > 1)");
       polargrain::log::set_level(compare_arguments.log_level);
       const auto doc = polargrain::load_config(compare_arguments.config_path, compare_arguments.overrides);
       const auto report = polargrain::fem::run_comparison(doc);
@@ -62,12 +82,23 @@ int main(int argc, char** argv) {
     }
     if (arguments.config_path.empty())
       throw polargrain::Error("CONFIG is required (fem_driver CONFIG or fem_driver compare CONFIG; see --help)");
-    polargrain::log::set_level(arguments.log_level);
+    // One rank reports; the others only warn.
+    polargrain::log::set_level(rank == 0 ? arguments.log_level : std::string("warn"));
     const auto doc = polargrain::load_config(arguments.config_path, arguments.overrides);
-    const auto summary = polargrain::fem::run_fem(doc);
+    const auto summary = polargrain::fem::run_fem(doc, control);
+    if (rank != 0) return 0;
+    if (summary.contains("stopped_after_step")) {
+      std::printf("stopped after step %d; continue with: fem_driver %s --restart %s\n",
+                  summary["stopped_after_step"].get<int>(), arguments.config_path.c_str(),
+                  doc.resolved()["output"]["dir"].get<std::string>().c_str());
+      return 0;
+    }
     if (summary["Kc"].is_number())
       std::printf("Kc = %.6f  (summary: %s/summary.json)\n", summary["Kc"].get<double>(),
                   doc.resolved()["output"]["dir"].get<std::string>().c_str());
     return 0;
   });
+  // An error on one rank would leave the others waiting for it.
+  if (status != 0 && mpi->context().size > 1) mpi->abort(status);
+  return status;
 }

@@ -12,6 +12,12 @@
 
 namespace polargrain::fem {
 
+namespace {
+double seconds_since(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+}  // namespace
+
 StaticSolver::StaticSolver(const Mesh& mesh, const LoadCase& loads, ConstitutiveModel& model,
                            const SolverOptions& options)
     : mesh_(mesh),
@@ -34,6 +40,7 @@ StaticSolver::StaticSolver(const Mesh& mesh, const LoadCase& loads, Constitutive
   strains_.resize(n_gauss);
   stresses_.resize(n_gauss);
   status_.resize(n_gauss);
+  const auto factor_start = std::chrono::steady_clock::now();
   f_ext_ = assembler_.external_force(mesh, loads);
   d_ = Eigen::VectorXd::Zero(dofs_.dof_count());
   f_int_ = Eigen::VectorXd::Zero(dofs_.dof_count());
@@ -55,6 +62,25 @@ StaticSolver::StaticSolver(const Mesh& mesh, const LoadCase& loads, Constitutive
   if (mesh.element_count() > 0) element_size_ = std::sqrt(area / static_cast<double>(mesh.element_count()));
   check_connected(K);
   solver_.factor(K);
+  increment_size_ = 1.0 / options_.steps;
+  times_.factor = seconds_since(factor_start);
+}
+
+SolverState StaticSolver::state() const {
+  return SolverState{.step = step_, .load_factor = committed_factor_, .increment_size = increment_size_, .d = d_};
+}
+
+void StaticSolver::restore(const SolverState& state) {
+  if (state.d.size() != d_.size())
+    throw Error(fmt::format("solver: a state of {} dofs for a problem of {}", state.d.size(), d_.size()));
+  if (state.step < 0 || state.step > options_.steps)
+    throw Error(fmt::format("solver: a state after step {} for a run of {} steps", state.step, options_.steps));
+  if (!(state.increment_size > 0.0) || !state.d.allFinite())
+    throw Error("solver: the state's increment size or displacements are not valid");
+  step_ = state.step;
+  committed_factor_ = state.load_factor;
+  increment_size_ = state.increment_size;
+  d_ = state.d;
 }
 
 void StaticSolver::check_connected(const SparseMatrix& K) const {
@@ -82,10 +108,13 @@ void StaticSolver::check_connected(const SparseMatrix& K) const {
 
 bool StaticSolver::evaluate(double load_factor, Eigen::VectorXd& residual_free, Residuals& out,
                             std::string& failure, int& point_iterations) {
+  auto start = std::chrono::steady_clock::now();
   assembler_.strains(d_, strains_);
-  const auto start = std::chrono::steady_clock::now();
+  times_.assembly += seconds_since(start);
+  start = std::chrono::steady_clock::now();
   model_.update(strains_, stresses_, status_);
-  model_seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  model_seconds_ += seconds_since(start);
+  times_.model = model_seconds_;
   ++evaluations_;
   point_iterations = 0;
   for (const PointStatus& s : status_) point_iterations = std::max(point_iterations, s.iterations);
@@ -97,7 +126,9 @@ bool StaticSolver::evaluate(double load_factor, Eigen::VectorXd& residual_free, 
                           status_[bad].reason[0] != '\0' ? status_[bad].reason : "no reason given");
     return false;
   }
+  start = std::chrono::steady_clock::now();
   f_int_ = assembler_.internal_force(stresses_);
+  times_.assembly += seconds_since(start);
   residual_free = dofs_.free_part(load_factor * f_ext_ - f_int_);
   // Per group (u: forces, theta: moments): loads, reactions and the stiffness x motion level
   // keep each criterion meaningful when its loads vanish (then the residual is round-off).
@@ -150,7 +181,9 @@ bool StaticSolver::increment(double load_factor, StepReport& report) {
       ok = false;
       break;
     }
+    const auto solve_start = std::chrono::steady_clock::now();
     Eigen::VectorXd f = solver_.solve(r);
+    times_.solve += seconds_since(solve_start);
     ++iterations;
     Eigen::VectorXd step = f;
     if (options_.acceleration == Acceleration::anderson) {
@@ -195,11 +228,12 @@ bool StaticSolver::increment(double load_factor, StepReport& report) {
   return false;
 }
 
-std::vector<StepReport> StaticSolver::run(const std::function<void(const StepReport&)>& on_step) {
+std::vector<StepReport> StaticSolver::run(const std::function<void(const StepReport&)>& on_step, int last_step) {
   std::vector<StepReport> reports;
-  double committed = 0.0;  // load factor of the committed state
-  double increment_size = 1.0 / options_.steps;
-  for (int n = 1; n <= options_.steps; ++n) {
+  double& committed = committed_factor_;  // load factor of the committed state
+  double& increment_size = increment_size_;
+  const int end = last_step > 0 ? std::min(last_step, options_.steps) : options_.steps;
+  for (int n = step_ + 1; n <= end; ++n) {
     StepReport report;
     report.step = n;
     report.load_factor = static_cast<double>(n) / options_.steps;
@@ -236,6 +270,7 @@ std::vector<StepReport> StaticSolver::run(const std::function<void(const StepRep
               report.force_residual, report.moment_residual, report.converged ? "" : " (FAILED)");
     reports.push_back(report);
     if (!report.converged) break;
+    step_ = n;
     if (on_step) on_step(report);
   }
   return reports;

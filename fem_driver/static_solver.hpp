@@ -16,6 +16,9 @@
 // again (never past the step's end). For the linear elastic model one correction is exact.
 // Optional Anderson acceleration of the fixed point d -> d + K^e^-1 r(d) (depth m).
 // Loads and prescribed values are scaled linearly: s_n = n / steps.
+// Restart (docs/fem_driver.md §14): state() is everything the stepping carries from one step
+// to the next (d, the committed load factor, the increment size after cuts, the step);
+// restore() puts it back, so run() continues with the next step as if never stopped.
 #include <functional>
 #include <string>
 #include <vector>
@@ -52,6 +55,23 @@ struct StepReport {
   std::string failure;       ///< why the step failed; empty when converged
 };
 
+/// What the load stepping carries between steps (with the model's committed state: the
+/// whole state of a run after a step).
+struct SolverState {
+  int step = 0;                 ///< last completed step (0: none)
+  double load_factor = 0.0;     ///< committed load factor (= step / steps)
+  double increment_size = 0.0;  ///< next increment (smaller than 1 / steps after cuts)
+  Eigen::VectorXd d;            ///< full dof vector
+};
+
+/// Wall time of the parts of the global iteration [s] (where the time goes).
+struct SolverTimes {
+  double model = 0.0;     ///< model updates (the RVE solves in live mode, with their MPI exchange)
+  double assembly = 0.0;  ///< strains from d and F_int from the stresses
+  double solve = 0.0;     ///< back-substitutions with the factored K^e
+  double factor = 0.0;    ///< assembling and factoring K^e (once)
+};
+
 class StaticSolver {
  public:
   StaticSolver(const Mesh& mesh, const LoadCase& loads, ConstitutiveModel& model,
@@ -60,9 +80,17 @@ class StaticSolver {
   StaticSolver(const StaticSolver&) = delete;
   StaticSolver& operator=(const StaticSolver&) = delete;
 
-  /// Runs all steps; `on_step` is called after each converged step (for output). Stops at
-  /// the first step that fails (its report has converged = false and the failure).
-  std::vector<StepReport> run(const std::function<void(const StepReport&)>& on_step = {});
+  /// Runs the steps after state().step up to `last_step` (0: all); `on_step` is called
+  /// after each converged step (for output). Stops at the first step that fails (its
+  /// report has converged = false and the failure). Returns the reports of these steps.
+  std::vector<StepReport> run(const std::function<void(const StepReport&)>& on_step = {}, int last_step = 0);
+
+  /// The stepping state after the last completed step (restart).
+  SolverState state() const;
+  /// Continues from `state` (the model's committed state must be restored with it); throws
+  /// when it does not fit this problem.
+  void restore(const SolverState& state);
+  const SolverTimes& times() const { return times_; }
 
   const Eigen::VectorXd& displacement() const { return d_; }  ///< full dof vector
   std::span<const GeneralizedStrain> strains() const { return strains_; }
@@ -109,6 +137,10 @@ class StaticSolver {
   std::vector<PointStatus> status_;
   double model_seconds_ = 0.0;
   int evaluations_ = 0;
+  SolverTimes times_;
+  int step_ = 0;                 ///< last completed step
+  double committed_factor_ = 0.0;
+  double increment_size_ = 0.0;
 };
 
 }  // namespace polargrain::fem

@@ -8,3 +8,12 @@ add_dependencies(fem_driver_tests fem_driver)  # cli_test.cpp runs the built exe
 polargrain_add_test(fem_live_tests
   SOURCES model_conformance_test.cpp live_dem_test.cpp
   LIBRARIES polargrain::fem_driver polargrain::rve_generator)
+
+# Checkpoints, --restart and the Gauss points over MPI ranks, end to end (the executables).
+polargrain_add_test(fem_restart_tests
+  SOURCES restart_test.cpp
+  LIBRARIES polargrain::fem_driver polargrain::rve_generator)
+add_dependencies(fem_restart_tests fem_driver)
+if(MPI_CXX_FOUND)
+  target_compile_definitions(fem_restart_tests PRIVATE POLARGRAIN_MPIEXEC="${MPIEXEC_EXECUTABLE}")
+endif()

@@ -1,0 +1,290 @@
+// Checkpoints, `--restart` and distributed Gauss points, end to end with the built
+// fem_driver (docs/fem_driver.md §14-15):
+//  - a run of 2N steps and a run stopped after N steps (its checkpoint) then restarted for
+//    the other N give bit-identical results.h5 datasets, VTU files and summary fields (wall
+//    times aside), for micropolar_elastic and for the live DEM model on a tiny mesh whose
+//    RVEs break bonds during the second half (so the restored history decides the answer);
+//  - a restart with a changed config is refused with one line; a crashed run's leftovers
+//    (staging folder, temporary checkpoint) do not stop the restart;
+//  - `mpirun -n 2` gives the one-rank results, and a checkpoint written by two ranks
+//    restarts on one.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "core/config.hpp"
+#include "core/error.hpp"
+#include "core/hdf5_file.hpp"
+#include "rve_generator/generator.hpp"
+#include "rve_generator/rve_file.hpp"
+
+namespace polargrain::fem {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+const fs::path binary = fs::path(POLARGRAIN_BINARY_DIR) / "bin/fem_driver";
+
+struct Cli {
+  int status;
+  std::string out, err;
+};
+
+std::string slurp(const fs::path& path) {
+  std::stringstream text;
+  text << std::ifstream(path, std::ios::binary).rdbuf();
+  return text.str();
+}
+
+/// Runs `prefix fem_driver arguments` in `dir`.
+Cli run(const fs::path& dir, const std::string& arguments, const std::string& prefix = "") {
+  const std::string command = "cd '" + dir.string() + "' && " + prefix + binary.string() + " " + arguments +
+                              " --log-level warn > stdout.txt 2> stderr.txt";
+  const int status = std::system(command.c_str());
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, slurp(dir / "stdout.txt"), slurp(dir / "stderr.txt")};
+}
+
+fs::path fresh(const std::string& name) {
+  const fs::path dir = fs::temp_directory_path() / ("polargrain_restart_" + std::to_string(::getpid())) / name;
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  return dir;
+}
+
+void write_config(const fs::path& dir, const json& config) { std::ofstream(dir / "c.json") << config.dump(2); }
+
+json elastic_config() {
+  return json::parse(R"({
+    "material": {"model": "micropolar_elastic", "E": 5.57e9, "nu": 0.235, "N": 0.362, "l": 0.0359},
+    "mesh": {"generator": "rectangle", "width": 1, "height": 0.5, "nx": 4, "ny": 2},
+    "boundary_conditions": {"left": {"u1": 0, "u2": 0, "theta3": 0}},
+    "loading": {"traction": {"right": [1e6, 2e5]}, "steps": 4},
+    "output": {"dir": "out", "checkpoint_every": 1}
+  })");
+}
+
+/// A 5 x 5 array of weakly bonded discs (configs/rve/cubic_5x5.json with strengths 2e5):
+/// its bonds break under the load below, so the second half of the run depends on the
+/// broken-bond flags and the shear history of the first.
+fs::path weak_rve_file() {
+  static const fs::path path = [] {
+    const fs::path file = fresh("rve") / "weak_5x5.h5";
+    const ConfigDocument doc("weak_5x5.json", json::parse(R"({
+      "output": "weak_5x5.h5",
+      "packing": {"type": "square_lattice", "radius": 0.05, "count": [5, 5]},
+      "material": {"law": "cohesive_bond", "interaction_radius_factor": 1.5, "kn": 4e9, "ks": 4e8,
+                   "tensile_strength": 2e5, "shear_cohesion": 2e5, "friction": 0.5}})"));
+    rve::write_rve_file(file, rve::generate_rves(doc).rves);
+    return file;
+  }();
+  return path;
+}
+
+json dem_config() {
+  json c = json::parse(R"({
+    "material": {"model": "dem", "quasi_static": {"tolerance": 1e-9, "max_iterations": 80}},
+    "mesh": {"generator": "rectangle", "width": 1, "height": 0.5, "nx": 2, "ny": 1},
+    "boundary_conditions": {"left": {"u1": 0, "u2": 0, "theta3": 0}, "right": {"u1": 6e-4}},
+    "loading": {"steps": 4},
+    "solver": {"tolerance": 1e-8, "max_iterations": 200, "threads": 1},
+    "output": {"dir": "out", "checkpoint_every": 2}
+  })");
+  c["material"]["file"] = weak_rve_file().string();
+  return c;
+}
+
+/// Every dataset under `group` of a and b, recursively, compared with `tolerance`
+/// (relative to the dataset's largest magnitude; 0 = bit for bit).
+void expect_same_datasets(const Hdf5File& a, const Hdf5File& b, const std::string& group, double tolerance) {
+  const auto members = a.members(group);
+  ASSERT_EQ(members, b.members(group)) << group;
+  for (const std::string& m : members) {
+    const std::string path = (group == "/" ? "" : group) + "/" + m;
+    bool is_group = true;
+    try {
+      a.members(path);
+    } catch (const Error&) {
+      is_group = false;
+    }
+    if (is_group) {
+      expect_same_datasets(a, b, path, tolerance);
+      continue;
+    }
+    std::vector<std::size_t> da, db;
+    const auto x = a.read_doubles(path, &da), y = b.read_doubles(path, &db);
+    ASSERT_EQ(da, db) << path;
+    double scale = 0.0, worst = 0.0;
+    for (std::size_t i = 0; i < x.size(); ++i) {
+      scale = std::max(scale, std::abs(x[i]));
+      worst = std::max(worst, std::abs(x[i] - y[i]));
+    }
+    if (tolerance == 0.0) {
+      EXPECT_EQ(x, y) << path;
+    } else {
+      EXPECT_LE(worst, tolerance * scale) << path;
+    }
+  }
+}
+
+/// summary.json without what may differ between equal runs (times, restart records).
+json comparable(json summary) {
+  for (const char* key : {"wall_seconds", "model_seconds", "time_split", "restart", "checkpoints", "ranks"})
+    summary.erase(key);
+  summary["material"].erase("distributed");
+  return summary;
+}
+
+/// Results of `a` and `b` (output folders): results.h5 datasets, VTU files, summary.
+void expect_same_outputs(const fs::path& a, const fs::path& b, double tolerance) {
+  ASSERT_TRUE(fs::exists(a / "summary.json")) << a;
+  ASSERT_TRUE(fs::exists(b / "summary.json")) << b;
+  {
+    const Hdf5File ha(a / "results.h5", Hdf5File::Mode::read_only), hb(b / "results.h5", Hdf5File::Mode::read_only);
+    expect_same_datasets(ha, hb, "/", tolerance);
+    for (const std::string& step : ha.members("/steps"))
+      for (const char* attribute : {"load_factor", "iterations", "residual"})
+        EXPECT_EQ(ha.read_number_attribute("/steps/" + step, attribute),
+                  hb.read_number_attribute("/steps/" + step, attribute)) << step << " " << attribute;
+  }
+  if (tolerance == 0.0) {
+    for (const auto& entry : fs::directory_iterator(a)) {
+      if (entry.path().extension() == ".vtu" || entry.path().extension() == ".pvd") {
+        EXPECT_EQ(slurp(entry.path()), slurp(b / entry.path().filename())) << entry.path().filename();
+      }
+    }
+  }
+  const json sa = json::parse(std::ifstream(a / "summary.json")), sb = json::parse(std::ifstream(b / "summary.json"));
+  EXPECT_TRUE(sa["converged"].get<bool>());
+  if (tolerance == 0.0) {
+    EXPECT_EQ(comparable(sa), comparable(sb));
+  } else {
+    EXPECT_EQ(comparable(sa)["iterations"], comparable(sb)["iterations"]);
+  }
+}
+
+/// Run `config` whole in <dir>/full, then stopped after `stop` steps and restarted in
+/// <dir>/split; both must give the same outputs bit for bit. Returns the full summary.
+json full_and_split(const fs::path& dir, const json& config, int stop) {
+  const fs::path full = dir / "full", split = dir / "split";
+  fs::create_directories(full);
+  fs::create_directories(split);
+  write_config(full, config);
+  write_config(split, config);
+  const Cli a = run(full, "c.json");
+  EXPECT_EQ(a.status, 0) << a.err;
+  // A finished run removes its checkpoints.
+  EXPECT_FALSE(fs::exists(full / "out/checkpoints"));
+
+  const Cli first = run(split, "c.json --stop-after-step " + std::to_string(stop));
+  EXPECT_EQ(first.status, 0) << first.err;
+  EXPECT_NE(first.out.find("stopped after step " + std::to_string(stop)), std::string::npos) << first.out;
+  // Stopped: no outputs committed, the checkpoint of the stop in place.
+  EXPECT_FALSE(fs::exists(split / "out/summary.json"));
+  char name[40];
+  std::snprintf(name, sizeof name, "checkpoint_%06d.h5", stop);
+  EXPECT_TRUE(fs::exists(split / "out/checkpoints" / name));
+
+  const Cli second = run(split, "c.json --restart out");
+  EXPECT_EQ(second.status, 0) << second.err;
+  expect_same_outputs(full / "out", split / "out", 0.0);
+  const json s = json::parse(std::ifstream(split / "out/summary.json"));
+  EXPECT_EQ(s["restart"]["step"], stop);
+  return json::parse(std::ifstream(full / "out/summary.json"));
+}
+
+TEST(Restart, ElasticRunOfTwoHalvesEqualsTheWholeRun) {
+  const fs::path dir = fresh("elastic");
+  full_and_split(dir, elastic_config(), 2);
+  // The checkpoint is plain HDF5 for another reader too (h5py).
+  const fs::path split = dir / "split";
+  ASSERT_EQ(run(split, "c.json --stop-after-step 3").status, 0);
+  const std::string check =
+      "cd '" + split.string() + "' && /usr/bin/python3 -c \"import h5py; f = h5py.File('out/checkpoints/"
+      "checkpoint_000003.h5', 'r'); assert int(f.attrs['step']) == 3 and int(f.attrs['steps']) == 4; "
+      "assert f['solver/d'].shape == (15, 3); assert sorted(f['steps'].keys()) == ['0001', '0002', '0003']; "
+      "assert f['model'].attrs['model'] in (b'micropolar_elastic', 'micropolar_elastic')\"";
+  EXPECT_EQ(std::system(check.c_str()), 0);
+}
+
+TEST(Restart, LiveDemRunOfTwoHalvesEqualsTheWholeRunWhileBondsBreak) {
+  const fs::path dir = fresh("dem");
+  const json summary = full_and_split(dir, dem_config(), 2);
+  // The second half is nonlinear (more than the one or two iterations of the elastic
+  // range): the restart had to restore broken bonds and slip to match.
+  const auto& steps = summary["step_reports"];
+  ASSERT_EQ(steps.size(), 4u);
+  EXPECT_GT(steps[3]["iterations"].get<int>(), 3) << summary.dump();
+}
+
+TEST(Restart, ChangedConfigMissingCheckpointAndCrashLeftovers) {
+  const fs::path dir = fresh("refusals");
+  write_config(dir, elastic_config());
+  const Cli none = run(dir, "c.json --restart out");
+  EXPECT_NE(none.status, 0);
+  EXPECT_NE(none.err.find("no checkpoint"), std::string::npos) << none.err;
+
+  ASSERT_EQ(run(dir, "c.json --stop-after-step 1").status, 0);
+  const Cli changed = run(dir, "c.json --restart out --set loading.steps=5");
+  EXPECT_NE(changed.status, 0);
+  EXPECT_NE(changed.err.find("does not match the checkpoint"), std::string::npos) << changed.err;
+  EXPECT_EQ(std::count(changed.err.begin(), changed.err.end(), '\n'), 1) << changed.err;
+  const Cli material = run(dir, "c.json --restart out --set material.E=5e9");
+  EXPECT_NE(material.status, 0);
+  EXPECT_NE(material.err.find("does not match the checkpoint"), std::string::npos) << material.err;
+
+  // Leftovers of a run killed while writing: its staging folder (a pid that no longer
+  // runs) and a half-written checkpoint. The output keys may change on restart.
+  fs::create_directories(dir / "out/.staging-999999999");
+  std::ofstream(dir / "out/checkpoints/.checkpoint_000002.h5.tmp") << "half a file";
+  std::ofstream(dir / "out/checkpoints/checkpoint_000003.h5.tmp") << "not a checkpoint name";
+  const Cli resumed = run(dir, "c.json --restart out --set output.vtu=false");
+  EXPECT_EQ(resumed.status, 0) << resumed.err;
+  const json s = json::parse(std::ifstream(dir / "out/summary.json"));
+  EXPECT_EQ(s["restart"]["step"], 1);
+  EXPECT_EQ(s["step_reports"].size(), 4u);
+  EXPECT_FALSE(fs::exists(dir / "out/.staging-999999999"));
+
+  // A model without restart support: none in the registry today, so the message is
+  // exercised through a bad --stop-after-step instead.
+  const Cli beyond = run(dir, "c.json --stop-after-step 9");
+  EXPECT_NE(beyond.status, 0);
+  EXPECT_NE(beyond.err.find("loading.steps = 4"), std::string::npos) << beyond.err;
+}
+
+TEST(DistributedGaussPoints, TwoRanksGiveTheOneRankResultsAndTheirCheckpointRestartsOnOne) {
+#ifndef POLARGRAIN_MPIEXEC
+  GTEST_SKIP() << "built without MPI";
+#else
+  const fs::path dir = fresh("mpi");
+  const json config = dem_config();
+  for (const char* sub : {"one", "two", "two_then_one"}) {
+    fs::create_directories(dir / sub);
+    write_config(dir / sub, config);
+  }
+  // Root in CI containers: OpenMPI refuses without these (set for this command only);
+  // OpenMPI leaks at exit, which LeakSanitizer would report in the ASan build.
+  const std::string mpirun = "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 ASAN_OPTIONS=detect_leaks=0 '" +
+                             std::string(POLARGRAIN_MPIEXEC) + "' -n 2 --oversubscribe ";
+  ASSERT_EQ(run(dir / "one", "c.json").status, 0);
+  const Cli two = run(dir / "two", "c.json", mpirun);
+  ASSERT_EQ(two.status, 0) << two.err << two.out;
+  const json s = json::parse(std::ifstream(dir / "two/out/summary.json"));
+  EXPECT_EQ(s["ranks"], 2);
+  EXPECT_EQ(s["material"]["distributed"]["points_on_rank_0"], 4);  // 8 Gauss points, round-robin
+  expect_same_outputs(dir / "one/out", dir / "two/out", 1e-12);
+
+  const Cli stopped = run(dir / "two_then_one", "c.json --stop-after-step 2", mpirun);
+  ASSERT_EQ(stopped.status, 0) << stopped.err << stopped.out;
+  const Cli resumed = run(dir / "two_then_one", "c.json --restart out");
+  ASSERT_EQ(resumed.status, 0) << resumed.err;
+  expect_same_outputs(dir / "one/out", dir / "two_then_one/out", 1e-12);
+#endif
+}
+
+}  // namespace
+}  // namespace polargrain::fem
