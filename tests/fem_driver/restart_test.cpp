@@ -49,8 +49,21 @@ Cli run(const fs::path& dir, const std::string& arguments, const std::string& pr
   return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, slurp(dir / "stdout.txt"), slurp(dir / "stderr.txt")};
 }
 
+/// This process's scratch folder, removed when the tests end.
+const fs::path& scratch() {
+  struct Scratch {
+    fs::path path = fs::temp_directory_path() / ("polargrain_restart_" + std::to_string(::getpid()));
+    ~Scratch() {
+      std::error_code ec;
+      fs::remove_all(path, ec);
+    }
+  };
+  static const Scratch folder;
+  return folder.path;
+}
+
 fs::path fresh(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() / ("polargrain_restart_" + std::to_string(::getpid())) / name;
+  const fs::path dir = scratch() / name;
   fs::remove_all(dir);
   fs::create_directories(dir);
   return dir;
