@@ -20,6 +20,8 @@
 #include "core/config.hpp"
 #include "core/error.hpp"
 #include "core/hdf5_file.hpp"
+#include "fem_driver/dem_rve_model.hpp"
+#include "live_support.hpp"
 #include "rve_generator/generator.hpp"
 #include "rve_generator/rve_file.hpp"
 
@@ -232,6 +234,48 @@ TEST(Restart, LiveDemRunOfTwoHalvesEqualsTheWholeRunWhileBondsBreak) {
   const auto& steps = summary["step_reports"];
   ASSERT_EQ(steps.size(), 4u);
   EXPECT_GT(steps[3]["iterations"].get<int>(), 3) << summary.dump();
+}
+
+// Under the monotonic loading of the CLI runs a bond that broke before the checkpoint
+// breaks again at the same strain, so the CLI test cannot tell whether the broken-bond
+// flags were restored. Unloading can: after the restore, a point unloaded from beyond
+// the strength must answer as the original (bonds still broken), not as a fresh RVE.
+TEST(Restart, DemStateKeepsBrokenBondsThroughUnloading) {
+  const json material = {{"model", "dem"}, {"file", weak_rve_file().string()}};
+  constexpr std::size_t points = 3;
+  auto original = testing::model_from(material, points, 1);
+  auto fresh_model = testing::model_from(material, points, 1);
+  std::vector<GeneralizedStrain> loaded(points), unloaded(points);
+  for (std::size_t i = 0; i < points; ++i) {
+    loaded[i].gamma11() = 1.5e-3 * static_cast<double>(i + 1);
+    loaded[i].gamma12() = 2e-4;
+    unloaded[i].gamma11() = 1e-4;
+  }
+  std::vector<GeneralizedStress> s(points), s_restored(points), s_fresh(points);
+  std::vector<PointStatus> status(points);
+  original->update(loaded, s, status);
+  ASSERT_TRUE(all_converged(status));
+  original->commit();
+  const auto& dem_model = dynamic_cast<const DemRveModel&>(*original);
+  std::size_t broken = 0;
+  for (std::size_t i = 0; i < points; ++i)
+    for (std::uint8_t f : dem_model.committed(i).flags) broken += (f & dem::pair_flag::broken) != 0;
+  ASSERT_GT(broken, 0u) << "the load must break bonds for this test to mean anything";
+  const fs::path file = fresh("state") / "state.h5";
+  {
+    Hdf5File out(file, Hdf5File::Mode::create_truncate);
+    original->write_state(out, "/model");
+  }
+  auto restored = testing::model_from(material, points, 1);
+  restored->read_state(Hdf5File(file, Hdf5File::Mode::read_only), "/model");
+  original->update(unloaded, s, status);
+  restored->update(unloaded, s_restored, status);
+  fresh_model->update(unloaded, s_fresh, status);
+  for (std::size_t i = 0; i < points; ++i) {
+    EXPECT_EQ(s[i].values, s_restored[i].values) << i;
+    // The history matters here: a fresh RVE answers otherwise (intact bonds).
+    EXPECT_GT((s[i].values - s_fresh[i].values).norm(), 1e-3 * s_fresh[i].values.norm()) << i;
+  }
 }
 
 TEST(Restart, ChangedConfigMissingCheckpointAndCrashLeftovers) {
