@@ -88,8 +88,9 @@ int main(int argc, char** argv) {
     const auto summary = polargrain::fem::run_fem(doc, control);
     if (rank != 0) return 0;
     if (summary.contains("stopped_after_step")) {
-      std::printf("stopped after step %d; continue with: fem_driver %s --restart %s\n",
-                  summary["stopped_after_step"].get<int>(), arguments.config_path.c_str(),
+      std::printf("stopped after step %d (checkpoint %s); continue with the same arguments and --restart %s\n",
+                  summary["stopped_after_step"].get<int>(),
+                  summary["checkpoints"].value("last", std::string("?")).c_str(),
                   doc.resolved()["output"]["dir"].get<std::string>().c_str());
       return 0;
     }
