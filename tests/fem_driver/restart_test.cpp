@@ -9,7 +9,12 @@
 //  - `mpirun -n 2` gives the one-rank results, and a checkpoint written by two ranks
 //    restarts on one.
 #include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
 #include <unistd.h>
+
+#include <chrono>
+#include <thread>
 
 #include <cstdlib>
 #include <filesystem>
@@ -311,6 +316,70 @@ TEST(Restart, ChangedConfigMissingCheckpointAndCrashLeftovers) {
   const Cli beyond = run(dir, "c.json --stop-after-step 9");
   EXPECT_NE(beyond.status, 0);
   EXPECT_NE(beyond.err.find("loading.steps = 4"), std::string::npos) << beyond.err;
+}
+
+/// Starts fem_driver CONFIG in `dir` (output discarded) and returns its pid.
+pid_t spawn(const fs::path& dir, const std::string& config) {
+  const pid_t pid = fork();
+  if (pid == 0) {
+    if (chdir(dir.c_str()) != 0) _exit(127);
+    FILE* null_out = freopen("/dev/null", "w", stdout);
+    FILE* null_err = freopen("/dev/null", "w", stderr);
+    (void)null_out;
+    (void)null_err;
+    execl(binary.c_str(), binary.c_str(), config.c_str(), "--log-level", "warn", static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  return pid;
+}
+
+/// Newest complete checkpoint step in `folder`, or 0.
+int newest_checkpoint(const fs::path& folder) {
+  int newest = 0;
+  std::error_code ec;
+  for (const auto& entry : fs::directory_iterator(folder, ec)) {
+    const std::string name = entry.path().filename().string();
+    if (name.rfind("checkpoint_", 0) == 0 && name.ends_with(".h5")) newest = std::max(newest, std::stoi(name.substr(11, 6)));
+  }
+  return newest;
+}
+
+// A real crash: SIGKILL once the third checkpoint is there (the run may be anywhere: in a
+// step, writing its outputs or half-way through the next checkpoint); the restart must
+// find the newest complete checkpoint and finish with the uninterrupted run's outputs.
+TEST(Restart, KillMinus9ThenRestartGivesTheUninterruptedResults) {
+  const fs::path dir = fresh("kill");
+  json config = elastic_config();
+  config["mesh"]["nx"] = 16;
+  config["mesh"]["ny"] = 8;
+  config["loading"]["steps"] = 12;
+  fs::create_directories(dir / "full");
+  fs::create_directories(dir / "killed");
+  write_config(dir / "full", config);
+  write_config(dir / "killed", config);
+  ASSERT_EQ(run(dir / "full", "c.json").status, 0);
+
+  const pid_t pid = spawn(dir / "killed", "c.json");
+  ASSERT_GT(pid, 0);
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
+  while (newest_checkpoint(dir / "killed/out/checkpoints") < 3 && std::chrono::steady_clock::now() < deadline)
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  ::kill(pid, SIGKILL);
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  ASSERT_TRUE(WIFSIGNALED(status)) << "the run ended before the kill; make it longer";
+  const int kept = newest_checkpoint(dir / "killed/out/checkpoints");
+  ASSERT_GE(kept, 3);
+  EXPECT_FALSE(fs::exists(dir / "killed/out/summary.json"));  // nothing committed
+
+  const Cli resumed = run(dir / "killed", "c.json --restart out");
+  ASSERT_EQ(resumed.status, 0) << resumed.err;
+  expect_same_outputs(dir / "full/out", dir / "killed/out", 0.0);
+  const json s = json::parse(std::ifstream(dir / "killed/out/summary.json"));
+  EXPECT_GE(s["restart"]["step"].get<int>(), kept);  // the newest complete one (maybe one more than seen)
+  // The killed run's staging folder went with the restart.
+  for (const auto& entry : fs::directory_iterator(dir / "killed/out"))
+    EXPECT_NE(entry.path().filename().string().rfind(".staging-", 0), 0u) << entry.path();
 }
 
 TEST(DistributedGaussPoints, TwoRanksGiveTheOneRankResultsAndTheirCheckpointRestartsOnOne) {
