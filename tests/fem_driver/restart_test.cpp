@@ -26,6 +26,7 @@
 #include "core/error.hpp"
 #include "core/hdf5_file.hpp"
 #include "fem_driver/dem_rve_model.hpp"
+#include "fem_driver/gauss_point_partition.hpp"
 #include "live_support.hpp"
 #include "rve_generator/generator.hpp"
 #include "rve_generator/rve_file.hpp"
@@ -380,6 +381,30 @@ TEST(Restart, KillMinus9ThenRestartGivesTheUninterruptedResults) {
   // The killed run's staging folder went with the restart.
   for (const auto& entry : fs::directory_iterator(dir / "killed/out"))
     EXPECT_NE(entry.path().filename().string().rfind(".staging-", 0), 0u) << entry.path();
+}
+
+TEST(DistributedGaussPoints, RoundRobinPartitionHoldsEveryPointOnce) {
+  for (std::size_t count : {0u, 1u, 7u, 8u, 6144u})
+    for (int ranks : {1, 2, 3, 5}) {
+      std::vector<int> owner(count, -1);
+      std::size_t total = 0;
+      for (int rank = 0; rank < ranks; ++rank) {
+        const GaussPointPartition p{.rank = rank, .ranks = ranks, .count = count};
+        total += p.local_count();
+        for (std::size_t j = 0; j < p.local_count(); ++j) {
+          ASSERT_LT(p.global(j), count);
+          EXPECT_EQ(owner[p.global(j)], -1) << count << " " << ranks;
+          owner[p.global(j)] = rank;
+          EXPECT_EQ(static_cast<int>(p.global(j) % static_cast<std::size_t>(ranks)), rank);
+        }
+      }
+      EXPECT_EQ(total, count) << ranks;
+    }
+  // One rank: no exchange, the values come back as given.
+  const GaussPointPartition one{.rank = 0, .ranks = 1, .count = 2};
+  const std::vector<double> values = {1, 2, 3, 4};
+  EXPECT_EQ(gather_points(one, values, 2, false), values);
+  EXPECT_THROW(gather_points(one, values, 3, false), Error);
 }
 
 TEST(DistributedGaussPoints, TwoRanksGiveTheOneRankResultsAndTheirCheckpointRestartsOnOne) {
