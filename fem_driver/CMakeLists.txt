@@ -10,6 +10,7 @@ add_library(polargrain_fem_driver
   field_output.cpp
   gmsh_reader.cpp
   json_file.cpp
+  hole_closed_form.cpp
   hole_resolution.cpp
   linear_solver.cpp
   memory_estimate.cpp
@@ -18,12 +19,16 @@ add_library(polargrain_fem_driver
   micropolar_elastic_model.cpp
   model_registry.cpp
   probes.cpp
+  python_script.cpp
   output_staging.cpp
   quad4.cpp
   results_file.cpp
   rve_source.cpp
   static_solver.cpp
   stress_recovery.cpp
+  study.cpp
+  study_config.cpp
+  study_report.cpp
 )
 add_library(polargrain::fem_driver ALIAS polargrain_fem_driver)
 target_include_directories(polargrain_fem_driver PUBLIC ${CMAKE_SOURCE_DIR})

@@ -1,5 +1,6 @@
 // fem_driver CONFIG.json [--set KEY=VALUE]... [--log-level LEVEL] [--help]
 // fem_driver compare CONFIG.json [--set KEY=VALUE]... [--log-level LEVEL]
+// fem_driver study CONFIG.json [--set KEY=VALUE]... [--log-level LEVEL]
 // Micropolar Q4 finite elements (docs/fem_driver.md; the contract of docs/fem_driver.md §5).
 #include <CLI/CLI.hpp>
 #include <cstdio>
@@ -12,6 +13,7 @@
 #include "core/log.hpp"
 #include "fem_driver/compare.hpp"
 #include "fem_driver/fem_run.hpp"
+#include "fem_driver/study.hpp"
 
 namespace {
 
@@ -19,7 +21,7 @@ namespace {
 // folder separator and no extension. Without this check `fem_driver run x.json` would be
 // read as CONFIG = "run" plus an extra argument, a confusing message.
 bool is_unknown_subcommand(const std::string& word) {
-  return word != "compare" && !word.empty() && word[0] != '-' && word.find('/') == std::string::npos &&
+  return word != "compare" && word != "study" && !word.empty() && word[0] != '-' && word.find('/') == std::string::npos &&
          word.find('.') == std::string::npos && !std::filesystem::exists(word);
 }
 
@@ -27,7 +29,7 @@ bool is_unknown_subcommand(const std::string& word) {
 
 int main(int argc, char** argv) {
   if (argc > 1 && is_unknown_subcommand(argv[1])) {
-    std::fprintf(stderr, "fem_driver: error: unknown subcommand '%s' (expected compare, or a CONFIG path)\n", argv[1]);
+    std::fprintf(stderr, "fem_driver: error: unknown subcommand '%s' (expected compare, study, or a CONFIG path)\n", argv[1]);
     return 1;
   }
   CLI::App app{"fem_driver: micropolar (Cosserat) Q4 finite elements; writes summary.json, "
@@ -46,6 +48,11 @@ int main(int argc, char** argv) {
                  "report.md and each mode's outputs in <output.dir>/<label>/");
   polargrain::ConfigArguments compare_arguments;
   polargrain::add_config_arguments(*compare, compare_arguments);
+  CLI::App* study = app.add_subcommand(
+      "study", "the paper's Table 1 and Fig. 6 from one config: generate and identify the RVEs, solve the hole "
+               "problem per RVE in every mode; writes table1.md, kc_vs_rl.csv/.png and report.md into output.dir");
+  polargrain::ConfigArguments study_arguments;
+  polargrain::add_config_arguments(*study, study_arguments);
   app.require_subcommand(0, 1);
 
   return polargrain::guarded_main("fem_driver", app, argc, argv, [&] {
@@ -58,6 +65,14 @@ int main(int argc, char** argv) {
         const auto& kc = report["modes"][label.get<std::string>()]["Kc"];
         if (kc.is_number()) std::printf("%-20s Kc = %.6f\n", label.get<std::string>().c_str(), kc.get<double>());
       }
+      return 0;
+    }
+    if (study->parsed()) {
+      polargrain::log::set_level(study_arguments.log_level);
+      const auto result =
+          polargrain::fem::run_study(polargrain::load_config(study_arguments.config_path, study_arguments.overrides));
+      const std::filesystem::path dir = result.config.output_dir;
+      std::printf("report: %s\nplot:   %s\n", (dir / "report.md").string().c_str(), (dir / "kc_vs_rl.png").string().c_str());
       return 0;
     }
     if (arguments.config_path.empty())
