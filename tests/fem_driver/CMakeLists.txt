@@ -8,3 +8,9 @@ add_dependencies(fem_driver_tests fem_driver)  # cli_test.cpp runs the built exe
 polargrain_add_test(fem_live_tests
   SOURCES model_conformance_test.cpp live_dem_test.cpp
   LIBRARIES polargrain::fem_driver polargrain::rve_generator)
+
+# `fem_driver study` end to end (its own binary: it runs the executable and Python).
+polargrain_add_test(fem_study_tests
+  SOURCES study_test.cpp
+  LIBRARIES polargrain::fem_driver)
+add_dependencies(fem_study_tests fem_driver)
