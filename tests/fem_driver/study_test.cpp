@@ -23,7 +23,9 @@
 #include <spdlog/fmt/fmt.h>
 
 #include "core/error.hpp"
+#include "core/config.hpp"
 #include "fem_driver/hole_closed_form.hpp"
+#include "fem_driver/study_config.hpp"
 #include "hole_closed_form.hpp"
 
 namespace polargrain::fem {
@@ -277,6 +279,32 @@ TEST(Study, ClosedFormOfTheLibraryMatchesTheTestsAndItsLimits) {
   EXPECT_NEAR(hole_kc_closed_form({1e9, nu, 1e-4, 0.01}, 0.05), 3.0, 1e-7);
   EXPECT_THROW(hole_kc_closed_form({1e9, nu, 0.0, 0.01}, 0.05), Error);
   EXPECT_THROW(hole_kc_closed_form({1e9, nu, N, 0.01}, -1.0), Error);
+}
+
+// The full-resolution config is the reduced one on a nested refinement of its mesh (each
+// element cut into 4 x 4: n x 4, growth^(1/4)), so README's "one config away" holds.
+TEST(Study, FullConfigIsTheReducedOneOnFourTimesFinerMeshes) {
+  const StudyConfig small = parse_study_config(load_config(reduced));
+  const StudyConfig full = parse_study_config(load_config(source / "configs/studies/fig6_kc_vs_rl.json"));
+  EXPECT_EQ(full.generator, small.generator);
+  EXPECT_EQ(full.campaign, small.campaign);
+  EXPECT_EQ(full.database, small.database);
+  EXPECT_EQ(full.boundaries, small.boundaries);
+  EXPECT_EQ(full.modes, small.modes);
+  EXPECT_EQ(full.hole_radius, 0.05);
+  nlohmann::json a = small.problem, b = full.problem;
+  EXPECT_EQ(b["mesh"]["n_radial"].get<int>(), 4 * a["mesh"]["n_radial"].get<int>());
+  EXPECT_EQ(b["mesh"]["n_circumferential"].get<int>(), 4 * a["mesh"]["n_circumferential"].get<int>());
+  EXPECT_NEAR(b["mesh"]["radial_growth"].get<double>(), std::pow(a["mesh"]["radial_growth"].get<double>(), 0.25), 1e-4);
+  for (const char* key : {"n_radial", "n_circumferential", "radial_growth"}) {
+    a["mesh"].erase(key);
+    b["mesh"].erase(key);
+  }
+  EXPECT_EQ(a, b);
+  // The same problem as the paper's example configs (configs/fem/hole_compare.json).
+  const nlohmann::json compare = load_config(source / "configs/fem/hole_compare.json").resolved();
+  for (const char* key : {"boundary_conditions", "loading", "solver"}) EXPECT_EQ(small.problem[key], compare[key]) << key;
+  EXPECT_EQ(small.problem["mesh"], compare["mesh"]);
 }
 
 // Bad input: one line naming the file and key, exit 1, before anything runs (no output folder).
