@@ -48,8 +48,8 @@ def main():
         pts = [(float(r["r_over_l"]), float(r["Kc_closed_form"])) for r in curves if r["set"] == name]
         nu, N = float(next(r for r in curves if r["set"] == name)["nu"]), float(
             next(r for r in curves if r["set"] == name)["N"])
-        label = (f"closed form, Table 1 (ν {nu:.3f}, N {N:.3f})" if name == "table1"
-                 else f"closed form, {name} fit (ν {nu:.3f}, N {N:.3f})")
+        label = (f"closed form (infinite plate), Table 1 (ν {nu:.3f}, N {N:.3f})" if name == "table1"
+                 else f"closed form (infinite plate), {name} fit (ν {nu:.3f}, N {N:.3f})")
         ax.plot([x for x, _ in pts], [y for _, y in pts], color=COLOURS.get(name, "k"),
                 linestyle="--" if name == "table1" else "-", linewidth=1.2, label=label)
     for boundary in dict.fromkeys(r["boundary"] for r in rows):
@@ -63,7 +63,7 @@ def main():
                     markeredgecolor=COLOURS.get(boundary, "k"), label=f"{text} ({boundary})")
     ax.axhline(3.0, color="k", linestyle=":", linewidth=1.0, label="classical, Kc = 3")
     ax.plot([a.paper_r_over_l], [a.paper_kc], marker="*", markersize=15, color="tab:green", linestyle="none",
-            label=f"paper, Kc ≈ {a.paper_kc:g} at R = 0.05 m")
+            label=f"paper, Kc ≈ {a.paper_kc:g} at R = 0.05 m (r/l with Table 1's l)")
     ax.set_xscale("log")
     xs = [float(r["r_over_l"]) for r in rows] + [a.paper_r_over_l]
     ax.set_xlim(min(xs) / 3.0, max(xs) * 3.0)
