@@ -14,7 +14,7 @@ constexpr std::array<std::string_view, 2> boundary_names = {"relaxed", "affine"}
 constexpr std::array<std::string_view, 3> mode_names = {"dem", "database_full", "database_isotropic"};
 
 std::filesystem::path resolved(const std::filesystem::path& p, const std::filesystem::path& folder) {
-  return p.is_relative() ? folder / p : p;
+  return (p.is_relative() ? folder / p : p).lexically_normal();
 }
 
 std::vector<std::string> distinct_choices(const ConfigNode& root, std::string_view key,

@@ -202,15 +202,18 @@ void write_report_md(const StudyResult& r, const std::filesystem::path& path) {
       << "Outputs: " << link("table1.md") << " (" << link("table1.json") << "), " << link("kc_vs_rl.csv") << ", "
       << link("kc_closed_form.csv") << ", " << link("study.json") << ", and the plot:\n\n![Kc against r/l](kc_vs_rl.png)\n\n";
 
+  const long long live_runs = static_cast<long long>(
+      std::count_if(r.rows.begin(), r.rows.end(), [](const KcRow& row) { return row.mode == "dem"; }));
+  const long long lookup_runs = static_cast<long long>(r.rows.size()) - live_runs;
   out << "## Stages\n\n| stage | what | wall [s] |\n|---|---|---|\n"
       << "| generation | " << r.rves << " RVE(s) from `" << c.generator.string() << "` into `rves.h5` ("
       << (r.rve_file_reused ? "reused: same content keys" : "written") << ") | " << num(t.generation, "{:.2f}") << " |\n"
       << "| identification | " << r.jobs_total << " job(s) of `" << c.campaign.string() << "`: **" << r.jobs_run
       << " computed, " << r.jobs_reused << " reused** from the database | " << num(t.identification, "{:.2f}")
       << " |\n"
-      << "| lookup FEM | " << r.cases.size() << " case(s) × lookup mode(s) | " << num(t.lookup_fem, "{:.2f}") << " |\n"
-      << "| live FEM | " << r.cases.size() << " case(s), an RVE at every Gauss point | " << num(t.live_fem, "{:.2f}")
-      << " |\n"
+      << "| lookup FEM | " << lookup_runs << " run(s): " << r.cases.size() << " case(s) × the database mode(s) | "
+      << num(t.lookup_fem, "{:.2f}") << " |\n"
+      << "| live FEM | " << live_runs << " run(s), an RVE at every Gauss point | " << num(t.live_fem, "{:.2f}") << " |\n"
       << "| outputs | tables, CSV, plot | " << num(t.outputs, "{:.2f}") << " |\n"
       << "| total | | " << num(t.total, "{:.1f}") << " |\n\n";
 
