@@ -83,6 +83,7 @@ StudyConfig parse_study_config(const ConfigDocument& doc) {
     check["output"] = {{"dir", (c.output_dir / "cases").string()}};
     const FemConfig parsed = parse_fem_config(ConfigDocument(doc.file() + " (problem)", check));
     c.hole_radius = parsed.mesh.plate_with_hole.hole_radius;
+    c.half_width = parsed.mesh.plate_with_hole.half_width;
   }
 
   if (const auto plot = root.optional_child("plot")) {

@@ -44,6 +44,7 @@ struct StudyConfig {
   /// as one when the study is parsed); mesh.generator must be plate_with_hole.
   nlohmann::json problem;
   double hole_radius = 0.0;            ///< [m], problem.mesh.hole_radius
+  double half_width = 0.0;             ///< [m], problem.mesh.half_width (the plate is 2 x that wide)
   std::filesystem::path python = "/usr/bin/python3";
   std::filesystem::path plot_script;   ///< required
   std::string file;                    ///< the config file (messages, relative paths)

@@ -221,9 +221,11 @@ void write_report_md(const StudyResult& r, const std::filesystem::path& path) {
   const std::string reference = c.modes.front();
   out << "## Kc against r/l\n\nKc = max σ11 / P at the hole (nodal value at the top of the hole, "
          "docs/fem_driver.md §4), on the problem's plate; the closed form is the infinite plate's for the "
-         "identified isotropic set (fem_driver/hole_closed_form.hpp). On the 1 m plate (half-width 10 r) the finite "
-         "width alone adds about +0.06 to an isotropic Kc (docs/fem_driver.md §7.3), so `iso − closed` is that plus "
-         "the mesh error; `full − iso` is the cubic anisotropy of the lattice (the isotropic fit misses "
+         "identified isotropic set (fem_driver/hole_closed_form.hpp). This plate's half-width is "
+      << num(c.half_width / c.hole_radius, "{:.4g}")
+      << " r; at 10 r (the paper's 1 m plate) the finite width alone adds +0.05 … +0.09 to an isotropic Kc, at "
+         "200 r less than 0.05 % (docs/fem_driver.md §7.3), so `iso − closed` is that plus the mesh error; "
+         "`full − iso` is the cubic anisotropy of the lattice (the isotropic fit misses "
          "its shear asymmetry); `full − dem` is lookup against live (same linear response: round-off and solver "
          "tolerance). σ L2 is the area-weighted relative difference of the in-plane stress against `"
       << reference << "` (compare's norms, each case's report.md).\n";
