@@ -29,6 +29,7 @@ add_library(polargrain_fem_driver
   study.cpp
   study_config.cpp
   study_report.cpp
+  table1_readings.cpp
 )
 add_library(polargrain::fem_driver ALIAS polargrain_fem_driver)
 target_include_directories(polargrain_fem_driver PUBLIC ${CMAKE_SOURCE_DIR})

@@ -189,6 +189,21 @@ StudyResult run_study(const ConfigDocument& doc) {
       }
   }
 
+  if (!c.table1_readings.empty()) {
+    stage = Clock::now();
+    const auto paper = std::find_if(generated.rves.begin(), generated.rves.end(), [](const rve::Rve& r) {
+      return std::abs(r.statistics.mean_radius / paper_fig6_grain_radius - 1.0) < 1e-9;
+    });
+    if (paper != generated.rves.end()) {
+      QuietInnerLog quiet;
+      result.readings = identify_table1_readings(*paper, c.table1_readings);
+    }
+    const double seconds = seconds_since(stage);
+    result.timings.identification += seconds;
+    log::info("study: Table 1 readings: {} identification(s) of the R = {} m RVE ({}) in {:.2f} s",
+              result.readings.size(), paper_fig6_grain_radius, c.table1_readings.string(), seconds);
+  }
+
   // 3. The hole problem per RVE and boundary mode.
   const std::filesystem::path cases = out / "cases";
   std::filesystem::create_directories(cases);

@@ -20,6 +20,7 @@
 #include "core/config.hpp"
 #include "database/records.hpp"
 #include "fem_driver/study_config.hpp"
+#include "fem_driver/table1_readings.hpp"
 
 namespace polargrain::fem {
 
@@ -66,6 +67,7 @@ struct StudyTimings {
 struct StudyResult {
   StudyConfig config;
   std::vector<IdentifiedSet> identified;  ///< RVE-major (generator order), relaxed before affine
+  std::vector<Table1Reading> readings;    ///< of the RVE of the paper's grain radius (table1_readings)
   std::vector<StudyCase> cases;           ///< RVE-major, in the order of config.boundaries
   std::vector<KcRow> rows;                ///< case-major, in the order of config.modes
   long long rves = 0;

@@ -86,6 +86,11 @@ StudyConfig parse_study_config(const ConfigDocument& doc) {
     c.half_width = parsed.mesh.plate_with_hole.half_width;
   }
 
+  if (root.has("table1_readings")) {
+    c.table1_readings = resolved(root.string("table1_readings"), folder);
+    if (!std::filesystem::is_regular_file(c.table1_readings))
+      root.fail("table1_readings", "no such rve_size_study config " + c.table1_readings.string());
+  }
   if (const auto plot = root.optional_child("plot")) {
     c.python = plot->string_or("python", c.python.string());
     c.plot_script = resolved(plot->string("script"), folder);

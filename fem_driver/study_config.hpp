@@ -11,6 +11,7 @@
 //     "boundaries": ["relaxed", "affine"],              // RVE boundary modes of the FEM cases
 //     "modes": ["dem", "database_full", "database_isotropic"],
 //     "problem": {"mesh": {...}, "boundary_conditions": {...}, "loading": {...}, "solver": {...}},
+//     "table1_readings": "../identification/table1.json",
 //     "plot": {"python": "/usr/bin/python3", "script": "../../tools/plot_kc_vs_rl.py"}
 //   }
 //
@@ -45,6 +46,9 @@ struct StudyConfig {
   nlohmann::json problem;
   double hole_radius = 0.0;            ///< [m], problem.mesh.hole_radius
   double half_width = 0.0;             ///< [m], problem.mesh.half_width (the plate is 2 x that wide)
+  /// rve_size_study config whose boundary modes, couple-stress forms and curvature maps are
+  /// the readings of Table 1 shown for the RVE of the paper's grain radius (optional).
+  std::filesystem::path table1_readings;
   std::filesystem::path python = "/usr/bin/python3";
   std::filesystem::path plot_script;   ///< required
   std::string file;                    ///< the config file (messages, relative paths)

@@ -155,6 +155,32 @@ void write_table1_md(const StudyResult& r, const std::filesystem::path& path) {
         << num(s["l_over_R"].get<double>(), "{:.1e}")
         << " (the RVEs are scaled copies: ν and N do not depend on R, l is proportional to R).\n";
   }
+  if (!r.readings.empty()) {
+    const Table1Constants t = paper_table1();
+    out << "\n## Readings of Table 1 (R = 0.05 m)\n\nThe RVE of the paper's grain radius identified under every "
+           "boundary mode, couple-stress form and curvature map of `"
+        << r.config.table1_readings.string()
+        << "` (in memory, not stored in the database; docs/identification.md §4); ratio to Table 1 in brackets.\n\n"
+        << "| reading | μ (μ*) [Pa] | κ [Pa] | γ [N] | ν | N | l/R | isotropic fit residual |\n"
+        << "|---|---|---|---|---|---|---|---|\n"
+        << "| Table 1 | " << num(t.mu_star, "{:.4e}") << " | " << num(t.kappa, "{:.4e}") << " | "
+        << num(t.gamma, "{:.4e}") << " | " << num(t.nu, "{:.4f}") << " | " << num(t.N, "{:.4f}") << " | "
+        << num(t.l / paper_fig6_grain_radius, "{:.4f}") << " | – |\n";
+    for (const Table1Reading& reading : r.readings) {
+      if (!reading.converged) {
+        out << "| " << reading.label() << " | not converged: " << reading.reason << " | | | | | | |\n";
+        continue;
+      }
+      const auto cell = [](double v, double paper, const char* format) {
+        return num(v, format) + " (" + num(v / paper, "{:.3f}") + ")";
+      };
+      out << "| " << reading.label() << " | " << cell(reading.isotropic.mu, t.mu_star, "{:.4e}") << " | "
+          << cell(reading.isotropic.kappa, t.kappa, "{:.4e}") << " | " << cell(reading.isotropic.gamma, t.gamma, "{:.4e}")
+          << " | " << cell(reading.engineering.nu, t.nu, "{:.4f}") << " | " << cell(reading.engineering.N, t.N, "{:.4f}")
+          << " | " << cell(reading.l_over_R, t.l / paper_fig6_grain_radius, "{:.4f}") << " | "
+          << num(reading.fit_residual, "{:.3f}") << " |\n";
+    }
+  }
   close(out, path);
 }
 
@@ -333,6 +359,24 @@ nlohmann::json table1_json(const StudyResult& r) {
   j["identified"] = nlohmann::json::array();
   for (const IdentifiedSet& s : r.identified) j["identified"].push_back(set_json(s));
   j["spread_over_radii"] = scaling_spread(r);
+  j["readings"] = nlohmann::json::array();
+  for (const Table1Reading& reading : r.readings)
+    j["readings"].push_back({{"R", paper_fig6_grain_radius},
+                             {"boundary", reading.boundary},
+                             {"couple_stress_form", reading.couple_stress_form},
+                             {"curvature_map", reading.curvature_map},
+                             {"converged", reading.converged},
+                             {"reason", reading.reason},
+                             {"lambda", reading.isotropic.lambda},
+                             {"mu", reading.isotropic.mu},
+                             {"kappa", reading.isotropic.kappa},
+                             {"gamma", reading.isotropic.gamma},
+                             {"nu", reading.engineering.nu},
+                             {"N", reading.engineering.N},
+                             {"l", reading.engineering.l},
+                             {"G", reading.G},
+                             {"l_over_R", reading.l_over_R},
+                             {"fit_residual", reading.fit_residual}});
   j["D_order"] = "gamma11 gamma22 gamma12 gamma21 kappa31 kappa32";
   return j;
 }

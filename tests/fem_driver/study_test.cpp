@@ -158,6 +158,19 @@ TEST(Study, ReducedStudyEndToEndAndRerunReusesTheDatabase) {
   // The affine N is Table 1's (docs/identification.md §4), the relaxed one is not.
   EXPECT_NEAR(by_boundary["affine"][0]["N"].get<double>(), 0.3628, 5e-4);
   EXPECT_LT(by_boundary["relaxed"][0]["N"].get<double>(), 0.25);
+  // The readings of configs/identification/table1.json at R = 0.05 m: 2 boundaries x 2 forms
+  // on the second-order map + 2 on the rotation-only map; the relaxed rotation-only couple
+  // modulus is Table 1's within 5 % (docs/identification.md §4: -4.7 %), and every reading
+  // has the same first-order block as the database's set of its boundary.
+  ASSERT_EQ(table1["readings"].size(), 6u);
+  for (const auto& reading : table1["readings"]) {
+    ASSERT_TRUE(reading["converged"].get<bool>());
+    const auto& set = by_boundary[reading["boundary"].get<std::string>()][1];  // R = 0.05
+    EXPECT_NEAR(reading["kappa"].get<double>(), set["kappa"].get<double>(), 1e-9 * set["kappa"].get<double>());
+    if (reading["boundary"] == "relaxed" && reading["curvature_map"] == "rotation_only") {
+      EXPECT_NEAR(reading["gamma"].get<double>() / 1.163e7, 1.0, 0.05);
+    }
+  }
 
   // The CSV: contract header, one row per radius, boundary and mode.
   const std::string header = text_of(out / "kc_vs_rl.csv").substr(0, text_of(out / "kc_vs_rl.csv").find('\n'));
