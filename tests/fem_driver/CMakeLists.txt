@@ -17,3 +17,9 @@ add_dependencies(fem_restart_tests fem_driver)
 if(MPI_CXX_FOUND)
   target_compile_definitions(fem_restart_tests PRIVATE POLARGRAIN_MPIEXEC="${MPIEXEC_EXECUTABLE}")
 endif()
+
+# `fem_driver study` end to end (its own binary: it runs the executable and Python).
+polargrain_add_test(fem_study_tests
+  SOURCES study_test.cpp
+  LIBRARIES polargrain::fem_driver)
+add_dependencies(fem_study_tests fem_driver)
