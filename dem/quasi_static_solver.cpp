@@ -6,6 +6,7 @@
 #include <Eigen/SparseLU>
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <string>
 
 #include "core/error.hpp"
@@ -30,26 +31,78 @@ double residual(const RveProblem& rve, const RveEvaluation& e, Eigen::VectorXd& 
 // Assembles K_ff (plus `regularization` x stiffness bound on open candidate pairs and on
 // sliding springs) and solves
 // K_ff delta = -r. DOFs without stiffness are held (delta = 0). False when singular.
+// The bits K_ff is made of without regularization (docs at QuasiStaticWorkspace): per pair
+// the active flag and, when active, n, the arms and dQ/dq; then the pairs and the DOF map.
+void factorization_key(const ContactList& pairs, const RveEvaluation& e, const std::vector<long>& dof_of,
+                       std::vector<double>& key) {
+  key.clear();
+  for (std::size_t c = 0; c < pairs.size(); ++c) {
+    if (!e.trial[c].active) {
+      key.push_back(0.0);
+      continue;
+    }
+    const PairResponse& p = e.pairs[c];
+    key.insert(key.end(), {1.0, p.normal_x, p.normal_y, p.arm_a, p.arm_b});
+    key.insert(key.end(), p.tangent.begin(), p.tangent.end());
+  }
+  for (std::size_t c = 0; c < pairs.size(); ++c) {
+    key.push_back(static_cast<double>(pairs.first[c]));
+    key.push_back(static_cast<double>(pairs.second[c]));
+  }
+  for (long d : dof_of) key.push_back(static_cast<double>(d));
+}
+
+bool same_bits(const std::vector<double>& a, const std::vector<double>& b) {
+  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0;
+}
+
+// Assembles K_ff (plus `regularization` x stiffness bound on open candidate pairs and on
+// sliding springs) and solves
+// K_ff delta = -r. DOFs without stiffness are held (delta = 0). False when singular.
 bool newton_direction(const RveProblem& rve, const ContactList& pairs, const RveEvaluation& e, const std::vector<long>& dof_of,
                       Eigen::Index nf, double regularization, const Eigen::VectorXd& residual_in,
                       Eigen::VectorXd& delta, std::size_t& held, const ContactLaw& law,
                       std::size_t dense_limit, QuasiStaticWorkspace& ws) {
-  bool symmetric = true;
   const bool dense = static_cast<std::size_t>(nf) <= dense_limit;
+  Eigen::VectorXd& r = ws.rhs;
+  r = residual_in;
+  QuasiStaticWorkspace::Factorization& kept = ws.kept;
+  const bool reusable = regularization == 0.0;
+  if (reusable) {
+    factorization_key(pairs, e, dof_of, ws.key);
+    if (kept.valid && kept.dense == dense && same_bits(ws.key, kept.key)) {
+      ++ws.reuses;
+      held = kept.held.size();
+      for (Eigen::Index i : kept.held) r[i] = 0.0;
+      if (dense && kept.symmetric)
+        delta = -ws.ldlt.solve(r);
+      else if (dense)
+        delta = -ws.lu.solve(r);
+      else if (kept.symmetric)
+        delta = -kept.sparse_ldlt.solve(r);
+      else
+        delta = -kept.sparse_lu.solve(r);
+      return delta.allFinite();
+    }
+  }
+  kept.valid = false;  // the factor objects are about to be overwritten
+  ++ws.factorizations;
+  // Symmetric unless a pair's consistent tangent is not (sliding): decided first, so that
+  // the symmetric case assembles only the lower triangle LDL^T reads.
+  bool symmetric = true;
+  for (std::size_t c = 0; c < pairs.size() && symmetric; ++c)
+    if (e.trial[c].active) symmetric = pair_tangent_symmetric(e.pairs[c]);
   Eigen::MatrixXd& kd = ws.dense;
   std::vector<Eigen::Triplet<double>>& triplets = ws.triplets;
   triplets.clear();
   if (dense) kd.setZero(nf, nf);
   Eigen::VectorXd& diagonal = ws.diagonal;
   diagonal.setZero(nf);
-  Eigen::VectorXd& r = ws.rhs;
-  r = residual_in;
   for (std::size_t c = 0; c < pairs.size(); ++c) {
     const auto a = pairs.first[c], b = pairs.second[c];
     PairResponse p;
     if (e.trial[c].active) {
       p = e.pairs[c];
-      symmetric = symmetric && pair_tangent_symmetric(p);
       if (regularization > 0.0 && (e.trial[c].sliding || e.trial[c].rolling_sliding)) {
         // A sliding spring has no tangent stiffness: give it a trace of the elastic one.
         const Eigen::Vector3d k = law.stiffness_bound(e.trial[c], rve.radius[a], rve.radius[b]);
@@ -68,14 +121,22 @@ bool newton_direction(const RveProblem& rve, const ContactList& pairs, const Rve
     } else {
       continue;
     }
-    const Eigen::Matrix<double, 6, 6> k = pair_stiffness(p);
-    const std::size_t base[2] = {3 * std::size_t{a}, 3 * std::size_t{b}};  // NOLINT(shadow)
+    long f[6];
+    bool any = false;
     for (int i = 0; i < 6; ++i) {
-      const long fi = dof_of[base[i / 3] + static_cast<std::size_t>(i % 3)];
+      f[i] = dof_of[3 * std::size_t{i < 3 ? a : b} + static_cast<std::size_t>(i % 3)];
+      any = any || f[i] >= 0;
+    }
+    if (!any) continue;  // both particles driven
+    const Eigen::Matrix<double, 6, 6> k = pair_stiffness(p);
+    for (int i = 0; i < 6; ++i) {
+      const long fi = f[i];
       if (fi < 0) continue;
       for (int j = 0; j < 6; ++j) {
-        const long fj = dof_of[base[j / 3] + static_cast<std::size_t>(j % 3)];
-        if (fj < 0 || k(i, j) == 0.0) continue;
+        const long fj = f[j];
+        // Adding a zero changes no entry: skipped, and so is the upper triangle when only
+        // the lower one is read (symmetric dense LDL^T).
+        if (fj < 0 || k(i, j) == 0.0 || (dense && symmetric && fj > fi)) continue;
         if (dense) kd(fi, fj) += k(i, j); else triplets.emplace_back(fi, fj, k(i, j));
         if (fi == fj) diagonal[fi] += k(i, j);
       }
@@ -84,16 +145,18 @@ bool newton_direction(const RveProblem& rve, const ContactList& pairs, const Rve
   // Hold DOFs without stiffness (rattlers; rotations with no tangential/rolling spring).
   const double max_diagonal = nf > 0 ? diagonal.cwiseAbs().maxCoeff() : 0.0;
   held = 0;
+  kept.held.clear();
   for (Eigen::Index i = 0; i < nf; ++i) {
     if (std::abs(diagonal[i]) <= 1e-14 * max_diagonal) {
       ++held;
+      kept.held.push_back(i);
       r[i] = 0.0;
       if (dense) kd(i, i) = 1.0; else triplets.emplace_back(i, i, 1.0);
     }
   }
   if (dense) {
     if (symmetric) {
-      ws.ldlt.compute(kd);
+      ws.ldlt.compute(kd);  // reads the lower triangle only
       if (ws.ldlt.info() != Eigen::Success) return false;
       delta = -ws.ldlt.solve(r);
     } else {
@@ -104,15 +167,20 @@ bool newton_direction(const RveProblem& rve, const ContactList& pairs, const Rve
     Eigen::SparseMatrix<double> ks(nf, nf);
     ks.setFromTriplets(triplets.begin(), triplets.end());
     if (symmetric) {
-      Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> ldlt(ks);
-      if (ldlt.info() != Eigen::Success) return false;
-      delta = -ldlt.solve(r);
+      kept.sparse_ldlt.compute(ks);
+      if (kept.sparse_ldlt.info() != Eigen::Success) return false;
+      delta = -kept.sparse_ldlt.solve(r);
     } else {
-      Eigen::SparseLU<Eigen::SparseMatrix<double>> lu;
-      lu.compute(ks);
-      if (lu.info() != Eigen::Success) return false;
-      delta = -lu.solve(r);
+      kept.sparse_lu.compute(ks);
+      if (kept.sparse_lu.info() != Eigen::Success) return false;
+      delta = -kept.sparse_lu.solve(r);
     }
+  }
+  if (reusable) {
+    kept.valid = true;
+    kept.dense = dense;
+    kept.symmetric = symmetric;
+    std::swap(kept.key, ws.key);
   }
   // A direction far larger than the residual allows (a near-singular pivot) is no use.
   return delta.allFinite();

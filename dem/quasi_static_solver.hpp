@@ -17,8 +17,15 @@
 // Newton step is retried with the Jacobian regularised by 1e-6 x stiffness on open
 // candidate pairs and sliding springs: the direction changes, the residual never does
 // (docs/dem.md §6).
+// Factorization reuse: the workspace keeps the last unregularised factorization with the
+// pair data it came from (pairs, free-DOF map, active flags, normals, arms, tangents). When
+// the next Newton direction's pair data are the same bits (the elastic regime at the next
+// Gauss point of the FEM, whose RVE has the same intact bonds), K_ff would be the same
+// bits: the kept factorization is used, with the same answer as refactoring.
 #include <Eigen/Dense>
+#include <Eigen/SparseCholesky>
 #include <Eigen/SparseCore>
+#include <Eigen/SparseLU>
 #include <cstddef>
 #include <span>
 #include <vector>
@@ -74,6 +81,25 @@ struct QuasiStaticWorkspace {
   Eigen::LDLT<Eigen::MatrixXd> ldlt;
   Eigen::PartialPivLU<Eigen::MatrixXd> lu;
   std::vector<Eigen::Triplet<double>> triplets;
+  /// The kept factorization (see above): its pair data, kind, held DOFs and the sparse
+  /// factors (the dense ones are ldlt and lu above).
+  struct Factorization {
+    bool valid = false, dense = true, symmetric = true;
+    std::vector<double> key;  ///< per pair: 0 (inactive) or 1, n, arms, tangent; then the pairs and DOF map
+    std::vector<Eigen::Index> held;
+    Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> sparse_ldlt;
+    Eigen::SparseLU<Eigen::SparseMatrix<double>> sparse_lu;
+    Factorization() = default;
+    // Eigen's sparse factors cannot be copied: a copied workspace starts without a kept
+    // factorization (the next direction factors anew).
+    Factorization(const Factorization&) {}
+    Factorization& operator=(const Factorization&) {
+      valid = false;
+      return *this;
+    }
+  } kept;
+  std::vector<double> key;  ///< scratch: the key of the current direction
+  std::size_t factorizations = 0, reuses = 0;  ///< counters (benchmarks)
 };
 
 /// The Newton relaxation of the free particles (the algorithm above) on `ws`.

@@ -33,11 +33,17 @@ std::size_t heap(const std::vector<T>& v) {
   return v.capacity() * sizeof(T);
 }
 
+std::size_t rolling_count(const RveDefinition& d) { return d.rolling_spring ? d.pair_count() : 0; }
+
+double rolling_of(const RveHistory& h, std::size_t pair) { return h.rolling.empty() ? 0.0 : h.rolling[pair]; }
+
 void check_fits(const RveDefinition& d, const RveHistory& h) {
   if (h.free_dofs.size() != 3 * d.free_indices.size() || h.shear.size() != d.pair_count() ||
-      h.rolling.size() != d.pair_count() || h.flags.size() != d.pair_count())
-    throw Error(fmt::format("RVE history: {} free DOFs and {} pairs do not fit the definition ({} and {})",
-                            h.free_dofs.size(), h.shear.size(), 3 * d.free_indices.size(), d.pair_count()));
+      h.rolling.size() != rolling_count(d) || h.flags.size() != d.pair_count())
+    throw Error(fmt::format("RVE history: {} free DOFs, {} pairs and {} rolling springs do not fit the definition "
+                            "({}, {} and {})",
+                            h.free_dofs.size(), h.shear.size(), h.rolling.size(), 3 * d.free_indices.size(),
+                            d.pair_count(), rolling_count(d)));
 }
 
 }  // namespace
@@ -72,6 +78,16 @@ std::shared_ptr<const RveDefinition> make_rve_definition(const RveState& referen
   d->initial_state = reference.contacts.state;
   d->reference_distance.reserve(d->initial_state.size());
   for (const ContactState& s : d->initial_state) d->reference_distance.push_back(s.reference_distance);
+  // k_r bounds of an unbonded and a bonded pair of every radius pair present (a law's
+  // bound depends on the state and the radii only).
+  d->rolling_spring = false;
+  for (std::size_t c = 0; c < d->pair_count() && !d->rolling_spring; ++c) {
+    const double ra = d->radius[d->first[c]], rb = d->radius[d->second[c]];
+    ContactState bonded = d->initial_state[c], free = d->initial_state[c];
+    bonded.bonded = 1;
+    free.bonded = 0;
+    d->rolling_spring = d->law->stiffness_bound(bonded, ra, rb)[2] > 0.0 || d->law->stiffness_bound(free, ra, rb)[2] > 0.0;
+  }
   return d;
 }
 
@@ -79,11 +95,11 @@ RveHistory initial_history(const RveDefinition& d) {
   RveHistory h;
   h.free_dofs.assign(3 * d.free_indices.size(), 0.0);
   h.shear.reserve(d.pair_count());
-  h.rolling.reserve(d.pair_count());
+  h.rolling.reserve(rolling_count(d));
   h.flags.reserve(d.pair_count());
   for (const ContactState& s : d.initial_state) {
     h.shear.push_back(s.shear);
-    h.rolling.push_back(s.rolling);
+    if (d.rolling_spring) h.rolling.push_back(s.rolling);
     h.flags.push_back(pack(s));
   }
   return h;
@@ -103,7 +119,7 @@ RveHistory history_of(const RveDefinition& d, const RveState& rve) {
   }
   for (const ContactState& s : rve.contacts.state) {
     h.shear.push_back(s.shear);
-    h.rolling.push_back(s.rolling);
+    if (d.rolling_spring) h.rolling.push_back(s.rolling);
     h.flags.push_back(pack(s));
   }
   return h;
@@ -129,7 +145,7 @@ RveState to_rve_state(const RveDefinition& d, const RveHistory& h) {
   rve.contacts.second = d.second;
   rve.contacts.state.resize(d.pair_count());
   for (std::size_t c = 0; c < d.pair_count(); ++c)
-    rve.contacts.state[c] = unpack(d.reference_distance[c], h.shear[c], h.rolling[c], h.flags[c]);
+    rve.contacts.state[c] = unpack(d.reference_distance[c], h.shear[c], rolling_of(h, c), h.flags[c]);
   rve.displacement_x.assign(n, 0.0);
   rve.displacement_y.assign(n, 0.0);
   rve.strain = GeneralizedStrain{};
@@ -172,7 +188,7 @@ void RveSolver::load_committed(const RveDefinition& d, const RveHistory& h) {
   base.second = d.second;
   base.state.resize(d.pair_count());
   for (std::size_t c = 0; c < d.pair_count(); ++c)
-    base.state[c] = unpack(d.reference_distance[c], h.shear[c], h.rolling[c], h.flags[c]);
+    base.state[c] = unpack(d.reference_distance[c], h.shear[c], rolling_of(h, c), h.flags[c]);
 }
 
 RveTrial RveSolver::solve(const RveDefinition& d, const RveHistory& committed, const GeneralizedStrain& strain,
@@ -212,11 +228,11 @@ RveTrial RveSolver::solve(const RveDefinition& d, const RveHistory& committed, c
     trial.free_dofs[3 * k + 2] = ws.rotation[p];
   }
   trial.shear.resize(d.pair_count());
-  trial.rolling.resize(d.pair_count());
+  trial.rolling.resize(rolling_count(d));
   trial.flags.resize(d.pair_count());
   for (std::size_t c = 0; c < d.pair_count(); ++c) {
     trial.shear[c] = e.trial[c].shear;
-    trial.rolling[c] = e.trial[c].rolling;
+    if (d.rolling_spring) trial.rolling[c] = e.trial[c].rolling;
     trial.flags[c] = pack(e.trial[c]);
   }
   // The boundary form, summed as homogenize() does (same order: same bits).

@@ -5,7 +5,10 @@
 //    distances and initial states, the contact law, driven/free lists, volume, options.
 //  - RveHistory: the small per-Gauss-point state: the DOFs of the free particles, the
 //    per-pair history (shear and rolling springs, flags) and the committed macro strain
-//    (the driven DOFs follow from it by the boundary map, so they are not stored).
+//    (the driven DOFs follow from it by the boundary map, so they are not stored). The
+//    rolling springs are stored only when the law has a rolling stiffness (some k_r > 0):
+//    with k_r = 0 everywhere theta_r never produces a moment (a spring without stiffness),
+//    so it is not history (5 x 5 cohesive RVE: 1,016 instead of 1,592 bytes per point).
 //
 //   auto definition = make_rve_definition(make_rve_state(particles, V, *law), law);
 //   RveHistory committed = initial_history(*definition), trial;
@@ -40,6 +43,9 @@ struct RveDefinition {
   std::vector<std::uint32_t> first, second;      ///< candidate pairs (a < b), sorted
   std::vector<double> reference_distance;        ///< per pair [m]
   std::vector<ContactState> initial_state;       ///< per pair, at the reference (bonds made)
+  /// The law's stiffness bound has k_r > 0 for some state (bonded or not): RveHistory
+  /// keeps the rolling springs; else RveHistory::rolling is empty (they do no work).
+  bool rolling_spring = true;
 
   std::size_t size() const { return radius.size(); }
   std::size_t pair_count() const { return first.size(); }
@@ -55,7 +61,8 @@ inline constexpr std::uint8_t bonded = 1, broken = 2, sliding = 4, rolling_slidi
 struct RveHistory {
   /// (u_x, u_y, theta) of free particle k at 3k, 3k+1, 3k+2 [m, m, rad].
   std::vector<double> free_dofs;
-  std::vector<double> shear, rolling;  ///< per pair: ContactState::shear [m], rolling [rad]
+  std::vector<double> shear;    ///< per pair: ContactState::shear [m]
+  std::vector<double> rolling;  ///< per pair: ContactState::rolling [rad]; empty without rolling_spring
   std::vector<std::uint8_t> flags;     ///< per pair: pair_flag bits
   GeneralizedStrain strain;            ///< macro strain the history was committed at
 
@@ -94,6 +101,8 @@ class RveSolver {
   /// `committed` is never changed. When not converged, `trial` holds the last iterate.
   RveTrial solve(const RveDefinition& definition, const RveHistory& committed,
                  const GeneralizedStrain& strain, RveHistory& trial);
+  /// The Newton workspace (its factorization counters: `factorizations`, `reuses`).
+  const QuasiStaticWorkspace& workspace() const { return workspace_; }
 
  private:
   void load_committed(const RveDefinition& definition, const RveHistory& committed);

@@ -169,11 +169,60 @@ TEST(RveDefinition, BytesPerGaussPointOfThe5x5CohesiveArray) {
   ASSERT_EQ(definition->pair_count(), 72u);
   ASSERT_EQ(definition->free_indices.size(), 9u);
   RveHistory h = initial_history(*definition);
-  // 27 free DOFs, 72 x (shear, rolling, flags), the strain and the vector headers.
-  const std::size_t expected = sizeof(RveHistory) + 27 * 8 + 72 * (8 + 8 + 1);
+  // 27 free DOFs, 72 x (shear, flags), the strain and the vector headers: k_r = 0, so no
+  // rolling springs (they would do no work).
+  EXPECT_FALSE(definition->rolling_spring);
+  const std::size_t expected = sizeof(RveHistory) + 27 * 8 + 72 * (8 + 1);
   EXPECT_EQ(h.bytes(), expected);
+  EXPECT_LE(h.bytes(), 1024u);  // issue 11: history <= 1 kB for 5 x 5
+  // A bond or a contact with rolling stiffness keeps them: 72 x (shear, rolling, flags).
+  for (const char* key : {"kr", "contact_kr"}) {
+    nlohmann::json spec = testing::cohesive_spec(1.5);
+    spec[key] = 1e5;
+    std::shared_ptr<const ContactLaw> rolling_law = make_contact_law(spec, "test");
+    const auto with_rolling = make_rve_definition(
+        make_rve_state(testing::square_lattice(5, R), testing::lattice_volume(5, R), *rolling_law), rolling_law);
+    EXPECT_TRUE(with_rolling->rolling_spring) << key;
+    EXPECT_EQ(initial_history(*with_rolling).bytes(), sizeof(RveHistory) + 27 * 8 + 72 * (8 + 8 + 1)) << key;
+  }
   std::printf("5x5 cohesive RVE: history %zu bytes per Gauss point (definition %zu bytes, shared)\n", h.bytes(),
               definition->bytes());
+}
+
+// The workspace keeps its last factorization and reuses it when the next direction's pair
+// data are the same bits: a solver that ran other points first answers with the same bits
+// as a fresh one, elastic (reused) or breaking bonds (refactored).
+TEST(RveDefinition, KeptFactorizationGivesTheSameBitsAsAFreshSolver) {
+  for (const double strength : {1e12, 5e4}) {
+    SCOPED_TRACE(strength);
+    nlohmann::json spec = testing::cohesive_spec(1.5);
+    spec["tensile_strength"] = strength;
+    spec["shear_cohesion"] = strength;
+    std::shared_ptr<const ContactLaw> law = make_contact_law(spec, "test");
+    const auto definition =
+        make_rve_definition(make_rve_state(testing::square_lattice(5, R), testing::lattice_volume(5, R), *law), law);
+    const RveHistory committed = initial_history(*definition);
+    std::mt19937 rng(3);
+    RveSolver warm;
+    RveHistory warm_trial, fresh_trial;
+    warm.solve(*definition, committed, random_strain(rng, 1e-5), warm_trial);
+    for (int k = 0; k < 3; ++k) {
+      const GeneralizedStrain e = random_strain(rng, strength > 1e6 ? 1e-5 : 1e-4);
+      RveSolver fresh;
+      const RveTrial a = warm.solve(*definition, committed, e, warm_trial);
+      const RveTrial b = fresh.solve(*definition, committed, e, fresh_trial);
+      ASSERT_TRUE(a.report.converged && b.report.converged) << k;
+      EXPECT_EQ(warm_trial, fresh_trial) << k;  // bit for bit
+      EXPECT_EQ(a.report.iterations, b.report.iterations) << k;
+      for (int c = 0; c < 7; ++c) EXPECT_EQ(a.stress.values[c], b.stress.values[c]) << k << " component " << c;
+    }
+    if (strength > 1e6) {
+      EXPECT_EQ(warm.workspace().reuses, 3u);  // intact bonds: the first point's factor served all
+      EXPECT_EQ(warm.workspace().factorizations, 1u);
+    } else {
+      EXPECT_GE(warm.workspace().factorizations, 3u);  // bonds broke: other K_ff, factored anew
+    }
+  }
 }
 
 TEST(RveDefinition, HistoryOfAnotherRveIsRefused) {
