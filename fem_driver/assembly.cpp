@@ -1,5 +1,7 @@
 #include "fem_driver/assembly.hpp"
 
+#include <omp.h>
+
 #include <algorithm>
 #include <cmath>
 
@@ -7,7 +9,27 @@
 
 namespace polargrain::fem {
 
-Assembler::Assembler(const Mesh& mesh, const DofMap& dofs) : mesh_(mesh), dofs_(dofs) {
+namespace {
+
+/// [begin, end) of part `part` of `parts` when [0, n) is cut at equal shares of `weight`
+/// (a non-decreasing prefix sum of n + 1 entries, e.g. CSC column starts).
+std::pair<int, int> owned_range(std::span<const int> prefix, int part, int parts) {
+  const auto total = static_cast<double>(prefix.back());
+  const auto cut = [&](int k) {
+    if (k == 0) return 0;
+    if (k == parts) return static_cast<int>(prefix.size()) - 1;
+    const auto target = static_cast<int>(total * k / parts);
+    return static_cast<int>(std::lower_bound(prefix.begin(), prefix.end(), target) - prefix.begin());
+  };
+  return {cut(part), cut(part + 1)};
+}
+
+}  // namespace
+
+Assembler::Assembler(const Mesh& mesh, const DofMap& dofs, int threads)
+    : mesh_(mesh), dofs_(dofs), threads_(threads) {
+  if (threads_ < 0) throw Error("assembly: threads must be >= 0");
+  if (threads_ == 0) threads_ = omp_get_max_threads();
   // Node adjacency through elements (each node lists itself), sorted.
   const std::size_t n_nodes = mesh.node_count();
   std::vector<std::vector<int>> neighbours(n_nodes);
@@ -68,7 +90,10 @@ std::vector<double> Assembler::gauss_point_weights() const {
 
 void Assembler::strains(const Eigen::VectorXd& d, std::span<GeneralizedStrain> out) const {
   if (out.size() != gauss_point_count()) throw Error("assembly: strain span has the wrong size");
-  for (std::size_t e = 0; e < mesh_.element_count(); ++e) {
+  const auto count = static_cast<std::ptrdiff_t>(mesh_.element_count());
+#pragma omp parallel for schedule(static) num_threads(threads_)
+  for (std::ptrdiff_t i = 0; i < count; ++i) {
+    const auto e = static_cast<std::size_t>(i);
     const auto dofs = element_dofs(e);
     ElementVector de;
     for (int i = 0; i < dofs_per_element; ++i) de[i] = d[dofs[i]];
@@ -81,13 +106,25 @@ void Assembler::strains(const Eigen::VectorXd& d, std::span<GeneralizedStrain> o
 Eigen::VectorXd Assembler::internal_force(std::span<const GeneralizedStress> stresses) const {
   if (stresses.size() != gauss_point_count()) throw Error("assembly: stress span has the wrong size");
   Eigen::VectorXd f = Eigen::VectorXd::Zero(dofs_.dof_count());
-  for (std::size_t e = 0; e < mesh_.element_count(); ++e) {
-    const auto kin = element_kinematics(coordinates(e));
-    ElementVector fe = ElementVector::Zero();
-    for (int g = 0; g < gauss_points_per_element; ++g)
-      fe.noalias() += kin[g].weight * (kin[g].B.transpose() * stresses[gauss_points_per_element * e + g].values);
-    const auto dofs = element_dofs(e);
-    for (int i = 0; i < dofs_per_element; ++i) f[dofs[i]] += fe[i];
+  // Each thread owns a contiguous range of dofs and adds, element by element in ascending
+  // order, only the entries of its range: every entry sees the serial sequence of
+  // additions, so F_int has the same bits for any thread count (docs/fem_driver.md §6).
+  const int n_dofs = dofs_.dof_count();
+#pragma omp parallel num_threads(threads_)
+  {
+    const int parts = omp_get_num_threads(), part = omp_get_thread_num();
+    const int begin = static_cast<int>(static_cast<long>(n_dofs) * part / parts);
+    const int end = static_cast<int>(static_cast<long>(n_dofs) * (part + 1) / parts);
+    for (std::size_t e = 0; e < mesh_.element_count(); ++e) {
+      const auto dofs = element_dofs(e);
+      if (std::none_of(dofs.begin(), dofs.end(), [&](int d) { return d >= begin && d < end; })) continue;
+      const auto kin = element_kinematics(coordinates(e));
+      ElementVector fe = ElementVector::Zero();
+      for (int g = 0; g < gauss_points_per_element; ++g)
+        fe.noalias() += kin[g].weight * (kin[g].B.transpose() * stresses[gauss_points_per_element * e + g].values);
+      for (int i = 0; i < dofs_per_element; ++i)
+        if (dofs[i] >= begin && dofs[i] < end) f[dofs[i]] += fe[i];
+    }
   }
   return f;
 }
@@ -99,27 +136,38 @@ SparseMatrix Assembler::stiffness(std::span<const Matrix7> tangents) const {
   K.resizeNonZeros(static_cast<Eigen::Index>(inner_.size()));
   std::copy(outer_.begin(), outer_.end(), K.outerIndexPtr());
   std::copy(inner_.begin(), inner_.end(), K.innerIndexPtr());
-  std::fill(K.valuePtr(), K.valuePtr() + inner_.size(), 0.0);
   const int* rows = K.innerIndexPtr();
   double* values = K.valuePtr();
-  for (std::size_t e = 0; e < mesh_.element_count(); ++e) {
-    const auto kin = element_kinematics(coordinates(e));
-    ElementMatrix ke = ElementMatrix::Zero();
-    for (int g = 0; g < gauss_points_per_element; ++g) {
-      const auto& B = kin[g].B;
-      ke.noalias() += kin[g].weight * (B.transpose() * tangents[gauss_points_per_element * e + g] * B);
-    }
-    const auto dofs = element_dofs(e);
-    std::array<int, dofs_per_element> eq{};
-    for (int i = 0; i < dofs_per_element; ++i) eq[i] = dofs_.equation(dofs[i]);
-    for (int j = 0; j < dofs_per_element; ++j) {
-      if (eq[j] < 0) continue;
-      const int* begin = rows + outer_[eq[j]];
-      const int* end = rows + outer_[eq[j] + 1];
-      for (int i = 0; i < dofs_per_element; ++i) {
-        if (eq[i] < 0) continue;
-        const int* at = std::lower_bound(begin, end, eq[i]);
-        values[at - rows] += ke(i, j);
+  // Each thread owns a range of columns (cut at equal shares of the non-zeros) and adds,
+  // element by element in ascending order, only the entries of its columns: every entry
+  // sees the serial sequence of additions, so K has the same bits for any thread count.
+  // An element is computed by every thread whose columns it touches (with the node-ordered
+  // equation numbering, a band of one element layer per cut).
+#pragma omp parallel num_threads(threads_)
+  {
+    const auto [first_column, last_column] = owned_range(outer_, omp_get_thread_num(), omp_get_num_threads());
+    std::fill(values + outer_[first_column], values + outer_[last_column], 0.0);
+    const auto owned = [&](int column) { return column >= first_column && column < last_column; };
+    for (std::size_t e = 0; e < mesh_.element_count(); ++e) {
+      const auto dofs = element_dofs(e);
+      std::array<int, dofs_per_element> eq{};
+      for (int i = 0; i < dofs_per_element; ++i) eq[i] = dofs_.equation(dofs[i]);
+      if (std::none_of(eq.begin(), eq.end(), owned)) continue;
+      const auto kin = element_kinematics(coordinates(e));
+      ElementMatrix ke = ElementMatrix::Zero();
+      for (int g = 0; g < gauss_points_per_element; ++g) {
+        const auto& B = kin[g].B;
+        ke.noalias() += kin[g].weight * (B.transpose() * tangents[gauss_points_per_element * e + g] * B);
+      }
+      for (int j = 0; j < dofs_per_element; ++j) {
+        if (eq[j] < 0 || !owned(eq[j])) continue;
+        const int* begin = rows + outer_[eq[j]];
+        const int* end = rows + outer_[eq[j] + 1];
+        for (int i = 0; i < dofs_per_element; ++i) {
+          if (eq[i] < 0) continue;
+          const int* at = std::lower_bound(begin, end, eq[i]);
+          values[at - rows] += ke(i, j);
+        }
       }
     }
   }

@@ -7,6 +7,11 @@
 // The stiffness over the free dofs is assembled into a sparsity pattern computed once from
 // the node adjacency (memory: one double + one int per non-zero; no triplet list), so
 // assembly is linear in the number of elements.
+//
+// Threads (OpenMP): strains per element; internal force and stiffness by ownership (each
+// thread adds the entries of its own dof / column range, visiting the elements in
+// ascending order), so every entry is summed in the serial order: the results have the
+// same bits for any thread count, and no per-thread copy of K or F is needed.
 #include <Eigen/SparseCore>
 #include <span>
 #include <vector>
@@ -23,7 +28,8 @@ using SparseMatrix = Eigen::SparseMatrix<double, Eigen::ColMajor, int>;
 
 class Assembler {
  public:
-  Assembler(const Mesh& mesh, const DofMap& dofs);
+  /// `threads`: OpenMP threads of the loops; 0 = OpenMP's default (OMP_NUM_THREADS).
+  Assembler(const Mesh& mesh, const DofMap& dofs, int threads = 0);
 
   std::size_t gauss_point_count() const { return mesh_.element_count() * gauss_points_per_element; }
   /// Physical coordinates of every Gauss point.
@@ -43,6 +49,7 @@ class Assembler {
 
   /// Non-zeros of the free-dof stiffness pattern.
   std::size_t nonzero_count() const { return inner_.size(); }
+  int threads() const { return threads_; }
 
  private:
   ElementCoordinates coordinates(std::size_t element) const;
@@ -52,6 +59,7 @@ class Assembler {
   const DofMap& dofs_;
   std::vector<int> outer_;  ///< column starts of the free-dof pattern (CSC)
   std::vector<int> inner_;  ///< sorted row indices per column
+  int threads_;
 };
 
 }  // namespace polargrain::fem

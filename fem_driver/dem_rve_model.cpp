@@ -178,7 +178,8 @@ void DemRveModel::write_state(Hdf5File& file, const std::string& group) const {
   if (source_.contains("rve")) file.write_attribute(group, "rve", source_["rve"].get<std::string>());
   file.write(group + "/free_dofs", flatten(committed_, &dem::RveHistory::free_dofs), {n, f});
   file.write(group + "/shear", flatten(committed_, &dem::RveHistory::shear), {n, m});
-  file.write(group + "/rolling", flatten(committed_, &dem::RveHistory::rolling), {n, m});
+  // Rolling springs only when the law has a rolling stiffness (else n x 0).
+  file.write(group + "/rolling", flatten(committed_, &dem::RveHistory::rolling), {n, definition_->rolling_spring ? m : 0});
   std::vector<std::int64_t> flags;
   flags.reserve(n * m);
   for (const auto& h : committed_) flags.insert(flags.end(), h.flags.begin(), h.flags.end());
@@ -205,7 +206,8 @@ void DemRveModel::read_state(const Hdf5File& file, const std::string& group) {
       throw Error(fmt::format("{}/{}: expected {} x {} values", where, name, n, columns));
     return data;
   };
-  const auto free_dofs = read("free_dofs", f), shear = read("shear", m), rolling = read("rolling", m),
+  const std::size_t m_rolling = definition_->rolling_spring ? m : 0;
+  const auto free_dofs = read("free_dofs", f), shear = read("shear", m), rolling = read("rolling", m_rolling),
              strain = read("strain", 7);
   std::vector<std::size_t> dims;
   const auto flags = file.read_integers(group + "/flags", &dims);
@@ -214,7 +216,8 @@ void DemRveModel::read_state(const Hdf5File& file, const std::string& group) {
     dem::RveHistory& h = committed_[i];
     h.free_dofs.assign(free_dofs.begin() + static_cast<std::ptrdiff_t>(i * f), free_dofs.begin() + static_cast<std::ptrdiff_t>((i + 1) * f));
     h.shear.assign(shear.begin() + static_cast<std::ptrdiff_t>(i * m), shear.begin() + static_cast<std::ptrdiff_t>((i + 1) * m));
-    h.rolling.assign(rolling.begin() + static_cast<std::ptrdiff_t>(i * m), rolling.begin() + static_cast<std::ptrdiff_t>((i + 1) * m));
+    h.rolling.assign(rolling.begin() + static_cast<std::ptrdiff_t>(i * m_rolling),
+                     rolling.begin() + static_cast<std::ptrdiff_t>((i + 1) * m_rolling));
     for (std::size_t c = 0; c < m; ++c) h.flags[c] = static_cast<std::uint8_t>(flags[i * m + c]);
     for (int c = 0; c < 7; ++c) h.strain.values[c] = strain[i * 7 + static_cast<std::size_t>(c)];
   }
