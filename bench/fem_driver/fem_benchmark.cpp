@@ -1,7 +1,11 @@
 // fem_driver benchmarks: stiffness assembly, internal force (the per-iteration cost of the
 // semi-implicit scheme), CHOLMOD factor and solve against the number of dofs (square
 // rectangle meshes clamped on the left, up to 1.0e6 dofs), and the hole problem at a
-// resolution that gives Kc within 1 % of the closed form. See bench/RESULTS.md.
+// resolution that gives Kc within 1 % of the closed form; the whole linear solve
+// (assemble + factor + solve) at up to 1.0e6 dofs. Threads: the assembly loops take
+// OMP_NUM_THREADS (bit-identical results for any count), CHOLMOD's BLAS its own
+// (OPENBLAS_NUM_THREADS with OpenBLAS). bench/fem_driver/blas_compare.sh runs the factor
+// with the reference BLAS and with OpenBLAS. See bench/RESULTS.md.
 #include <benchmark/benchmark.h>
 #include <sys/resource.h>
 
@@ -108,6 +112,24 @@ void BM_CholmodSolve(benchmark::State& state) {
   state.SetComplexityN(s.dofs.dof_count());
 }
 
+/// Assemble + factor + solve, the whole linear problem of the elastic FEM (mesh, dof map
+/// and the per-Gauss-point tangents set up outside the timing).
+void BM_AssembleFactorSolve(benchmark::State& state) {
+  const Setup s(static_cast<int>(state.range(0)));
+  const Eigen::VectorXd rhs = s.dofs.free_part(s.assembler.external_force(s.mesh, s.loads));
+  double tip = 0.0;
+  for (auto _ : state) {
+    LinearSolver solver(LinearSolverKind::cholmod);
+    solver.factor(s.assembler.stiffness(s.tangents));
+    const Eigen::VectorXd x = solver.solve(rhs);
+    tip = x.cwiseAbs().maxCoeff();
+    benchmark::DoNotOptimize(x.data());
+  }
+  state.counters["max_abs_dof"] = tip;  // the same answer with either BLAS
+  state.counters["threads"] = s.assembler.threads();
+  s.counters(state);
+}
+
 /// The whole hole problem (mesh, assembly, factor, solve, stress recovery).
 void hole(benchmark::State& state, const PlateWithHoleOptions& o) {
   double kc = 0.0;
@@ -137,11 +159,12 @@ void BM_HoleLargePlateWithin1Percent(benchmark::State& state) { hole(state, {10.
 void BM_HolePaperPlateConfig(benchmark::State& state) { hole(state, {0.5, 0.05, 48, 32, 1.0954451}); }
 
 // n x n elements: 3 (n+1)^2 dofs; n = 577 gives 1.0e6 dofs.
-#define POLARGRAIN_SIZES ->Arg(32)->Arg(64)->Arg(128)->Arg(256)->Arg(408)->Arg(577)->Unit(benchmark::kMillisecond)->Complexity(benchmark::oN)
+#define POLARGRAIN_SIZES ->Arg(32)->Arg(64)->Arg(128)->Arg(256)->Arg(408)->Arg(577)->Unit(benchmark::kMillisecond)->Complexity(benchmark::oN)->MeasureProcessCPUTime()->UseRealTime()
 BENCHMARK(BM_Assembly) POLARGRAIN_SIZES;
 BENCHMARK(BM_InternalForce) POLARGRAIN_SIZES;
 BENCHMARK(BM_CholmodFactor) POLARGRAIN_SIZES;
 BENCHMARK(BM_CholmodSolve) POLARGRAIN_SIZES;
+BENCHMARK(BM_AssembleFactorSolve)->Arg(128)->Arg(408)->Arg(577)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime();
 BENCHMARK(BM_HoleLargePlateWithin1Percent)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_HolePaperPlateConfig)->Unit(benchmark::kMillisecond);
 
