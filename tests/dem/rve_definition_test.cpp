@@ -219,6 +219,20 @@ TEST(RveDefinition, KeptFactorizationGivesTheSameBitsAsAFreshSolver) {
     if (strength > 1e6) {
       EXPECT_EQ(warm.workspace().reuses, 3u);  // intact bonds: the first point's factor served all
       EXPECT_EQ(warm.workspace().factorizations, 1u);
+      // The same workspace on an RVE with stiffer bonds (the same active set, other
+      // tangents): factored anew, the bits of a fresh solver.
+      nlohmann::json stiffer = spec;
+      stiffer["kn"] = 2.0 * spec["kn"].get<double>();
+      std::shared_ptr<const ContactLaw> stiff_law = make_contact_law(stiffer, "test");
+      const auto stiff = make_rve_definition(
+          make_rve_state(testing::square_lattice(5, R), testing::lattice_volume(5, R), *stiff_law), stiff_law);
+      const GeneralizedStrain e = random_strain(rng, 1e-5);
+      RveSolver fresh;
+      const RveTrial a = warm.solve(*stiff, initial_history(*stiff), e, warm_trial);
+      const RveTrial b = fresh.solve(*stiff, initial_history(*stiff), e, fresh_trial);
+      EXPECT_EQ(warm_trial, fresh_trial);
+      for (int c = 0; c < 7; ++c) EXPECT_EQ(a.stress.values[c], b.stress.values[c]) << "component " << c;
+      EXPECT_EQ(warm.workspace().factorizations, 2u);
     } else {
       EXPECT_GE(warm.workspace().factorizations, 3u);  // bonds broke: other K_ff, factored anew
     }
