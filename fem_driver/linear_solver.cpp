@@ -15,8 +15,14 @@ const char* solver_name(LinearSolverKind kind) {
   return kind == LinearSolverKind::cholmod ? "cholmod" : "umfpack";
 }
 
+/// Eigen's supernodal LLT with CHOLMOD's rcond (min/max of diag(L), squared) of its factor.
+class SupernodalLlt : public Eigen::CholmodSupernodalLLT<SparseMatrix, Eigen::Lower> {
+ public:
+  double rcond() { return m_cholmodFactor != nullptr ? cholmod_rcond(m_cholmodFactor, &cholmod()) : 0.0; }
+};
+
 struct LinearSolver::Impl {
-  Eigen::CholmodSupernodalLLT<SparseMatrix, Eigen::Lower> cholmod;
+  SupernodalLlt cholmod;
   Eigen::UmfPackLU<SparseMatrix> umfpack;
   /// Eigen's UmfPackLU keeps pointers into the factored matrix (umfpack_di_solve reads it
   /// for iterative refinement), so the matrix must outlive the factorization.
@@ -33,6 +39,9 @@ void cholmod_message_to_log(int status, const char* file, int line, const char* 
   if (status < 0) log::error("cholmod: {} ({}:{})", message, file, line);
   else log::info("cholmod: {} ({}:{})", message, file, line);  // our own error explains it
 }
+
+/// Below this CHOLMOD rcond estimate (min/max diag(L), squared) K is singular to round-off.
+constexpr double singular_rcond = 1e-14;
 
 /// Entries whose square overflows make the factorization overflow although K is finite.
 constexpr double overflow_limit = 1e150;
@@ -81,6 +90,14 @@ void LinearSolver::factor(const SparseMatrix& K) {
     if (!same_pattern) impl_->cholmod.analyzePattern(K);
     impl_->cholmod.factorize(K);
     if (impl_->cholmod.info() != Eigen::Success) explain_failed_factorization(K, kind_);
+    // A singular K (rigid motion left) does not always stop the factorization: whether the
+    // pivot of the null direction comes out <= 0 or as round-off > 0 depends on the BLAS's
+    // order of operations (reference BLAS: <= 0; OpenBLAS: ~1e-16 relative). Its rcond
+    // estimate tells: round-off pivots give ~1e-16, a sound stiffness far more (>= 1/cond).
+    if (const double rcond = impl_->cholmod.rcond(); !(rcond > singular_rcond)) {
+      log::info("cholmod: rcond estimate {:.3e} <= {:g}: numerically singular", rcond, singular_rcond);
+      explain_failed_factorization(K, kind_);
+    }
   } else {
     impl_->umfpack_matrix = K;
     if (!same_pattern) impl_->umfpack.analyzePattern(impl_->umfpack_matrix);
