@@ -139,23 +139,53 @@ void DemRveModel::update(std::span<const GeneralizedStrain> strains, std::span<G
                             "Gauss points", strains.size(), stresses.size(), status.size(), tangents.size(), n));
   for (const GeneralizedStrain& e : strains)
     if (!e.values.allFinite()) throw Error("dem model: a trial strain is not finite");
-  const dem::RveDefinition& d = *definition_;
   const bool want_tangents = !tangents.empty();
   const auto count = static_cast<std::ptrdiff_t>(n);
 #pragma omp parallel for schedule(dynamic, 16) num_threads(threads_)
   for (std::ptrdiff_t i = 0; i < count; ++i) {
     const auto k = static_cast<std::size_t>(i);
-    dem::RveSolver& solver = solvers_[static_cast<std::size_t>(omp_get_thread_num())];
-    GeneralizedStrain e = strains[k];
-    e.gamma33() = 0.0;  // plane strain: the 2D RVE has no out-of-plane strain
-    const dem::RveTrial t = solver.solve(d, committed_[k], e, trial_[k]);
-    stresses[k] = t.stress;
-    status[k] = PointStatus{.converged = t.report.converged,
-                            .iterations = t.report.iterations,
-                            .reason = t.report.converged ? "" : not_converged};
-    if (want_tangents) tangents[k] = dem::to_matrix7(dem::condensed_tangent(d, trial_[k]));
+    solve_point(k, strains[k], stresses[k], status[k], want_tangents ? &tangents[k] : nullptr);
   }
   has_trial_ = true;
+  trial_is_subset_ = false;
+  rve_solves_ += n;
+}
+
+void DemRveModel::solve_point(std::size_t k, const GeneralizedStrain& strain, GeneralizedStress& stress,
+                              PointStatus& status, Matrix7* tangent) {
+  const dem::RveDefinition& d = *definition_;
+  dem::RveSolver& solver = solvers_[static_cast<std::size_t>(omp_get_thread_num())];
+  GeneralizedStrain e = strain;
+  e.gamma33() = 0.0;  // plane strain: the 2D RVE has no out-of-plane strain
+  const dem::RveTrial t = solver.solve(d, committed_[k], e, trial_[k]);
+  stress = t.stress;
+  status = PointStatus{.converged = t.report.converged,
+                       .iterations = t.report.iterations,
+                       .reason = t.report.converged ? "" : not_converged};
+  if (tangent) *tangent = dem::to_matrix7(dem::condensed_tangent(d, trial_[k]));
+}
+
+void DemRveModel::update_points(std::span<const std::size_t> points, std::span<const GeneralizedStrain> strains,
+                                std::span<GeneralizedStress> stresses, std::span<PointStatus> status,
+                                std::span<Matrix7> tangents) {
+  const std::size_t n = committed_.size();
+  if (strains.size() != n || stresses.size() != n || status.size() != n || (!tangents.empty() && tangents.size() != n))
+    throw Error(fmt::format("dem model: update_points called with {} strains, {} stresses, {} statuses, {} tangents "
+                            "for {} Gauss points", strains.size(), stresses.size(), status.size(), tangents.size(), n));
+  for (const std::size_t k : points) {
+    if (k >= n) throw Error(fmt::format("dem model: update_points: point {} of {}", k, n));
+    if (!strains[k].values.allFinite()) throw Error("dem model: a trial strain is not finite");
+  }
+  const auto count = static_cast<std::ptrdiff_t>(points.size());
+#pragma omp parallel for schedule(dynamic, 4) num_threads(threads_)
+  for (std::ptrdiff_t i = 0; i < count; ++i) {
+    const std::size_t k = points[static_cast<std::size_t>(i)];
+    solve_point(k, strains[k], stresses[k], status[k], tangents.empty() ? nullptr : &tangents[k]);
+  }
+  trial_points_.assign(points.begin(), points.end());
+  has_trial_ = true;
+  trial_is_subset_ = true;
+  rve_solves_ += points.size();
 }
 
 void DemRveModel::elastic_tangents(std::span<Matrix7> tangents) const {
@@ -164,7 +194,11 @@ void DemRveModel::elastic_tangents(std::span<Matrix7> tangents) const {
 
 void DemRveModel::commit() {
   if (!has_trial_) return;
-  committed_.swap(trial_);  // commit by move: the old committed buffers become the next trial's
+  if (trial_is_subset_) {
+    for (const std::size_t k : trial_points_) std::swap(committed_[k], trial_[k]);
+  } else {
+    committed_.swap(trial_);  // commit by move: the old committed buffers become the next trial's
+  }
   has_trial_ = false;
 }
 

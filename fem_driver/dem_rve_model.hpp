@@ -45,6 +45,13 @@ class DemRveModel final : public ConstitutiveModel {
               std::span<PointStatus> status, std::span<Matrix7> tangents = {}) override;
   void elastic_tangents(std::span<Matrix7> tangents) const override;
   bool symmetric_tangent() const override { return symmetric_; }
+  /// update() of the listed points only (arrays of state_count(), indexed by point; the
+  /// other entries untouched): the hybrid lookup's live points. commit() then commits
+  /// only those points (the others keep their committed history).
+  void update_points(std::span<const std::size_t> points, std::span<const GeneralizedStrain> strains,
+                     std::span<GeneralizedStress> stresses, std::span<PointStatus> status,
+                     std::span<Matrix7> tangents = {});
+  std::size_t live_rve_calls() const override { return rve_solves_; }
   void commit() override;
   void rollback() override;
   void write_state(Hdf5File& file, const std::string& group) const override;
@@ -67,6 +74,11 @@ class DemRveModel final : public ConstitutiveModel {
   std::vector<dem::RveHistory> committed_, trial_;
   std::vector<dem::RveSolver> solvers_;  ///< one per thread
   bool has_trial_ = false;
+  std::vector<std::size_t> trial_points_;  ///< update_points' last points; empty after update()
+  bool trial_is_subset_ = false;
+  std::size_t rve_solves_ = 0;  ///< RVE relaxations run (summary.json's live_rve_calls)
+  void solve_point(std::size_t k, const GeneralizedStrain& strain, GeneralizedStress& stress, PointStatus& status,
+                   Matrix7* tangent);
   nlohmann::json source_ = nlohmann::json::object();
 };
 
