@@ -76,6 +76,14 @@ class ConstitutiveModel {
   virtual void write_state(Hdf5File& file, const std::string& group) const = 0;
   virtual void read_state(const Hdf5File& file, const std::string& group) = 0;
 
+  /// RVE relaxations run so far (live and hybrid models; summary.json's live_rve_calls).
+  virtual std::size_t live_rve_calls() const { return 0; }
+  /// Per Gauss point, the committed strain's distance to the model's data (surrogate and
+  /// hybrid lookups, docs/fem_driver.md §"Surrogate and hybrid"); empty where it does not apply.
+  virtual std::span<const double> distance_to_data() const { return {}; }
+  /// Largest distance_to_data over every committed step so far (0 where it does not apply).
+  virtual double max_distance_to_data() const { return 0.0; }
+
   /// What the model is, for summary.json's "material" (moduli, RVE key, ...).
   virtual nlohmann::json describe() const = 0;
   /// Bytes held per Gauss point (committed + trial state), for reports.

@@ -51,9 +51,9 @@ std::vector<Vector7> values_of(std::span<const Generalized> s) {
 // step's fields for the probes.
 class StepOutputs {
  public:
-  StepOutputs(const FemConfig& config, const Mesh& mesh, const StaticSolver& solver, const nlohmann::json& record,
-              std::filesystem::path dir)
-      : config_(config), mesh_(mesh), solver_(solver), dir_(std::move(dir)) {
+  StepOutputs(const FemConfig& config, const Mesh& mesh, const StaticSolver& solver, const ConstitutiveModel& model,
+              const nlohmann::json& record, std::filesystem::path dir)
+      : config_(config), mesh_(mesh), solver_(solver), model_(model), dir_(std::move(dir)) {
     if (config.output.hdf5)
       results_.emplace(dir_ / "results.h5", mesh, solver.assembler(),
                        record["config_hash"].get<std::string>(), record["version"].get<std::string>());
@@ -68,6 +68,8 @@ class StepOutputs {
     f.gauss_stress = values_of(solver_.stresses());
     f.nodal_strain = recover_nodal_values(mesh_, f.gauss_strain);
     f.nodal_stress = recover_nodal_values(mesh_, f.gauss_stress);
+    const std::span<const double> distance = model_.distance_to_data();
+    f.gauss_distance_to_data.assign(distance.begin(), distance.end());
     if (config_.output.vtu) {
       const std::string name = fmt::format("step_{:04d}.vtu", report.step);
       write_vtu(dir_ / name, mesh_, f);
@@ -91,6 +93,7 @@ class StepOutputs {
   const FemConfig& config_;
   const Mesh& mesh_;
   const StaticSolver& solver_;
+  const ConstitutiveModel& model_;
   std::filesystem::path dir_;
   std::optional<ResultsFile> results_;
   std::vector<std::pair<double, std::string>> pvd_entries_;
@@ -205,7 +208,7 @@ void solve_and_write(const FemConfig& config, const Mesh& mesh, const LoadCase& 
                      std::chrono::steady_clock::time_point start, const std::filesystem::path& dir,
                      RunResult& result) {
   StaticSolver solver(mesh, loads, model, options);
-  StepOutputs outputs(config, mesh, solver, record, dir);
+  StepOutputs outputs(config, mesh, solver, model, record, dir);
   const std::vector<StepReport> reports = solver.run(std::ref(outputs));
   result.last = outputs.take_last();
   result.gauss_weights = solver.assembler().gauss_point_weights();
@@ -221,6 +224,8 @@ void solve_and_write(const FemConfig& config, const Mesh& mesh, const LoadCase& 
   summary["factorizations"] = solver.linear_solver().factorizations();
   summary["model_seconds"] = solver.model_seconds();
   summary["material"] = model.describe();
+  summary["live_rve_calls"] = model.live_rve_calls();
+  summary["max_distance_to_data"] = model.max_distance_to_data();
   summary["Kc"] = nullptr;
   summary["P"] = nullptr;
   if (result.converged()) {

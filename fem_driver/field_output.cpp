@@ -1,5 +1,6 @@
 #include "fem_driver/field_output.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -60,7 +61,26 @@ void write_vtu(const std::filesystem::path& path, const Mesh& mesh, const StepFi
       {"gamma21", k::gamma21}, {"kappa31", k::kappa31}, {"kappa32", k::kappa32}};
   for (const auto& [name, c] : strain_names)
     write_scalar(out, name, n, [&, c = c](std::size_t i) { return f.nodal_strain[i][c]; });
-  out << "      </PointData>\n      <Points>\n"
+  out << "      </PointData>\n";
+  if (!f.gauss_distance_to_data.empty()) {
+    constexpr auto per = static_cast<std::size_t>(gauss_points_per_element);
+    if (f.gauss_distance_to_data.size() != per * m)
+      throw Error(path.string() + ": distance_to_data has the wrong size");
+    out << "      <CellData>\n        <DataArray type=\"Float64\" Name=\"distance_to_data\" NumberOfComponents=\""
+        << per << "\" format=\"ascii\">\n";
+    for (std::size_t e = 0; e < m; ++e) {
+      for (std::size_t g = 0; g < per; ++g)
+        out << f.gauss_distance_to_data[per * e + g] << ' ';
+      out << '\n';
+    }
+    out << "        </DataArray>\n";
+    write_scalar(out, "distance_to_data_max", m, [&](std::size_t e) {
+      const auto first = f.gauss_distance_to_data.begin() + static_cast<std::ptrdiff_t>(per * e);
+      return *std::max_element(first, first + static_cast<std::ptrdiff_t>(per));
+    });
+    out << "      </CellData>\n";
+  }
+  out << "      <Points>\n"
          "        <DataArray type=\"Float64\" NumberOfComponents=\"3\" format=\"ascii\">\n";
   for (const auto& x : mesh.nodes) out << x.x() << ' ' << x.y() << " 0\n";
   out << "        </DataArray>\n      </Points>\n      <Cells>\n"

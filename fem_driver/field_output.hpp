@@ -17,6 +17,9 @@ struct StepFields {
   std::vector<Vector7> gauss_stress;         ///< S at each Gauss point
   std::vector<Vector7> nodal_strain;         ///< recovered (stress_recovery.hpp)
   std::vector<Vector7> nodal_stress;
+  /// Per Gauss point, the strain's distance to the lookup's data (surrogate and hybrid
+  /// lookups; empty otherwise): VTU cell data `distance_to_data` (4 components per cell).
+  std::vector<double> gauss_distance_to_data;
 };
 
 /// von Mises stress of the symmetric part of (sigma_ij) including sigma33 [Pa].
@@ -24,7 +27,8 @@ double von_mises_of_symmetric_part(const Vector7& S);
 
 /// Writes an ASCII VTU (UnstructuredGrid of VTK_QUAD cells) with point data displacement,
 /// rotation, sigma11 sigma22 sigma12 sigma21 sigma33, mu31 mu32, |sigma12 - sigma21|,
-/// von_mises_symmetric and the strains gamma11 ... kappa32.
+/// von_mises_symmetric and the strains gamma11 ... kappa32; cell data distance_to_data (one
+/// component per Gauss point) and its maximum distance_to_data_max when the fields have it.
 void write_vtu(const std::filesystem::path& path, const Mesh& mesh, const StepFields& fields);
 
 /// Writes a ParaView collection of (load factor, file) entries; files relative to the .pvd.
