@@ -9,6 +9,7 @@ add_library(polargrain_fem_driver
   fem_run.cpp
   field_output.cpp
   gmsh_reader.cpp
+  hybrid_model.cpp
   json_file.cpp
   hole_resolution.cpp
   linear_solver.cpp
@@ -19,16 +20,18 @@ add_library(polargrain_fem_driver
   model_registry.cpp
   probes.cpp
   output_staging.cpp
+  path_surrogate.cpp
   quad4.cpp
   results_file.cpp
   rve_source.cpp
   static_solver.cpp
   stress_recovery.cpp
+  surrogate_model.cpp
 )
 add_library(polargrain::fem_driver ALIAS polargrain_fem_driver)
 target_include_directories(polargrain_fem_driver PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(polargrain_fem_driver
-  PUBLIC polargrain::core polargrain::dem polargrain::rve_generator polargrain::database polargrain::rve_sampler Eigen3::Eigen SuiteSparse::CHOLMOD SuiteSparse::UMFPACK
+  PUBLIC polargrain::core polargrain::dem polargrain::rve_generator polargrain::database polargrain::rve_sampler Eigen3::Eigen nanoflann::nanoflann SuiteSparse::CHOLMOD SuiteSparse::UMFPACK
   PRIVATE polargrain_warnings OpenMP::OpenMP_CXX)
 
 add_executable(fem_driver main.cpp)

@@ -11,7 +11,9 @@
 #include "core/isotropic_law.hpp"
 #include "core/micropolar_constants.hpp"
 #include "database/database.hpp"
+#include "fem_driver/hybrid_model.hpp"
 #include "fem_driver/rve_source.hpp"
+#include "fem_driver/surrogate_model.hpp"
 
 namespace polargrain::fem {
 
@@ -54,7 +56,7 @@ DatabaseModel::DatabaseModel(const Matrix7& D, std::size_t gauss_points, nlohman
 namespace {
 
 constexpr std::array<std::string_view, 2> boundary_names = {"relaxed", "affine"};
-constexpr std::array<std::string_view, 2> lookup_names = {"full", "isotropic"};
+constexpr std::array<std::string_view, 4> lookup_names = {"full", "isotropic", "surrogate", "hybrid"};
 
 nlohmann::json matrix_json(const auto& m) {
   nlohmann::json rows = nlohmann::json::array();
@@ -93,6 +95,10 @@ database::ModuliRecord read_moduli(const ConfigNode& m, const std::filesystem::p
 }  // namespace
 
 std::unique_ptr<ConstitutiveModel> DatabaseModel::from_config(const ConfigNode& m, const ModelContext& context) {
+  // The path lookups (docs/fem_driver.md §"Surrogate and hybrid") have their own models.
+  const std::string path_lookup = m.choice_or("lookup", "full", lookup_names);
+  if (path_lookup == "surrogate") return SurrogateModel::from_config(m, context);
+  if (path_lookup == "hybrid") return HybridModel::from_config(m, context);
   const RveSource source = read_rve_source(m, context.config_dir);
   const std::filesystem::path& directory = source.database;
   const std::string& rve = source.key;

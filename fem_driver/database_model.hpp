@@ -12,6 +12,8 @@
 //    sigma33 = 0 (a 2D disc RVE has no out-of-plane stress to report).
 //  - lookup "isotropic": the fitted lambda, mu, kappa, gamma through core's isotropic law
 //    (then sigma33 = lambda (gamma11 + gamma22), as in micropolar_elastic).
+//  - lookup "surrogate" / "hybrid": the stored path samples (fem_driver/surrogate_model.hpp,
+//    fem_driver/hybrid_model.hpp); from_config hands those configs to their models.
 // `database` is relative to the config file's folder; `boundary` is "relaxed" (default) or
 // "affine". A missing database, RVE key or moduli record is a one-line error naming the
 // key and the database. The tangent is reported symmetric (CHOLMOD) only when D is

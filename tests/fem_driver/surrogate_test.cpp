@@ -1,0 +1,328 @@
+// The path surrogate and the hybrid lookup (fem_driver/path_surrogate.hpp,
+// surrogate_model.hpp, hybrid_model.hpp): Shepard weights against a hand-computed
+// two-point case, exactness at a stored sample, reduction to D for linear samples (hand-made
+// and from a real sampler run on the 5 x 5 cohesive RVE, against the full lookup), the
+// distance in summary.json and the VTU, the hybrid's first and second run, and two
+// processes writing back into one database.
+#include <gtest/gtest.h>
+#include <spdlog/fmt/fmt.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <random>
+
+#include "core/error.hpp"
+#include "core/isotropic_law.hpp"
+#include "database/database.hpp"
+#include "database_fixture.hpp"
+#include "fem_driver/fem_run.hpp"
+#include "fem_driver/hybrid_model.hpp"
+#include "fem_driver/path_surrogate.hpp"
+#include "fem_driver/surrogate_model.hpp"
+#include "live_support.hpp"
+#include "rve_sampler/campaign.hpp"
+#include "rve_sampler/campaign_runner.hpp"
+
+namespace polargrain::fem {
+namespace {
+
+namespace fs = std::filesystem;
+namespace k = component;
+
+Vector7 strain(double g11, double g22, double g12, double g21, double k31, double k32) {
+  Vector7 e;
+  e << g11, g22, 0.0, g12, g21, k31, k32;
+  return e;
+}
+
+TEST(PathSurrogate, ShepardWeightsOfTwoPointsByHand) {
+  // d = (1, 2), p = 2: w ~ (1, 1/4) -> (0.8, 0.2); p = 1: (2/3, 1/3).
+  std::array<double, 2> d = {1.0, 2.0}, w{};
+  shepard_weights(d, 2.0, w);
+  EXPECT_DOUBLE_EQ(w[0], 0.8);
+  EXPECT_DOUBLE_EQ(w[1], 0.2);
+  shepard_weights(d, 1.0, w);
+  EXPECT_DOUBLE_EQ(w[0], 2.0 / 3.0);
+  EXPECT_DOUBLE_EQ(w[1], 1.0 / 3.0);
+  d = {0.0, 2.0};
+  shepard_weights(d, 2.0, w);
+  EXPECT_EQ(w[0], 1.0);
+  EXPECT_EQ(w[1], 0.0);
+}
+
+TEST(PathSurrogate, TwoSampleInterpolantByHand) {
+  // Samples at gamma11 = 0 and gamma11 = 1e-3 with their own (different) tangents; a query at
+  // gamma11 = 0.25e-3, kappa31 = 0.01 / m with L = 0.1 m: scaled distances
+  // d1 = |(0.25e-3, L 0.01)| and d2 = |(-0.75e-3, L 0.01)|.
+  const double L = 0.1;
+  SurrogateSample a, b;
+  a.E = strain(0, 0, 0, 0, 0, 0);
+  a.S = strain(0, 0, 0, 0, 0, 0);
+  a.D = Matrix7::Identity() * 2e9;
+  b.E = strain(1e-3, 0, 0, 0, 0, 0);
+  b.S = strain(3e6, 1e6, 0, 0, 0, 0);
+  b.D = Matrix7::Identity() * 1e9;
+  const PathSurrogate s({a, b}, SurrogateOptions{.neighbours = 2, .power = 2.0, .length_scale = L});
+  const Vector7 E = strain(0.25e-3, 0, 0, 0, 0.01, 0);
+  const double d1 = std::hypot(0.25e-3, L * 0.01), d2 = std::hypot(0.75e-3, L * 0.01);
+  const double w1 = (1 / (d1 * d1)) / (1 / (d1 * d1) + 1 / (d2 * d2)), w2 = 1 - w1;
+  const Vector7 expected = w1 * (a.S + a.D * (E - a.E)) + w2 * (b.S + b.D * (E - b.E));
+  const SurrogateAnswer answer = s.query(E);
+  EXPECT_NEAR(answer.distance, d1, 1e-18);
+  EXPECT_EQ(answer.used, 2u);
+  for (int c = 0; c < 7; ++c) EXPECT_NEAR(answer.S[c], expected[c], 1e-9 * expected.norm()) << c;
+  EXPECT_NEAR((answer.tangent - (w1 * a.D + w2 * b.D)).norm(), 0.0, 1e-6);
+  // Hand values: w1 = (d2^2)/(d1^2 + d2^2).
+  EXPECT_NEAR(w1, d2 * d2 / (d1 * d1 + d2 * d2), 1e-15);
+}
+
+std::vector<SurrogateSample> random_samples(const Matrix7* linear, unsigned seed, std::size_t n, double R) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  std::vector<SurrogateSample> out(n);
+  for (auto& s : out) {
+    s.E = strain(u(rng), u(rng), u(rng), u(rng), u(rng) / R, u(rng) / R) * 1e-3;
+    if (linear) {
+      s.S = *linear * s.E;
+      s.D = *linear;
+    } else {  // a nonlinear law: every sample its own S and D
+      for (int c = 0; c < 7; ++c) s.S[c] = 1e6 * u(rng);
+      for (int i = 0; i < 7; ++i)
+        for (int j = 0; j < 7; ++j) s.D(i, j) = 1e9 * u(rng);
+    }
+  }
+  return out;
+}
+
+TEST(PathSurrogate, ExactAtAStoredSample) {
+  const double R = 0.05;
+  const auto samples = random_samples(nullptr, 1, 200, R);
+  const PathSurrogate s(samples, SurrogateOptions{.neighbours = 8, .power = 2.0, .length_scale = R});
+  for (std::size_t i = 0; i < samples.size(); i += 17) {
+    const SurrogateAnswer a = s.query(samples[i].E);
+    EXPECT_EQ(a.distance, 0.0);
+    EXPECT_EQ(a.S, samples[i].S) << i;
+    EXPECT_EQ(a.tangent, samples[i].D) << i;
+  }
+}
+
+TEST(PathSurrogate, LinearSamplesGiveTheLinearLawEverywhere) {
+  const double R = 0.05;
+  const Matrix7 D = isotropic_elastic_matrix(EringenConstants{2e9, 1.9e9, 0.7e9, 1.2e7});
+  const PathSurrogate s(random_samples(&D, 2, 300, R), SurrogateOptions{.neighbours = 8, .power = 2.0, .length_scale = R});
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> u(-3.0, 3.0);  // also outside the sampled box
+  for (int q = 0; q < 50; ++q) {
+    const Vector7 E = strain(u(rng), u(rng), u(rng), u(rng), u(rng) / R, u(rng) / R) * 1e-3;
+    const SurrogateAnswer a = s.query(E);
+    EXPECT_LT((a.S - D * E).norm(), 1e-12 * (D * E).norm()) << q;
+    EXPECT_LT((a.tangent - D).norm(), 1e-12 * D.norm());
+    EXPECT_GT(a.distance, 0.0);
+  }
+}
+
+TEST(PathSurrogate, BadOptionsAreRefused) {
+  const double R = 0.05;
+  const auto samples = random_samples(nullptr, 4, 5, R);
+  EXPECT_THROW(PathSurrogate(samples, SurrogateOptions{.neighbours = 0, .power = 2, .length_scale = R}), Error);
+  EXPECT_THROW(PathSurrogate(samples, SurrogateOptions{.neighbours = 8, .power = 2, .length_scale = 0}), Error);
+  EXPECT_THROW(PathSurrogate({}, SurrogateOptions{.neighbours = 8, .power = 2, .length_scale = R}), Error);
+}
+
+// ---- with a database -------------------------------------------------------------------
+
+const fs::path source_dir = POLARGRAIN_SOURCE_DIR;
+const fs::path binary_dir = POLARGRAIN_BINARY_DIR;
+
+/// A database filled by the sampler (library) on the 5 x 5 cohesive RVE: the relaxed
+/// moduli and 12 radial paths of amplitude 1e-5 (linear range), 2 increments each.
+fs::path linear_sampler_database() {
+  static const fs::path dir = [] {
+    const fs::path d = testing::scratch_directory("polargrain_surrogate_db") / "db";
+    fs::remove_all(d.parent_path());
+    fs::create_directories(d.parent_path());
+    const nlohmann::json campaign = {
+        {"name", "linear_5x5"},
+        {"database", d.string()},
+        {"rves", {{{"generator", (source_dir / "configs/rve/cubic_5x5.json").string()}}}},
+        {"jobs",
+         {{{"type", "perturbation"}, {"boundary", "relaxed"}, {"delta", 1e-6}},
+          {{"type", "paths"}, {"boundary", "relaxed"}, {"n_directions", 12}, {"amplitude", 1e-5}, {"increments", 2}}}},
+        {"threads", 1}};
+    const fs::path file = d.parent_path() / "campaign.json";
+    std::ofstream(file) << campaign.dump(2);
+    const auto summary = sampler::run_campaign(sampler::load_campaign(load_config(file)),
+                                               sampler::RunOptions{.threads = 1, .progress = false});
+    if (summary.paths.failed != 0 || summary.perturbation.failed != 0) throw Error("the test campaign failed");
+    return d;
+  }();
+  return dir;
+}
+
+nlohmann::json lookup(const std::string& kind, nlohmann::json extra = nlohmann::json::object()) {
+  nlohmann::json m = {{"model", "database"},
+                      {"database", linear_sampler_database().string()},
+                      {"rve", {{"generator", (source_dir / "configs/rve/cubic_5x5.json").string()}}},
+                      {"lookup", kind}};
+  m.update(extra);
+  return m;
+}
+
+// The plate with a hole at a small load; the 5 x 5 RVE's cell is 0.5 m, so the plate is
+// 10 m (the hole 2 R_cell) -- only the lookups' agreement matters here.
+std::string hole_config(const nlohmann::json& material, const fs::path& out, double P, bool vtu = false) {
+  const nlohmann::json c = {
+      {"material", material},
+      {"mesh", {{"generator", "plate_with_hole"}, {"half_width", 10.0}, {"hole_radius", 1.0}, {"n_radial", 6},
+                {"n_circumferential", 4}, {"allow_coarse_hole", true}}},
+      {"boundary_conditions", {{"left", {{"u1", 0}, {"theta3", 0}}}, {"bottom", {{"u2", 0}, {"theta3", 0}}}}},
+      {"loading", {{"traction", {{"right", {P, 0}}}}}},
+      {"output", {{"dir", out.string()}, {"vtu", vtu}, {"hdf5", false}}}};
+  return c.dump();
+}
+
+RunResult run(const nlohmann::json& material, const fs::path& out, double P, bool vtu = false) {
+  return run_problem(parse_config(hole_config(material, out, P, vtu), (out.parent_path() / "hole.json").string()));
+}
+
+TEST(SurrogateLookup, LinearSamplerDataReproduceTheFullLookup) {
+  const fs::path out = testing::scratch_directory("polargrain_surrogate_runs");
+  fs::remove_all(out);
+  // P: gamma ~ P / E ~ 1e-5, the amplitude of the sampled paths.
+  const double P = 5e3;
+  const RunResult full = run(lookup("full"), out / "full", P);
+  const RunResult surrogate = run(lookup("surrogate"), out / "surrogate", P, true);
+  ASSERT_TRUE(full.converged() && surrogate.converged());
+  const double Kc_full = full.summary["Kc"], Kc_surrogate = surrogate.summary["Kc"];
+  EXPECT_NEAR(Kc_surrogate, Kc_full, 1e-4 * Kc_full);
+  double worst = 0.0, scale = 0.0;
+  for (std::size_t i = 0; i < full.last.gauss_stress.size(); ++i) {
+    worst = std::max(worst, (full.last.gauss_stress[i] - surrogate.last.gauss_stress[i]).norm());
+    scale = std::max(scale, full.last.gauss_stress[i].norm());
+  }
+  EXPECT_LT(worst, 1e-4 * scale);
+  // The distance is reported: positive (the FEM strains are not the sampled ones), the
+  // maximum in summary.json equals the VTU's largest cell value, 0 for the full lookup.
+  const double max_distance = surrogate.summary["max_distance_to_data"];
+  EXPECT_GT(max_distance, 0.0);
+  EXPECT_LT(max_distance, 1e-4);
+  EXPECT_EQ(full.summary["max_distance_to_data"], 0.0);
+  EXPECT_EQ(surrogate.summary["live_rve_calls"], 0);
+  EXPECT_EQ(surrogate.last.gauss_distance_to_data.size(), surrogate.last.gauss_stress.size());
+  const double top = *std::max_element(surrogate.last.gauss_distance_to_data.begin(),
+                                       surrogate.last.gauss_distance_to_data.end());
+  EXPECT_DOUBLE_EQ(top, max_distance);
+  // An independent reader of the VTU (Python's XML parser) finds the cell field.
+  const fs::path vtu = out / "surrogate" / "step_0001.vtu";
+  ASSERT_TRUE(fs::exists(vtu));
+  const std::string script = fmt::format(
+      "/usr/bin/python3 -c \"import xml.etree.ElementTree as E; r=E.parse('{}').getroot(); "
+      "a=[x for x in r.iter('DataArray') if x.get('Name')=='distance_to_data'][0]; "
+      "v=[float(t) for t in a.text.split()]; import sys; "
+      "sys.exit(0 if a.get('NumberOfComponents')=='4' and len(v)=={} and abs(max(v)-{:.17g})<=1e-9*{:.17g} else 1)\"",
+      vtu.string(), surrogate.last.gauss_distance_to_data.size(), max_distance, max_distance);
+  EXPECT_EQ(std::system(script.c_str()), 0) << script;
+  fs::remove_all(out);
+}
+
+TEST(SurrogateLookup, ConfigErrorsNameTheKey) {
+  const fs::path out = testing::scratch_directory("polargrain_surrogate_errors");
+  const auto message = [&](const nlohmann::json& material) {
+    try {
+      run(material, out / "x", 1e3);
+    } catch (const Error& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_NE(message(lookup("surrogate", {{"neighbours", 0}})).find("material.neighbours"), std::string::npos);
+  EXPECT_NE(message(lookup("surrogate", {{"length_scale", -1}})).find("material.length_scale"), std::string::npos);
+  EXPECT_NE(message(lookup("hybrid")).find("material.max_distance"), std::string::npos);
+  EXPECT_NE(message(lookup("surrogate", {{"boundary", "affine"}})).find("no affine path samples"), std::string::npos);
+  fs::remove_all(out);
+}
+
+std::size_t fem_hybrid_jobs(const fs::path& db) {
+  const database::Database store(db, database::Database::Mode::read_only);
+  std::size_t n = 0;
+  for (const auto& j : store.list_jobs())
+    if (j.definition.value("origin", std::string()) == "fem_hybrid") ++n;
+  return n;
+}
+
+TEST(HybridLookup, SecondRunMakesFewerLiveCallsAndTheDatabaseStaysValid) {
+  const fs::path out = testing::scratch_directory("polargrain_hybrid_runs");
+  fs::remove_all(out);
+  // A private copy of the sampler's database: the write-back grows it.
+  const fs::path db = out / "db";
+  fs::create_directories(out);
+  fs::copy(linear_sampler_database(), db, fs::copy_options::recursive);
+  nlohmann::json material = lookup("hybrid", {{"max_distance", 2e-6}});
+  material["database"] = db.string();
+  // P ~ 10x the sampled amplitude near the hole: some points leave the data.
+  const double P = 4e4;
+  const RunResult first = run(material, out / "first", P);
+  const RunResult second = run(material, out / "second", P);
+  const RunResult full = run(lookup("full"), out / "full", P);
+  ASSERT_TRUE(first.converged() && second.converged() && full.converged());
+  const std::size_t calls_first = first.summary["live_rve_calls"], calls_second = second.summary["live_rve_calls"];
+  std::printf("hybrid: live_rve_calls first %zu, second %zu; samples written %zu\n", calls_first, calls_second,
+              first.summary["material"]["samples_written"].get<std::size_t>());
+  EXPECT_GT(calls_first, 0u);
+  EXPECT_LT(calls_second, calls_first);
+  EXPECT_EQ(calls_second, 1u);  // the reference relaxation at E = 0 only
+  EXPECT_GT(first.summary["material"]["samples_written"].get<std::size_t>(), 0u);
+  EXPECT_GT(first.summary["max_distance_to_data"].get<double>(), 2e-6);
+  // Every live point answers with the RVE, the others with the (linear) data: the same
+  // linear law, so all three runs agree.
+  const double Kc = full.summary["Kc"];
+  EXPECT_NEAR(first.summary["Kc"].get<double>(), Kc, 1e-4 * Kc);
+  EXPECT_NEAR(second.summary["Kc"].get<double>(), Kc, 1e-4 * Kc);
+  const database::Database store(db, database::Database::Mode::read_only);
+  EXPECT_TRUE(store.verify().ok());
+  EXPECT_GT(fem_hybrid_jobs(db), 0u);
+  fs::remove_all(out);
+}
+
+TEST(HybridLookup, TwoProcessesWritingBackIntoOneDatabase) {
+  const fs::path out = testing::scratch_directory("polargrain_hybrid_concurrent");
+  fs::remove_all(out);
+  const fs::path db = out / "db";
+  fs::create_directories(out);
+  fs::copy(linear_sampler_database(), db, fs::copy_options::recursive);
+  nlohmann::json material = lookup("hybrid", {{"max_distance", 0.0}});  // every point live
+  material["database"] = db.string();
+  // Two different loads (different rows, so different job keys), three steps each: six
+  // write-backs racing for the writer lock.
+  std::string command;
+  for (int i = 0; i < 2; ++i) {
+    nlohmann::json c = nlohmann::json::parse(hole_config(material, out / fmt::format("run{}", i), 1e4 * (i + 1)));
+    c["loading"]["steps"] = 3;
+    const fs::path file = out / fmt::format("run{}.json", i);
+    std::ofstream(file) << c.dump(2);
+    command += fmt::format("{} {} --log-level warn > {} 2>&1 & ", (binary_dir / "bin/fem_driver").string(), file.string(),
+                           (out / fmt::format("run{}.log", i)).string());
+  }
+  command = "sh -c '" + command + "wait'";
+  ASSERT_EQ(std::system(command.c_str()), 0);
+  for (int i = 0; i < 2; ++i) {
+    std::ifstream in(out / fmt::format("run{}", i) / "summary.json");
+    ASSERT_TRUE(in) << "run " << i << " wrote no summary";
+    const auto summary = nlohmann::json::parse(in);
+    EXPECT_TRUE(summary["converged"].get<bool>());
+    EXPECT_GT(summary["live_rve_calls"].get<std::size_t>(), 0u);
+  }
+  const database::Database store(db, database::Database::Mode::read_only);
+  const auto report = store.verify();
+  for (const auto& p : report.problems) ADD_FAILURE() << p;
+  EXPECT_EQ(fem_hybrid_jobs(db), 6u);
+  // Every write-back reads back whole (and is in the surrogate's sample set).
+  const Matrix7 none = Matrix7::Zero();
+  const auto samples = load_path_samples(store, store.list_rves().front().key, "relaxed", &none);
+  EXPECT_GT(samples.size(), 24u);
+  fs::remove_all(out);
+}
+
+}  // namespace
+}  // namespace polargrain::fem
