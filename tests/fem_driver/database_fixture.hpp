@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <filesystem>
+#include <array>
 #include <string>
 
 #include "core/config.hpp"
@@ -44,6 +45,33 @@ inline std::string store_test_moduli(const std::filesystem::path& dir, const Eig
   job.moduli = m;
   db.store_job(job);
   return rve.key;
+}
+
+/// Stores one done path job of linear samples S_i = D E_i, D_i = D (D 7x7) of the RVE `rve_key`
+/// under `boundary`: E_i = +-amplitude along each scaled axis (kappa components / R).
+inline void store_linear_path_samples(const std::filesystem::path& dir, const std::string& rve_key,
+                                      const Matrix7& D, double amplitude, double R,
+                                      const std::string& boundary = "relaxed") {
+  database::Database db(dir, database::Database::Mode::write);
+  database::JobRecord job;
+  job.key = "test_linear_paths_" + boundary;
+  job.rve_key = rve_key;
+  job.kind = database::job_kind_paths;
+  job.definition = {{"type", "paths"}, {"boundary", boundary}, {"origin", "test"}};
+  database::PathData path;
+  constexpr std::array<int, 6> axes = {0, 1, 3, 4, 5, 6};
+  path.E.resize(12, 7);
+  path.S.resize(12, 7);
+  for (int a = 0; a < 6; ++a)
+    for (int sign = 0; sign < 2; ++sign) {
+      Vector7 E = Vector7::Zero();
+      E[axes[a]] = (sign == 0 ? amplitude : -amplitude) / (axes[a] >= 5 ? R : 1.0);
+      path.E.row(2 * a + sign) = E.transpose();
+      path.S.row(2 * a + sign) = (D * E).transpose();
+      path.tangent.push_back(D);
+    }
+  job.path = path;
+  db.store_job(job);
 }
 
 }  // namespace polargrain::fem::testing

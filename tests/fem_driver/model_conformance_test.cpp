@@ -11,7 +11,9 @@
 #include "core/hdf5_file.hpp"
 #include "core/isotropic_law.hpp"
 #include "database_fixture.hpp"
+#include "dem/elastic_tangent.hpp"
 #include "fem_driver/database_model.hpp"
+#include "fem_driver/dem_rve_model.hpp"
 #include "live_support.hpp"
 
 namespace polargrain::fem {
@@ -32,15 +34,38 @@ nlohmann::json lookup_material(const std::string& lookup) {
     InPlaneMatrix D = in_plane_block(isotropic_elastic_matrix(e));
     D(0, 2) += 0.1e9;  // anisotropic and non-symmetric: the full lookup must not assume either
     D(3, 1) -= 0.2e9;
-    return std::pair{dir / "db", testing::store_test_moduli(dir / "db", D, e)};
+    const std::string key = testing::store_test_moduli(dir / "db", D, e);
+    // Linear path samples of the same D: the surrogate lookup is then S = D E exactly.
+    testing::store_linear_path_samples(dir / "db", key, embed_in_plane_tangent(D), 1e-4, 0.05);
+    return std::pair{dir / "db", key};
   }();
   return {{"model", "database"}, {"database", store.first.string()}, {"rve", store.second}, {"lookup", lookup}};
+}
+
+/// The hybrid lookup on a database whose moduli and (linear) samples are the 5 x 5 RVE's own
+/// condensed tangent, so lookup and live points answer with the same linear law; samples at
+/// +-1e-5 and max_distance 1.2e-5: some points of the test strains go live, some do not.
+nlohmann::json hybrid_material() {
+  static const std::pair<std::filesystem::path, std::string> store = [] {
+    const auto dir = testing::scratch_directory("polargrain_conformance_hybrid_db");
+    std::filesystem::remove_all(dir);
+    const auto run = rve::generate_rves(load_config(std::filesystem::path(POLARGRAIN_SOURCE_DIR) / "configs/rve/cubic_5x5.json"));
+    const DemRve reference = make_dem_rve(run.rves.front(), RveBoundary::relaxed);
+    const InPlaneMatrix D = dem::condensed_tangent(reference.state, *reference.law);
+    const std::string key = testing::store_test_moduli(dir / "db", D, EringenConstants{2e9, 1.9e9, 0.7e9, 1.2e7});
+    testing::store_linear_path_samples(dir / "db", key, embed_in_plane_tangent(D), 1e-5, 0.05);
+    return std::pair{dir / "db", key};
+  }();
+  return {{"model", "database"}, {"database", store.first.string()}, {"rve", store.second},
+          {"lookup", "hybrid"},  {"max_distance", 1.2e-5},            {"write_back", false}};
 }
 
 std::vector<Case> cases() {
   return {
       {"database_full", [] { return lookup_material("full"); }, 1e-4},
       {"database_isotropic", [] { return lookup_material("isotropic"); }, 1e-4},
+      {"database_surrogate", [] { return lookup_material("surrogate"); }, 1e-4},
+      {"database_hybrid", [] { return hybrid_material(); }, 1e-5},
       {"micropolar_elastic",
        [] { return nlohmann::json{{"model", "micropolar_elastic"}, {"lambda", 2e9}, {"mu", 1.9e9}, {"kappa", 0.7e9}, {"gamma", 1.2e7}}; },
        1e-4},
