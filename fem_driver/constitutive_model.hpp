@@ -79,7 +79,7 @@ class ConstitutiveModel {
   /// RVE relaxations run so far (live and hybrid models; summary.json's live_rve_calls).
   virtual std::size_t live_rve_calls() const { return 0; }
   /// Per Gauss point, the committed strain's distance to the model's data (surrogate and
-  /// hybrid lookups, docs/fem_driver.md §"Surrogate and hybrid"); empty where it does not apply.
+  /// hybrid lookups, docs/fem_driver.md §14); empty where it does not apply.
   virtual std::span<const double> distance_to_data() const { return {}; }
   /// Largest distance_to_data over every committed step so far (0 where it does not apply).
   virtual double max_distance_to_data() const { return 0.0; }

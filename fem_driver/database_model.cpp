@@ -95,7 +95,7 @@ database::ModuliRecord read_moduli(const ConfigNode& m, const std::filesystem::p
 }  // namespace
 
 std::unique_ptr<ConstitutiveModel> DatabaseModel::from_config(const ConfigNode& m, const ModelContext& context) {
-  // The path lookups (docs/fem_driver.md §"Surrogate and hybrid") have their own models.
+  // The path lookups (docs/fem_driver.md §14) have their own models.
   const std::string path_lookup = m.choice_or("lookup", "full", lookup_names);
   if (path_lookup == "surrogate") return SurrogateModel::from_config(m, context);
   if (path_lookup == "hybrid") return HybridModel::from_config(m, context);

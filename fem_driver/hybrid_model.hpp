@@ -1,6 +1,6 @@
 #pragma once
 // Lookup `material.model = "database"`, `lookup = "hybrid"` (docs/fem_driver.md
-// §"Surrogate and hybrid"): the path surrogate (fem_driver/surrogate_model.hpp) where the
+// §14): the path surrogate (fem_driver/surrogate_model.hpp) where the
 // Gauss point's strain is within `max_distance` of the data, a live RVE
 // (fem_driver/dem_rve_model.hpp, the same machinery as `model = "dem"`) where it is not.
 //

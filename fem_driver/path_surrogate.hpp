@@ -1,6 +1,6 @@
 #pragma once
-// The path surrogate of `lookup = "surrogate"` and `"hybrid"` (docs/database.md §"Path
-// surrogate", docs/fem_driver.md §"Surrogate and hybrid"): the stored path samples
+// The path surrogate of `lookup = "surrogate"` and `"hybrid"` (docs/fem_driver.md §14,
+// the math §14.1): the stored path samples
 // (E_i, S_i, D_i) of one RVE and a nanoflann k-d tree over them in the scaled strain space
 //
 //   x(E) = (gamma11, gamma22, gamma12, gamma21, L kappa31, L kappa32)      [-]

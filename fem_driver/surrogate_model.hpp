@@ -1,6 +1,6 @@
 #pragma once
 // Lookup `material.model = "database"`, `lookup = "surrogate"` (docs/fem_driver.md
-// §"Surrogate and hybrid"): S(E) from the RVE's stored path samples through the
+// §14): S(E) from the RVE's stored path samples through the
 // tangent-corrected nearest-neighbour interpolant of fem_driver/path_surrogate.hpp, and the
 // distance of every Gauss point's strain to the data.
 //
