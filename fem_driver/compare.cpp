@@ -23,7 +23,13 @@ namespace polargrain::fem {
 namespace {
 
 // The modes a string names, derived from compare.rve (+ compare.dem for the live mode).
-constexpr std::array<std::string_view, 3> derived_labels = {"dem", "database_full", "database_isotropic"};
+// database_surrogate / database_hybrid take compare.surrogate's keys (neighbours, ...), the
+// hybrid also compare.hybrid's (max_distance, write_back, quasi_static).
+constexpr std::array<std::string_view, 5> derived_labels = {"dem", "database_full", "database_isotropic",
+                                                            "database_surrogate", "database_hybrid"};
+// Default of compare.outside_distance: a Gauss point farther than this from the path data
+// (scaled strain, docs/fem_driver.md §14) counts as outside it.
+constexpr double default_outside_distance = 1e-4;
 
 // compare.rve: {database, rve, boundary, campaign} for the lookups, and `file` (an RVE file)
 // for the live mode when given (else the live mode gets the database keys too).
@@ -47,8 +53,11 @@ nlohmann::json derived_material(const ConfigNode& compare, const ConfigNode& mod
     else copy(material, {"database", "rve", "boundary", "campaign"});
     if (compare.has("dem")) material.update(compare.raw("dem"));  // the live mode's own keys
   } else {
-    material = {{"model", "database"}, {"lookup", label == "database_full" ? "full" : "isotropic"}};
+    material = {{"model", "database"}, {"lookup", label.substr(std::string_view("database_").size())}};
     copy(material, {"database", "rve", "boundary", "campaign"});
+    if ((label == "database_surrogate" || label == "database_hybrid") && compare.has("surrogate"))
+      material.update(compare.raw("surrogate"));  // the path lookups' own keys
+    if (label == "database_hybrid" && compare.has("hybrid")) material.update(compare.raw("hybrid"));
   }
   return material;
 }
@@ -110,6 +119,14 @@ void write_report_md(const std::filesystem::path& path, const nlohmann::json& re
         << number(m["Kc_max_gauss_point"]) << " | " << m["iterations"] << " | "
         << (m["converged"].get<bool>() ? "yes" : "no") << " | " << number(m["wall_seconds"], "{:.3f}") << " |\n";
   }
+  out << "\n| mode | iterations per step | live RVE calls | max distance to data | fraction outside data (> "
+      << number(report["outside_distance"], "{:.3g}") << ") |\n|---|---|---|---|---|\n";
+  for (const auto& label : report["order"]) {
+    const auto& m = report["modes"][label.get<std::string>()];
+    out << "| " << label.get<std::string>() << " | " << m["iterations_per_step"].dump() << " | " << m["live_rve_calls"]
+        << " | " << number(m["max_distance_to_data"], "{:.3e}") << " | " << number(m["fraction_outside_data"], "{:.3f}")
+        << " |\n";
+  }
   out << "\nDifferences against `" << report["reference"].get<std::string>()
       << "` (relative; L2 = area-weighted over the Gauss points, max = max |a - r| / max |r|):\n\n";
   out << "| mode | u L2 | u max | θ L2 | θ max | σ L2 | σ max | μ L2 | μ max | ΔKc |\n";
@@ -144,7 +161,8 @@ std::vector<ModeConfig> comparison_modes(const ConfigDocument& doc, std::string*
       label = mode.as_string();
       if (std::find(derived_labels.begin(), derived_labels.end(), label) == derived_labels.end())
         mode.fail_here("unknown mode '" + label +
-                       "' (a string names a mode derived from compare.rve: dem, database_full, database_isotropic; "
+                       "' (a string names a mode derived from compare.rve: dem, database_full, database_isotropic, "
+                       "database_surrogate, database_hybrid; "
                        "other modes are {\"label\": ..., \"material\": {...}})");
       material = derived_material(compare, mode, label);
     } else {
@@ -164,6 +182,9 @@ std::vector<ModeConfig> comparison_modes(const ConfigDocument& doc, std::string*
   const std::string ref = compare.string_or("reference", modes.front().label);
   if (!labels.count(ref)) compare.fail("reference", "'" + ref + "' is not one of the modes' labels");
   if (compare.has("rve")) compare.raw("rve");  // consumed whole by the derived materials
+  if (compare.has("surrogate")) compare.raw("surrogate");
+  if (compare.has("hybrid")) compare.raw("hybrid");
+  compare.number_or("outside_distance", default_outside_distance, NonNegative);  // run_comparison reads it
   compare.require_all_read();
   if (reference) *reference = ref;
   // Every mode is checked (config, model, database keys) before the first one runs.
@@ -211,6 +232,7 @@ nlohmann::json run_comparison(const ConfigDocument& doc) {
   std::string reference;
   const std::vector<ModeConfig> modes = comparison_modes(doc, &reference);
   const std::filesystem::path dir = doc.root().child("output").string("dir");
+  const double outside = doc.root().child("compare").number_or("outside_distance", default_outside_distance, NonNegative);
   std::filesystem::create_directories(dir);
 
   std::map<std::string, RunResult> results;
@@ -233,6 +255,20 @@ nlohmann::json run_comparison(const ConfigDocument& doc) {
                                    {"linear_solver", s["linear_solver"]},
                                    {"material", s["material"]},
                                    {"summary", mode.label + "/summary.json"}};
+    // Where the lookup leaves its data and how the live RVEs cost (docs/fem_driver.md
+    // §14): per-step iterations, RVE calls, distances.
+    nlohmann::json& entry = report["modes"][mode.label];
+    entry["iterations_per_step"] = nlohmann::json::array();
+    for (const auto& step : s.value("step_reports", nlohmann::json::array()))
+      entry["iterations_per_step"].push_back(step["iterations"]);
+    entry["live_rve_calls"] = s.value("live_rve_calls", nlohmann::json(0));
+    entry["max_distance_to_data"] = s.value("max_distance_to_data", nlohmann::json(0.0));
+    const std::vector<double>& distance = result.last.gauss_distance_to_data;
+    entry["fraction_outside_data"] =
+        distance.empty() ? nlohmann::json()
+                         : nlohmann::json(static_cast<double>(std::count_if(distance.begin(), distance.end(),
+                                                                            [&](double d) { return d > outside; })) /
+                                          static_cast<double>(distance.size()));
     if (!result.converged()) {
       report["modes"][mode.label]["failure"] = s["failure"];
       failed.push_back(mode.label);
@@ -252,6 +288,7 @@ nlohmann::json run_comparison(const ConfigDocument& doc) {
       "relative to the reference mode over the Gauss points: L2 = sqrt(sum w |a-r|^2)/sqrt(sum w |r|^2), "
       "max = max|a-r|/max|r|; u = (u1,u2), theta = theta3, sigma = (sigma11,sigma22,sigma12,sigma21), "
       "mu = (mu31,mu32); Kc.difference = Kc - Kc_reference";
+  report["outside_distance"] = outside;
   report["converged"] = failed.empty();
   report["run_record"] = run_record(doc.resolved());
   report["wall_seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
