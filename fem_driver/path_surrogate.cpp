@@ -45,6 +45,19 @@ void shepard_weights(std::span<const double> distances, double power, std::span<
   for (double& x : w) x /= sum;
 }
 
+void modified_shepard_weights(std::span<const double> distances, double R, double power, std::span<double> w) {
+  if (w.size() != distances.size()) throw Error("modified_shepard_weights: sizes differ");
+  const std::size_t zeros = static_cast<std::size_t>(std::count(distances.begin(), distances.end(), 0.0));
+  if (zeros > 0) {
+    shepard_weights(distances, power, w);  // at a sample: that sample
+    return;
+  }
+  double sum = 0.0;
+  for (std::size_t i = 0; i < w.size(); ++i)
+    sum += (w[i] = std::pow(std::max(R - distances[i], 0.0) / (R * distances[i]), power));
+  for (double& x : w) x /= sum;
+}
+
 PathSurrogate::PathSurrogate(std::vector<SurrogateSample> samples, SurrogateOptions options)
     : options_(options), samples_(std::move(samples)) {
   if (!(options_.length_scale > 0.0) || !std::isfinite(options_.length_scale))
@@ -87,12 +100,29 @@ void PathSurrogate::add(const std::vector<SurrogateSample>& samples) {
 
 SurrogateAnswer PathSurrogate::query(const Vector7& E) const {
   const std::array<double, 6> x = scaled(E);
-  const std::size_t want = std::min(options_.neighbours, samples_.size());
-  std::array<std::size_t, max_neighbours> ids{};
-  std::array<double, max_neighbours> distances{}, w{};
-  const std::size_t found = index_->tree->knnSearch(x.data(), want, ids.data(), distances.data());
+  // k + 1 neighbours: the (k+1)-th distance R makes the weights continuous (below).
+  const std::size_t want = std::min(options_.neighbours + 1, samples_.size());
+  std::array<std::size_t, max_neighbours + 1> ids{};
+  std::array<double, max_neighbours + 1> distances{}, w{};
+  std::size_t found = index_->tree->knnSearch(x.data(), want, ids.data(), distances.data());
   for (std::size_t i = 0; i < found; ++i) distances[i] = std::sqrt(distances[i]);  // squared from nanoflann
-  shepard_weights(std::span(distances.data(), found), options_.power, std::span(w.data(), found));
+  if (found > options_.neighbours) {
+    // Franke-Nielson's modified Shepard weights ((R - d_i)_+ / (R d_i))^p with R the
+    // (k+1)-th distance: a sample enters or leaves the k nearest with weight 0, so S(E) is
+    // continuous where the neighbour set changes (plain d^-p jumps there, which stalls the
+    // FEM's fixed-point iteration). Ties at R (every (R - d_i) = 0) fall back to plain.
+    const double R = distances[options_.neighbours];
+    found = options_.neighbours;
+    bool any = false;
+    for (std::size_t i = 0; i < found; ++i) any = any || distances[i] < R;
+    if (any) {
+      modified_shepard_weights(std::span(distances.data(), found), R, options_.power, std::span(w.data(), found));
+    } else {
+      shepard_weights(std::span(distances.data(), found), options_.power, std::span(w.data(), found));
+    }
+  } else {
+    shepard_weights(std::span(distances.data(), found), options_.power, std::span(w.data(), found));
+  }
   SurrogateAnswer a;
   a.distance = found > 0 ? *std::min_element(distances.begin(), distances.begin() + static_cast<std::ptrdiff_t>(found)) : INFINITY;
   for (std::size_t i = 0; i < found; ++i) {

@@ -8,7 +8,9 @@
 // (gamma33 = 0 in plane strain is left out; L [m] makes curvature comparable with strain:
 // the default is the RVE's mean grain radius, the length the sampler scales its kappa
 // directions with). A query at E takes the k nearest samples, distances d_i = |x(E) - x(E_i)|,
-// Shepard weights w_i = d_i^-p / sum_j d_j^-p, and returns
+// weights w_i ~ ((R - d_i) / (R d_i))^p normalised (R = distance of the (k+1)-th nearest:
+// Franke-Nielson's modified Shepard, continuous when the neighbour set changes; plain
+// d_i^-p when no more than k samples are stored), and returns
 //
 //   S(E) = sum_i w_i [S_i + D_i (E - E_i)],   dS/dE ~ sum_i w_i D_i (weights held fixed),
 //
@@ -52,6 +54,9 @@ inline constexpr std::size_t max_neighbours = 64;
 /// Shepard weights of `distances` into `weights` (same size, sum 1); a zero distance takes
 /// the whole weight (ties share it).
 void shepard_weights(std::span<const double> distances, double power, std::span<double> weights);
+/// Franke-Nielson weights ((R - d_i)_+ / (R d_i))^p normalised (sum 1), R the distance of
+/// the first sample left out; d_i < R for at least one i (else use shepard_weights).
+void modified_shepard_weights(std::span<const double> distances, double R, double power, std::span<double> weights);
 
 class PathSurrogate {
  public:

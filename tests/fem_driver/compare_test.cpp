@@ -83,8 +83,8 @@ TEST_F(CompareRun, BadComparisonsAreOneLineErrors) {
   EXPECT_EQ(error_of(compare_config(R"({"modes": ["database_full"]})", out)),
             "cmp.json: compare.modes[0]: 'database_full' is derived from compare.rve, which is missing (give "
             "{\"database\", \"rve\", \"boundary\"}, or the mode as {\"label\", \"material\"})");
-  EXPECT_NE(error_of(compare_config(R"({"rve": )" + rve() + R"(, "modes": ["database_surrogate"]})", out))
-                .find("compare.modes[0]: unknown mode 'database_surrogate'"),
+  EXPECT_NE(error_of(compare_config(R"({"rve": )" + rve() + R"(, "modes": ["database_nearest"]})", out))
+                .find("compare.modes[0]: unknown mode 'database_nearest'"),
             std::string::npos);
   EXPECT_EQ(error_of(compare_config(R"({"rve": )" + rve() + R"(, "modes": ["database_full", "database_full"]})", out)),
             "cmp.json: compare.modes[1]: label 'database_full' is used twice");

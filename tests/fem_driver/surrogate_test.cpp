@@ -51,6 +51,39 @@ TEST(PathSurrogate, ShepardWeightsOfTwoPointsByHand) {
   EXPECT_EQ(w[1], 0.0);
 }
 
+TEST(PathSurrogate, ModifiedShepardWeightsByHand) {
+  // d = (1, 2), R = 4, p = 2: ((4-1)/(4*1))^2 = 9/16, ((4-2)/(4*2))^2 = 1/16 -> (0.9, 0.1).
+  std::array<double, 2> d = {1.0, 2.0}, w{};
+  modified_shepard_weights(d, 4.0, 2.0, w);
+  EXPECT_DOUBLE_EQ(w[0], 0.9);
+  EXPECT_DOUBLE_EQ(w[1], 0.1);
+  // A sample at R has weight 0: it can enter or leave the k nearest without a jump.
+  d = {1.0, 4.0};
+  modified_shepard_weights(d, 4.0, 2.0, w);
+  EXPECT_EQ(w[1], 0.0);
+  EXPECT_EQ(w[0], 1.0);
+}
+
+TEST(PathSurrogate, ContinuousWhereTheNeighbourSetChanges) {
+  // Samples at gamma11 = 0, 1e-3, 1.5e-3 (a nonlinear law), k = 2: at gamma11 = 0.75e-3 the
+  // second and third nearest (samples 0 and 2, both 0.75e-3 away) swap. The modified weights
+  // give the entering/leaving sample weight 0 there, so S is continuous.
+  const std::array<double, 3> at = {0.0, 1e-3, 1.5e-3};
+  std::vector<SurrogateSample> samples(3);
+  for (std::size_t i = 0; i < 3; ++i) {
+    samples[i].E = strain(at[i], 0, 0, 0, 0, 0);
+    samples[i].S = strain(1e12 * at[i] * at[i], 0, 0, 0, 0, 0);
+    samples[i].D = Matrix7::Identity() * 1e9 * static_cast<double>(i + 1);
+  }
+  const PathSurrogate s(samples, SurrogateOptions{.neighbours = 2, .power = 2.0, .length_scale = 0.05});
+  const double h = 1e-12;
+  const double below = s.query(strain(0.75e-3 - h, 0, 0, 0, 0, 0)).S[k::gamma11];
+  const double above = s.query(strain(0.75e-3 + h, 0, 0, 0, 0, 0)).S[k::gamma11];
+  // Plain Shepard jumps by ~1e5 Pa here; continuity leaves ~ h x slope ~ 1e-2 Pa.
+  EXPECT_NEAR(below, above, 1.0);
+  EXPECT_GT(std::abs(below), 1e5);
+}
+
 TEST(PathSurrogate, TwoSampleInterpolantByHand) {
   // Samples at gamma11 = 0 and gamma11 = 1e-3 with their own (different) tangents; a query at
   // gamma11 = 0.25e-3, kappa31 = 0.01 / m with L = 0.1 m: scaled distances
