@@ -16,6 +16,7 @@
 #include "core/isotropic_law.hpp"
 #include "database/database.hpp"
 #include "database_fixture.hpp"
+#include "fem_driver/compare.hpp"
 #include "fem_driver/fem_run.hpp"
 #include "fem_driver/hybrid_model.hpp"
 #include "fem_driver/path_surrogate.hpp"
@@ -354,6 +355,46 @@ TEST(HybridLookup, TwoProcessesWritingBackIntoOneDatabase) {
   const Matrix7 none = Matrix7::Zero();
   const auto samples = load_path_samples(store, store.list_rves().front().key, "relaxed", &none);
   EXPECT_GT(samples.size(), 24u);
+  fs::remove_all(out);
+}
+
+TEST(HoleDamage, ReducedComparisonOfTheShippedConfigRuns) {
+  // configs/fem/hole_damage.json on a coarser mesh at half its load (2 steps): its database
+  // from the shipped campaign (weak-bond 5 x 5 RVE, 24 paths to 2e-3), every mode.
+  const fs::path out = testing::scratch_directory("polargrain_hole_damage");
+  fs::remove_all(out);
+  const std::vector<std::string> campaign_set = {"database=" + (out / "db").string()};
+  sampler::run_campaign(sampler::load_campaign(load_config(source_dir / "configs/campaigns/paths_cubic_5x5_weak.json",
+                                                           campaign_set)),
+                        sampler::RunOptions{.threads = 1, .progress = false});
+  const std::vector<std::string> set = {"compare.rve.database=" + (out / "db").string(),
+                                        "output.dir=" + (out / "cmp").string(),
+                                        "mesh.n_radial=6",
+                                        "mesh.n_circumferential=4",
+                                        "loading.traction.right=[2e6,0]",
+                                        "loading.steps=2"};
+  const nlohmann::json report = run_comparison(load_config(source_dir / "configs/fem/hole_damage.json", set));
+  ASSERT_TRUE(report["converged"].get<bool>());
+  const auto& modes = report["modes"];
+  for (const char* label : {"dem", "database_full", "database_surrogate", "database_hybrid"}) {
+    ASSERT_TRUE(modes.contains(label)) << label;
+    EXPECT_EQ(modes[label]["iterations_per_step"].size(), 2u) << label;
+  }
+  // In the elastic range dem and the identified D agree; the surrogate over the (partly
+  // damaged) path data stays within a few per cent here.
+  const double Kc = modes["dem"]["Kc"];
+  EXPECT_NEAR(modes["database_full"]["Kc"].get<double>(), Kc, 1e-6 * Kc);
+  EXPECT_NEAR(modes["database_surrogate"]["Kc"].get<double>(), Kc, 0.05 * Kc);
+  EXPECT_GT(modes["dem"]["live_rve_calls"].get<std::size_t>(), 0u);
+  EXPECT_EQ(modes["database_surrogate"]["live_rve_calls"].get<std::size_t>(), 0u);
+  EXPECT_GT(modes["database_hybrid"]["live_rve_calls"].get<std::size_t>(), 0u);
+  EXPECT_TRUE(modes["dem"]["fraction_outside_data"].is_null());
+  for (const char* label : {"database_surrogate", "database_hybrid"}) {
+    const double f = modes[label]["fraction_outside_data"];
+    EXPECT_GE(f, 0.0);
+    EXPECT_LE(f, 1.0);
+    EXPECT_GT(modes[label]["max_distance_to_data"].get<double>(), 0.0);
+  }
   fs::remove_all(out);
 }
 
