@@ -99,7 +99,11 @@ void HybridModel::update(std::span<const GeneralizedStrain> strains, std::span<G
     e[component::gamma33] = 0.0;
     const SurrogateAnswer a = surrogate.query(e);
     trial_distance_[k] = a.distance;
-    trial_live_[k] = static_cast<std::uint8_t>(committed_live_[k] != 0 || a.distance > max_distance_);
+    // Live stays live: from the committed state, and within a step from an earlier
+    // iteration (trial_live_ is reset to the committed flags by commit and rollback), so a
+    // point near the threshold does not flip between the RVE's and the data's answer from
+    // one iteration to the next (that stalls the fixed-point iteration).
+    trial_live_[k] = static_cast<std::uint8_t>(committed_live_[k] != 0 || trial_live_[k] != 0 || a.distance > max_distance_);
     if (trial_live_[k]) continue;
     stresses[k].values = a.S;
     status[k] = PointStatus{};

@@ -10,7 +10,8 @@
 //                "quasi_static": {...}, "density": 2650}
 //
 //  - A point that goes live stays live (its RVE history now carries what the lookup does
-//    not know, e.g. broken bonds); its live flag is committed/rolled back with the step
+//    not know, e.g. broken bonds), and within a step from the iteration it went live on;
+//    its live flag is committed/rolled back with the step
 //    and stored with the RVE histories by write_state.
 //  - write_back: at every commit, the committed responses (E, S, condensed tangent D) of
 //    the points that ran live become one done path job of the RVE in the database (same
