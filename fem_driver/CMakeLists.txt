@@ -11,6 +11,7 @@ add_library(polargrain_fem_driver
   fem_run.cpp
   field_output.cpp
   gmsh_reader.cpp
+  hybrid_model.cpp
   json_file.cpp
   hole_closed_form.cpp
   hole_resolution.cpp
@@ -23,6 +24,7 @@ add_library(polargrain_fem_driver
   probes.cpp
   python_script.cpp
   output_staging.cpp
+  path_surrogate.cpp
   quad4.cpp
   results_file.cpp
   rve_source.cpp
@@ -32,11 +34,13 @@ add_library(polargrain_fem_driver
   study_config.cpp
   study_report.cpp
   table1_readings.cpp
+
+  surrogate_model.cpp
 )
 add_library(polargrain::fem_driver ALIAS polargrain_fem_driver)
 target_include_directories(polargrain_fem_driver PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(polargrain_fem_driver
-  PUBLIC polargrain::core polargrain::dem polargrain::rve_generator polargrain::database polargrain::rve_sampler Eigen3::Eigen SuiteSparse::CHOLMOD SuiteSparse::UMFPACK
+  PUBLIC polargrain::core polargrain::dem polargrain::rve_generator polargrain::database polargrain::rve_sampler Eigen3::Eigen nanoflann::nanoflann SuiteSparse::CHOLMOD SuiteSparse::UMFPACK
   PRIVATE polargrain_warnings OpenMP::OpenMP_CXX)
 
 # Distributed Gauss points of the live model under mpirun (docs/fem_driver.md §15).

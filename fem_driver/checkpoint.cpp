@@ -158,6 +158,8 @@ CheckpointWrite write_checkpoint(const fs::path& folder, const Mesh& mesh, const
       file.write(g + "/gauss_stress", flatten(f.gauss_stress), {f.gauss_stress.size(), 7});
       file.write(g + "/nodal_strain", flatten(f.nodal_strain), {f.nodal_strain.size(), 7});
       file.write(g + "/nodal_stress", flatten(f.nodal_stress), {f.nodal_stress.size(), 7});
+      if (!f.gauss_distance_to_data.empty())  // surrogate and hybrid lookups only
+        file.write(g + "/gauss_distance_to_data", f.gauss_distance_to_data, {f.gauss_distance_to_data.size()});
       file.write_attribute(g, "load_factor", f.load_factor);
     }
   }  // closed: HDF5 has written everything it buffers
@@ -239,6 +241,7 @@ Checkpoint read_checkpoint(const Hdf5File& file, const std::string& config_key, 
     f.gauss_stress = rows_of_seven(file.read_doubles(g + "/gauss_stress"));
     f.nodal_strain = rows_of_seven(file.read_doubles(g + "/nodal_strain"));
     f.nodal_stress = rows_of_seven(file.read_doubles(g + "/nodal_stress"));
+    if (file.exists(g + "/gauss_distance_to_data")) f.gauss_distance_to_data = file.read_doubles(g + "/gauss_distance_to_data");
     c.fields.push_back(std::move(f));
   }
   return c;

@@ -141,7 +141,6 @@ void DemRveModel::update(std::span<const GeneralizedStrain> strains, std::span<G
                             "Gauss points", strains.size(), stresses.size(), status.size(), tangents.size(), n));
   for (const GeneralizedStrain& e : strains)
     if (!e.values.allFinite()) throw Error("dem model: a trial strain is not finite");
-  const dem::RveDefinition& d = *definition_;
   const bool want_tangents = !tangents.empty();
   // Distributed: this rank's results go into rows of `exchanged` (S, converged,
   // iterations[, tangent]) and are all-gathered below.
@@ -152,23 +151,19 @@ void DemRveModel::update(std::span<const GeneralizedStrain> strains, std::span<G
 #pragma omp parallel for schedule(dynamic, 16) num_threads(threads_)
   for (std::ptrdiff_t i = 0; i < count; ++i) {
     const auto k = static_cast<std::size_t>(i), g = partition_.global(k);
-    dem::RveSolver& solver = solvers_[static_cast<std::size_t>(omp_get_thread_num())];
-    GeneralizedStrain e = strains[g];
-    e.gamma33() = 0.0;  // plane strain: the 2D RVE has no out-of-plane strain
-    const dem::RveTrial t = solver.solve(d, committed_[k], e, trial_[k]);
-    if (distributed) {
-      double* r = exchanged.data() + k * row;
-      Eigen::Map<Vector7>{r} = t.stress.values;
-      r[7] = t.report.converged ? 1.0 : 0.0;
-      r[8] = t.report.iterations;
-      if (want_tangents) Eigen::Map<Matrix7>{r + 9} = dem::to_matrix7(dem::condensed_tangent(d, trial_[k]));
+    if (!distributed) {
+      solve_point(k, strains[g], stresses[g], status[g], want_tangents ? &tangents[g] : nullptr);
       continue;
     }
-    stresses[g] = t.stress;
-    status[g] = PointStatus{.converged = t.report.converged,
-                            .iterations = t.report.iterations,
-                            .reason = t.report.converged ? "" : not_converged};
-    if (want_tangents) tangents[g] = dem::to_matrix7(dem::condensed_tangent(d, trial_[k]));
+    GeneralizedStress stress;
+    PointStatus point_status;
+    Matrix7 tangent;
+    solve_point(k, strains[g], stress, point_status, want_tangents ? &tangent : nullptr);
+    double* r = exchanged.data() + k * row;
+    Eigen::Map<Vector7>{r} = stress.values;
+    r[7] = point_status.converged ? 1.0 : 0.0;
+    r[8] = point_status.iterations;
+    if (want_tangents) Eigen::Map<Matrix7>{r + 9} = tangent;
   }
   if (distributed) {
     const auto start = std::chrono::steady_clock::now();
@@ -184,6 +179,48 @@ void DemRveModel::update(std::span<const GeneralizedStrain> strains, std::span<G
     }
   }
   has_trial_ = true;
+  trial_is_subset_ = false;
+  rve_solves_ += n;
+}
+
+void DemRveModel::solve_point(std::size_t k, const GeneralizedStrain& strain, GeneralizedStress& stress,
+                              PointStatus& status, Matrix7* tangent) {
+  const dem::RveDefinition& d = *definition_;
+  dem::RveSolver& solver = solvers_[static_cast<std::size_t>(omp_get_thread_num())];
+  GeneralizedStrain e = strain;
+  e.gamma33() = 0.0;  // plane strain: the 2D RVE has no out-of-plane strain
+  const dem::RveTrial t = solver.solve(d, committed_[k], e, trial_[k]);
+  stress = t.stress;
+  status = PointStatus{.converged = t.report.converged,
+                       .iterations = t.report.iterations,
+                       .reason = t.report.converged ? "" : not_converged};
+  if (tangent) *tangent = dem::to_matrix7(dem::condensed_tangent(d, trial_[k]));
+}
+
+void DemRveModel::update_points(std::span<const std::size_t> points, std::span<const GeneralizedStrain> strains,
+                                std::span<GeneralizedStress> stresses, std::span<PointStatus> status,
+                                std::span<Matrix7> tangents) {
+  // The hybrid model's subset updates index points globally: one rank holds them all.
+  if (partition_.distributed())
+    throw Error("dem model: a subset of Gauss points (the hybrid lookup) runs on one rank (not under mpirun -n > 1)");
+  const std::size_t n = committed_.size();
+  if (strains.size() != n || stresses.size() != n || status.size() != n || (!tangents.empty() && tangents.size() != n))
+    throw Error(fmt::format("dem model: update_points called with {} strains, {} stresses, {} statuses, {} tangents "
+                            "for {} Gauss points", strains.size(), stresses.size(), status.size(), tangents.size(), n));
+  for (const std::size_t k : points) {
+    if (k >= n) throw Error(fmt::format("dem model: update_points: point {} of {}", k, n));
+    if (!strains[k].values.allFinite()) throw Error("dem model: a trial strain is not finite");
+  }
+  const auto count = static_cast<std::ptrdiff_t>(points.size());
+#pragma omp parallel for schedule(dynamic, 4) num_threads(threads_)
+  for (std::ptrdiff_t i = 0; i < count; ++i) {
+    const std::size_t k = points[static_cast<std::size_t>(i)];
+    solve_point(k, strains[k], stresses[k], status[k], tangents.empty() ? nullptr : &tangents[k]);
+  }
+  trial_points_.assign(points.begin(), points.end());
+  has_trial_ = true;
+  trial_is_subset_ = true;
+  rve_solves_ += points.size();
 }
 
 void DemRveModel::elastic_tangents(std::span<Matrix7> tangents) const {
@@ -192,7 +229,11 @@ void DemRveModel::elastic_tangents(std::span<Matrix7> tangents) const {
 
 void DemRveModel::commit() {
   if (!has_trial_) return;
-  committed_.swap(trial_);  // commit by move: the old committed buffers become the next trial's
+  if (trial_is_subset_) {
+    for (const std::size_t k : trial_points_) std::swap(committed_[k], trial_[k]);
+  } else {
+    committed_.swap(trial_);  // commit by move: the old committed buffers become the next trial's
+  }
   has_trial_ = false;
 }
 
@@ -200,9 +241,10 @@ void DemRveModel::rollback() { has_trial_ = false; }
 
 void DemRveModel::gather_state() {
   if (!partition_.distributed()) return;
-  // One row per point: free dofs, shear, rolling, flags (small integers, exact as
-  // doubles), strain.
-  const std::size_t m = definition_->pair_count(), f = 3 * definition_->free_indices.size(), row = f + 3 * m + 7;
+  // One row per point: free dofs, shear, rolling (only when the law has a rolling
+  // stiffness), flags (small integers, exact as doubles), strain.
+  const std::size_t m = definition_->pair_count(), f = 3 * definition_->free_indices.size();
+  const std::size_t m_rolling = definition_->rolling_spring ? m : 0, row = f + 2 * m + m_rolling + 7;
   std::vector<double> local;
   local.reserve(committed_.size() * row);
   for (const auto& h : committed_) {
@@ -212,6 +254,8 @@ void DemRveModel::gather_state() {
     local.insert(local.end(), h.flags.begin(), h.flags.end());
     local.insert(local.end(), h.strain.values.data(), h.strain.values.data() + 7);
   }
+  if (local.size() != committed_.size() * row)
+    throw Error("dem model: gather_state: a history does not have the RVE's sizes");
   const std::vector<double> all = gather_points(partition_, local, row, true);
   gathered_.clear();
   if (all.empty()) return;  // not rank 0
@@ -221,9 +265,10 @@ void DemRveModel::gather_state() {
     dem::RveHistory& h = gathered_[g];
     h.free_dofs.assign(r, r + f);
     h.shear.assign(r + f, r + f + m);
-    h.rolling.assign(r + f + m, r + f + 2 * m);
-    for (std::size_t c = 0; c < m; ++c) h.flags[c] = static_cast<std::uint8_t>(r[f + 2 * m + c]);
-    for (int c = 0; c < 7; ++c) h.strain.values[c] = r[f + 3 * m + static_cast<std::size_t>(c)];
+    h.rolling.assign(r + f + m, r + f + m + m_rolling);
+    const double* flags = r + f + m + m_rolling;
+    for (std::size_t c = 0; c < m; ++c) h.flags[c] = static_cast<std::uint8_t>(flags[c]);
+    for (int c = 0; c < 7; ++c) h.strain.values[c] = flags[m + static_cast<std::size_t>(c)];
   }
 }
 

@@ -54,9 +54,9 @@ std::vector<Vector7> values_of(std::span<const Generalized> s) {
 // for checkpoints, every step's.
 class StepOutputs {
  public:
-  StepOutputs(const FemConfig& config, const Mesh& mesh, const StaticSolver& solver, const nlohmann::json& record,
-              std::filesystem::path dir, bool keep_history)
-      : config_(config), mesh_(mesh), solver_(solver), dir_(std::move(dir)), keep_history_(keep_history) {
+  StepOutputs(const FemConfig& config, const Mesh& mesh, const StaticSolver& solver, const ConstitutiveModel& model,
+              const nlohmann::json& record, std::filesystem::path dir, bool keep_history)
+      : config_(config), mesh_(mesh), solver_(solver), model_(model), dir_(std::move(dir)), keep_history_(keep_history) {
     if (config.output.hdf5 && !dir_.empty())
       results_.emplace(dir_ / "results.h5", mesh, solver.assembler(),
                        record["config_hash"].get<std::string>(), record["version"].get<std::string>());
@@ -71,6 +71,8 @@ class StepOutputs {
     f.gauss_stress = values_of(solver_.stresses());
     f.nodal_strain = recover_nodal_values(mesh_, f.gauss_strain);
     f.nodal_stress = recover_nodal_values(mesh_, f.gauss_stress);
+    const std::span<const double> distance = model_.distance_to_data();
+    f.gauss_distance_to_data.assign(distance.begin(), distance.end());
     write(std::move(f), report);
   }
 
@@ -101,6 +103,7 @@ class StepOutputs {
   const FemConfig& config_;
   const Mesh& mesh_;
   const StaticSolver& solver_;
+  const ConstitutiveModel& model_;
   std::filesystem::path dir_;
   std::optional<ResultsFile> results_;
   bool keep_history_;
@@ -258,7 +261,7 @@ void solve_and_write(const FemConfig& config, const Mesh& mesh, const LoadCase& 
                      std::chrono::steady_clock::time_point start, const std::filesystem::path& dir,
                      RestartPlan& plan, RunResult& result) {
   StaticSolver solver(mesh, loads, model, options);
-  StepOutputs outputs(config, mesh, solver, record, dir, plan.active());
+  StepOutputs outputs(config, mesh, solver, model, record, dir, plan.active());
   std::vector<StepReport> reports;  // every step of the run, also those before a restart
   nlohmann::json& summary = result.summary;
   if (plan.from) {
@@ -317,6 +320,8 @@ void solve_and_write(const FemConfig& config, const Mesh& mesh, const LoadCase& 
   summary["factorizations"] = solver.linear_solver().factorizations();
   summary["model_seconds"] = solver.model_seconds();
   summary["material"] = model.describe();
+  summary["live_rve_calls"] = model.live_rve_calls();
+  summary["max_distance_to_data"] = model.max_distance_to_data();
   summary["Kc"] = nullptr;
   summary["P"] = nullptr;
   if (result.converged()) {
