@@ -170,6 +170,50 @@ std::vector<std::int64_t> Hdf5File::read_integers(const std::string& dataset,
   return read_impl<std::int64_t>(dataset, dims, H5T_NATIVE_INT64);
 }
 
+void Hdf5File::write_strings(const std::string& dataset, std::span<const std::string> data) {
+  create_parents(dataset);
+  if (exists(dataset) && H5Ldelete(file_, dataset.c_str(), H5P_DEFAULT) < 0)
+    fail(dataset, "cannot replace dataset");
+  Handle type(H5Tcopy(H5T_C_S1), H5Tclose);
+  H5Tset_size(type.get(), H5T_VARIABLE);
+  H5Tset_cset(type.get(), H5T_CSET_UTF8);
+  const hsize_t count = data.size();
+  Handle space(H5Screate_simple(1, &count, nullptr), H5Sclose);
+  Handle set(H5Dcreate2(file_, dataset.c_str(), type.get(), space.get(), H5P_DEFAULT, H5P_DEFAULT,
+                        H5P_DEFAULT),
+             H5Dclose);
+  if (!set.valid()) fail(dataset, "cannot create dataset");
+  std::vector<const char*> pointers;
+  pointers.reserve(data.size());
+  for (const std::string& s : data) pointers.push_back(s.c_str());
+  if (count > 0 && H5Dwrite(set.get(), type.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, pointers.data()) < 0)
+    fail(dataset, "cannot write dataset");
+}
+
+std::vector<std::string> Hdf5File::read_strings(const std::string& dataset) const {
+  Handle set(H5Dopen2(file_, dataset.c_str(), H5P_DEFAULT), H5Dclose);
+  if (!set.valid()) fail(dataset, "no such dataset");
+  Handle stored(H5Dget_type(set.get()), H5Tclose);
+  if (H5Tget_class(stored.get()) != H5T_STRING || H5Tis_variable_str(stored.get()) <= 0)
+    fail(dataset, "not a dataset of variable-length strings");
+  Handle space(H5Dget_space(set.get()), H5Sclose);
+  if (H5Sget_simple_extent_ndims(space.get()) != 1) fail(dataset, "not a 1-D dataset");
+  hsize_t count = 0;
+  H5Sget_simple_extent_dims(space.get(), &count, nullptr);
+  Handle type(H5Tcopy(H5T_C_S1), H5Tclose);
+  H5Tset_size(type.get(), H5T_VARIABLE);
+  H5Tset_cset(type.get(), H5T_CSET_UTF8);
+  std::vector<char*> pointers(static_cast<std::size_t>(count), nullptr);
+  if (count > 0 && H5Dread(set.get(), type.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, pointers.data()) < 0)
+    fail(dataset, "cannot read dataset (truncated file?)");
+  std::vector<std::string> out;
+  out.reserve(pointers.size());
+  for (char* p : pointers) out.emplace_back(p ? p : "");
+  // The library allocated the strings; it frees them (H5Treclaim in 1.12+, this in 1.10).
+  if (count > 0) H5Dvlen_reclaim(type.get(), space.get(), H5P_DEFAULT, pointers.data());
+  return out;
+}
+
 bool Hdf5File::has_attribute(const std::string& object, const std::string& name) const {
   return H5Aexists_by_name(file_, object.c_str(), name.c_str(), H5P_DEFAULT) > 0;
 }

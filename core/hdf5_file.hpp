@@ -1,6 +1,7 @@
 #pragma once
 // A thin RAII layer over HDF5's C API: the few operations polargrain's files need
-// (groups, double/int64 datasets of any rank, string and number attributes). Every failure
+// (groups, double/int64 datasets of any rank, 1-D string datasets, string and number
+// attributes). Every failure
 // throws polargrain::Error naming the file and the object.
 #include <hdf5.h>
 
@@ -39,6 +40,9 @@ class Hdf5File {
                                    std::vector<std::size_t>* dims = nullptr) const;
   std::vector<std::int64_t> read_integers(const std::string& dataset,
                                           std::vector<std::size_t>* dims = nullptr) const;
+  /// A 1-D dataset of variable-length UTF-8 strings (h5py reads them as str/bytes).
+  void write_strings(const std::string& dataset, std::span<const std::string> data);
+  std::vector<std::string> read_strings(const std::string& dataset) const;
 
   void write_attribute(const std::string& object, const std::string& name, const std::string& value);
   void write_attribute(const std::string& object, const std::string& name, double value);

@@ -1,9 +1,10 @@
 #pragma once
-// The catalog's SQL schema, version 1 (documented column by column in docs/database.md §2).
-// A change of tables or columns bumps database::schema_version. Internal to database/.
+// The catalog's SQL schema, version 2 (documented column by column in docs/database.md §2).
+// A change of tables or columns bumps database::schema_version. Version 2 = version 1 plus
+// jobs.shard_row (a job is one row of its shard's table). Internal to database/.
 namespace polargrain::database {
 
-inline constexpr const char* catalog_schema_v1 = R"sql(
+inline constexpr const char* catalog_schema_v2 = R"sql(
 CREATE TABLE schema_version (
   version     INTEGER NOT NULL,
   conventions TEXT    NOT NULL,
@@ -37,7 +38,8 @@ CREATE TABLE jobs (
   n_rows         INTEGER NOT NULL,
   shard          TEXT,
   shard_sha256   TEXT,
-  stored         TEXT NOT NULL
+  stored         TEXT NOT NULL,
+  shard_row      INTEGER
 );
 CREATE INDEX jobs_by_rve ON jobs (rve_key, kind, status);
 CREATE TABLE moduli (

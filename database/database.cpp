@@ -5,6 +5,8 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
+#include <iterator>
 #include <ctime>
 #include <map>
 #include <set>
@@ -49,14 +51,23 @@ bool valid_name(const std::string& key) {
   });
 }
 
-nlohmann::json matrix6_json(const Matrix6& m) {
-  nlohmann::json rows = nlohmann::json::array();
+/// JSON rows of a 6 x 6 matrix, written directly (shortest round-trip doubles, non-finite as
+/// null like nlohmann::json): the catalog's D columns, built per stored job.
+std::string matrix6_text(const Matrix6& m) {
+  fmt::memory_buffer out;
+  out.push_back('[');
   for (int i = 0; i < 6; ++i) {
-    nlohmann::json row = nlohmann::json::array();
-    for (int j = 0; j < 6; ++j) row.push_back(m(i, j));
-    rows.push_back(std::move(row));
+    if (i > 0) out.push_back(',');
+    out.push_back('[');
+    for (int j = 0; j < 6; ++j) {
+      if (j > 0) out.push_back(',');
+      if (std::isfinite(m(i, j))) fmt::format_to(std::back_inserter(out), "{}", m(i, j));
+      else fmt::format_to(std::back_inserter(out), "null");
+    }
+    out.push_back(']');
   }
-  return rows;
+  out.push_back(']');
+  return fmt::to_string(out);
 }
 
 Matrix6 matrix6_from_json(const nlohmann::json& rows) {
@@ -91,6 +102,14 @@ struct Database::Impl {
   std::chrono::steady_clock::time_point last_index{};
   std::uint64_t temporary_counter = 0;
   GcReport recovery;  // what the writer's open removed; reported by the first gc()
+  // Statements run per stored job, prepared once (prepare() costs more than the insert).
+  std::optional<SqliteStatement> select_rve, select_done_shard, select_status;
+
+  SqliteStatement& cached(std::optional<SqliteStatement>& statement, const char* sql) {
+    if (!statement) statement.emplace(catalog->prepare(sql));
+    statement->reset();
+    return *statement;
+  }
 
   [[noreturn]] void fail(const std::string& what) const { throw Error(context + ": " + what); }
 
@@ -130,7 +149,10 @@ struct Database::Impl {
     if (found > schema_version)
       fail(fmt::format("{} has schema version {}, newer than this build's {}; use a newer polargrain",
                        catalog_name, found, schema_version));
-    if (found < schema_version) fail(fmt::format("{} has unknown old schema version {}", catalog_name, found));
+    if (found < schema_version)
+      fail(fmt::format("{} has schema version {} (one HDF5 group per job), which this build (version {}: one "
+                       "table row per job) does not read; rerun its campaigns into a new database",
+                       catalog_name, found, schema_version));
   }
 
   /// A new catalog appears whole: made under a temporary name, then renamed into place, so
@@ -142,7 +164,7 @@ struct Database::Impl {
       SqliteConnection connection(temporary, false, context + ": " + catalog_name);
       connection.execute("PRAGMA journal_mode = WAL;");
       SqliteTransaction transaction(connection);
-      connection.execute(catalog_schema_v1);
+      connection.execute(catalog_schema_v2);
       auto insert = connection.prepare("INSERT INTO schema_version VALUES (?1, ?2, ?3)");
       insert.bind(1, static_cast<std::int64_t>(schema_version)).bind(2, std::string(conventions_version)).bind(3, utc_now());
       insert.run();
@@ -153,18 +175,29 @@ struct Database::Impl {
   }
 
   std::optional<std::string> job_shard(const std::string& key) {
-    auto q = catalog->prepare("SELECT shard FROM jobs WHERE key = ?1 AND status = 'done'");
+    auto& q = cached(select_done_shard, "SELECT shard FROM jobs WHERE key = ?1 AND status = 'done'");
     q.bind(1, key);
-    if (!q.step()) return std::nullopt;
-    return q.text(0);
+    std::optional<std::string> shard;
+    if (q.step()) shard = q.text(0);
+    q.reset();
+    return shard;
+  }
+
+  std::optional<std::string> job_status(const std::string& key) {
+    auto& q = cached(select_status, "SELECT status FROM jobs WHERE key = ?1");
+    q.bind(1, key);
+    std::optional<std::string> status;
+    if (q.step()) status = q.text(0);
+    q.reset();
+    return status;
   }
 
   IndexLinks catalog_links() {
     IndexLinks links;
     auto rves = catalog->prepare("SELECT key, shard FROM rves");
     while (rves.step()) links.rves.emplace(rves.text(0), rves.text(1));
-    auto jobs = catalog->prepare("SELECT key, shard FROM jobs WHERE status = 'done'");
-    while (jobs.step()) links.jobs.emplace(jobs.text(0), jobs.text(1));
+    auto jobs = catalog->prepare("SELECT key, shard, kind, shard_row FROM jobs WHERE status = 'done'");
+    while (jobs.step()) links.jobs.emplace(jobs.text(0), JobLink{jobs.text(1), jobs.text(2), jobs.integer(3)});
     return links;
   }
 
@@ -187,7 +220,7 @@ struct Database::Impl {
     return referenced;
   }
 
-  GcReport collect(bool repair_catalog) {
+  GcReport collect(bool repair_catalog, bool rebuild_index = true) {
     GcReport report;
     if (repair_catalog) {
       // A done job whose shard is gone or altered has lost its data: drop the row so that a
@@ -231,8 +264,10 @@ struct Database::Impl {
         fs::remove(file);
         report.removed.push_back(file.filename().string());
       }
-    write_index();
-    report.index_rebuilt = true;
+    if (rebuild_index || !report.removed.empty() || !index_current()) {
+      write_index();
+      report.index_rebuilt = true;
+    }
     return report;
   }
 
@@ -268,9 +303,21 @@ struct Database::Impl {
   }
 
   bool has_rve(const std::string& key) {
-    auto q = catalog->prepare("SELECT 1 FROM rves WHERE key = ?1");
+    auto& q = cached(select_rve, "SELECT 1 FROM rves WHERE key = ?1");
     q.bind(1, key);
-    return q.step();
+    const bool found = q.step();
+    q.reset();
+    return found;
+  }
+
+  /// True when responses.h5 links exactly what the catalog holds (then a writer's open
+  /// need not rebuild it: a rerun that reuses every job writes no HDF5 at all).
+  bool index_current() {
+    try {
+      return read_response_index(directory / "responses.h5") == catalog_links();
+    } catch (const std::exception&) {
+      return false;
+    }
   }
 
   JobSummary job_summary_row(SqliteStatement& q) {
@@ -290,7 +337,7 @@ struct Database::Impl {
 
   static constexpr const char* job_columns =
       "SELECT j.key, j.rve_key, j.kind, j.status, j.failure_reason, j.definition, j.started, "
-      "j.finished, j.wall_seconds, j.n_rows, j.shard_sha256, m.boundary, j.shard "
+      "j.finished, j.wall_seconds, j.n_rows, j.shard_sha256, m.boundary, j.shard, j.shard_row "
       "FROM jobs j LEFT JOIN moduli m ON m.job_key = j.key ";
 };
 
@@ -323,7 +370,7 @@ Database::Database(const fs::path& directory, Mode mode, OpenOptions options)
     fs::create_directories(directory / "shards" / "jobs");
     fs::create_directories(directory / "shards" / "rves");
     // Recovery after a kill: temporary and uncommitted shards go, the index is rebuilt.
-    d.recovery = d.collect(false);
+    d.recovery = d.collect(false, false);
     if (!d.recovery.removed.empty())
       log::info("{}: removed {} leftover file(s) of an interrupted writer", d.context, d.recovery.removed.size());
   }
@@ -397,12 +444,14 @@ void Database::store_jobs(std::span<const JobRecord> jobs) {
   struct Written {
     std::string replaced;  // earlier shard of the same key, removed after the commit if unused
     bool skip = false;
+    bool earlier_row = false;  // the key has a catalog row already (done or failed)
   };
   std::vector<Written> written(jobs.size());
   std::vector<const JobRecord*> done;
   for (std::size_t i = 0; i < jobs.size(); ++i) {
     const JobRecord& job = jobs[i];
     const auto earlier = d.job_shard(job.key);
+    written[i].earlier_row = earlier.has_value() || d.job_status(job.key).has_value();
     if (job.status == job_status_failed) {
       // A failure never replaces a stored result (e.g. two campaigns racing for one job).
       if (earlier) {
@@ -416,13 +465,14 @@ void Database::store_jobs(std::span<const JobRecord> jobs) {
   }
   const fs::path folder = d.directory / "shards" / "jobs";
   std::string shard, sha;
+  std::vector<std::int64_t> rows;  // per done job: its row in the shard's table
   if (!done.empty()) {
     // A name no file has, so a committed shard (or a leftover) is never overwritten.
     const std::string stem = done.size() == 1 ? done[0]->key : fmt::format("{}.batch{}", done[0]->key, done.size());
     std::string name = stem + ".h5";
     for (int generation = 1; fs::exists(folder / name); ++generation) name = fmt::format("{}.{}.h5", stem, generation);
     const auto temporary = d.temporary_path(folder, done[0]->key);
-    write_job_shard(temporary, done);
+    rows = write_job_shard(temporary, done);
     fsync_path(temporary);
     sha = file_sha256(temporary);
     shard = (fs::path("shards") / "jobs" / name).string();
@@ -431,24 +481,27 @@ void Database::store_jobs(std::span<const JobRecord> jobs) {
 
   SqliteTransaction transaction(*d.catalog);
   auto insert_job = d.catalog->prepare(
-      "INSERT OR REPLACE INTO jobs VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13)");
+      "INSERT OR REPLACE INTO jobs VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13, ?14)");
   auto delete_moduli = d.catalog->prepare("DELETE FROM moduli WHERE job_key = ?1");
   auto insert_moduli = d.catalog->prepare(
       "INSERT INTO moduli VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13, ?14, ?15, ?16, ?17)");
   const auto now = utc_now();
+  std::size_t done_index = 0;
   for (std::size_t i = 0; i < jobs.size(); ++i) {
     if (written[i].skip) continue;
     const JobRecord& job = jobs[i];
-    delete_moduli.bind(1, job.key);
-    delete_moduli.run();
+    if (written[i].earlier_row) {  // a replaced job may leave a moduli row behind
+      delete_moduli.bind(1, job.key);
+      delete_moduli.run();
+    }
     insert_job.bind(1, job.key).bind(2, job.rve_key).bind(3, job.kind).bind(4, job.status)
         .bind(5, job.failure_reason).bind(6, job.definition.dump()).bind(7, job.timings.started)
         .bind(8, job.timings.finished).bind(9, job.timings.wall_seconds)
         .bind(10, static_cast<std::int64_t>(job.path ? job.path->size() : 0)).bind(13, now);
     if (job.status == job_status_failed) {
-      insert_job.bind_null(11).bind_null(12);
+      insert_job.bind_null(11).bind_null(12).bind_null(14);
     } else {
-      insert_job.bind(11, shard).bind(12, sha);
+      insert_job.bind(11, shard).bind(12, sha).bind(14, rows[done_index++]);
     }
     insert_job.run();
     if (job.moduli && job.status == job_status_done) {
@@ -457,8 +510,8 @@ void Database::store_jobs(std::span<const JobRecord> jobs) {
           .bind(4, m.isotropic.lambda).bind(5, m.isotropic.mu).bind(6, m.isotropic.kappa)
           .bind(7, m.isotropic.gamma).bind(8, m.engineering.E).bind(9, m.engineering.nu)
           .bind(10, m.G).bind(11, m.engineering.N).bind(12, m.engineering.l).bind(13, m.l_over_R)
-          .bind(14, m.fit_residual).bind(15, matrix6_json(m.D).dump()).bind(17, m.cubic.dump());
-      if (m.condensed_tangent) insert_moduli.bind(16, matrix6_json(*m.condensed_tangent).dump());
+          .bind(14, m.fit_residual).bind(15, matrix6_text(m.D)).bind(17, m.cubic.dump());
+      if (m.condensed_tangent) insert_moduli.bind(16, matrix6_text(*m.condensed_tangent));
       else insert_moduli.bind_null(16);
       insert_moduli.run();
     }
@@ -525,6 +578,21 @@ bool Database::has_job(const std::string& job_key) const {
   return impl_->job_shard(job_key).has_value();
 }
 
+std::vector<std::optional<std::string>> Database::job_statuses(std::span<const std::string> job_keys) const {
+  std::vector<std::optional<std::string>> statuses;
+  statuses.reserve(job_keys.size());
+  // One read transaction for all: one snapshot and one WAL read lock instead of one each.
+  impl_->catalog->execute("BEGIN");
+  try {
+    for (const std::string& key : job_keys) statuses.push_back(impl_->job_status(key));
+  } catch (...) {
+    impl_->catalog->execute("ROLLBACK");
+    throw;
+  }
+  impl_->catalog->execute("COMMIT");
+  return statuses;
+}
+
 std::vector<RveSummary> Database::list_rves() const {
   std::vector<RveSummary> rves;
   auto q = impl_->catalog->prepare(
@@ -584,7 +652,7 @@ JobRecord Database::read_job(const std::string& job_key) const {
   job.timings = s.timings;
   if (job.status == job_status_done) {
     try {
-      read_job_shard(impl_->directory / q.text(12), job);
+      JobShardReader(impl_->directory / q.text(12)).read(job, q.integer(13));
     } catch (const std::exception& e) {
       impl_->fail(std::string("job ") + job_key + ": " + e.what());
     }
@@ -692,8 +760,12 @@ VerifyReport Database::verify() const {
     }
   }
   std::map<std::string, std::string> hashes;  // a batch shard holds several jobs
+  // By shard, so that each shard is opened and read once (its tables stay in memory).
+  std::string reader_shard;
+  std::optional<JobShardReader> reader;
+  std::string reader_error;
   auto jobs = d.catalog->prepare(
-      "SELECT key, rve_key, kind, status, shard, shard_sha256 FROM jobs ORDER BY key");
+      "SELECT key, rve_key, kind, status, shard, shard_sha256, shard_row FROM jobs ORDER BY shard, shard_row, key");
   while (jobs.step()) {
     ++report.jobs_checked;
     const auto key = jobs.text(0);
@@ -719,8 +791,19 @@ VerifyReport Database::verify() const {
     job.key = key;
     job.rve_key = jobs.text(1);
     job.kind = jobs.text(2);
+    if (shard != reader_shard) {
+      reader_shard = shard;
+      reader.reset();
+      reader_error.clear();
+      try {
+        reader.emplace(path);
+      } catch (const std::exception& e) {
+        reader_error = e.what();
+      }
+    }
     try {
-      read_job_shard(path, job);
+      if (!reader) throw Error(reader_error);
+      reader->read(job, jobs.integer(6));
     } catch (const std::exception& e) {
       report.problems.push_back("job " + key + ": " + e.what());
     }

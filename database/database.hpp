@@ -2,12 +2,15 @@
 // An RVE response database: a directory with
 //   catalog.sqlite       the catalog (RVEs, jobs, moduli, campaigns, schema version; WAL)
 //   shards/rves/K.h5     one HDF5 file per RVE  (/rves/K/, rve_generator/rve_file.hpp layout)
-//   shards/jobs/K.h5     one HDF5 file per done job (/jobs/K/: E, S, D, micro_state, ...)
-//   responses.h5         an index of external links /rves/K and /jobs/K to the shards
+//   shards/jobs/K.h5     one HDF5 file per store_jobs batch: tables /perturbation and /paths
+//                        with one row per done job (D, moduli; E, S, D, micro_state, ...)
+//   responses.h5         an index: external links /rves/K and /shards/jobs/F, and the table
+//                        /jobs (key, kind, shard, row) of every done job
 //   .lock                flock'ed by the one writer
 // Every shard is written under a temporary name, fsync'ed and renamed into place before the
-// catalog transaction that names it commits, so a kill -9 loses at most the job in flight
-// and never leaves a half-written HDF5 file under a final name. Schema: docs/database.md.
+// catalog transaction that names it commits, so a kill -9 loses at most the jobs not yet
+// stored and never leaves a half-written HDF5 file under a final name. Schema:
+// docs/database.md. A catalog of another schema version is refused with one line naming it.
 //
 // Errors throw polargrain::Error with one line naming the directory, e.g.
 //   "database DIR: no RVE KEY", "database DIR: no relaxed moduli for RVE KEY".
@@ -25,7 +28,7 @@ namespace polargrain::database {
 
 /// Version of the catalog and shard schema this code reads and writes; a catalog with a
 /// newer version is refused.
-inline constexpr int schema_version = 1;
+inline constexpr int schema_version = 2;
 /// Sign and ordering conventions of the stored data (docs/conventions.md), an attribute of
 /// every shard and of responses.h5.
 inline constexpr const char* conventions_version = "polargrain.conventions/1";
@@ -96,6 +99,9 @@ class Database {
   bool has_rve(const std::string& rve_key) const;
   /// True when the job is stored with status "done" (a failed job is not "had": rerun it).
   bool has_job(const std::string& job_key) const;
+  /// The stored status ("done" | "failed") of each key, or nullopt when it is not stored:
+  /// one prepared statement for all (a campaign's reuse check of many jobs).
+  std::vector<std::optional<std::string>> job_statuses(std::span<const std::string> job_keys) const;
 
   std::vector<RveSummary> list_rves() const;  ///< sorted by key
   RveSummary rve_summary(const std::string& rve_key) const;

@@ -1,21 +1,32 @@
 #pragma once
-// responses.h5: the one HDF5 file a user opens. It holds no data, only external links
-//   /rves/<key> -> shards/rves/<file>:/rves/<key>
-//   /jobs/<key> -> shards/jobs/<file>:/jobs/<key>
-// (relative targets, resolved by HDF5 against the index file's own directory) and root
+// responses.h5: the one HDF5 file a user opens (docs/database.md §3). It holds no job data:
+//   /rves/<key>              external link -> shards/rves/<key>.h5:/rves/<key>
+//   /shards/jobs/<file>      external link -> shards/jobs/<file>:/   (a job shard's root)
+//   /jobs/key, kind, shard, row   one entry per done job, sorted by key: the job is row
+//                            `row` of table `kind` in the shard named by `shard`, so that
+//                            f[shard][kind]["D"][row] is its data
+// (relative link targets, resolved by HDF5 against the index file's own directory) and root
 // attributes format, schema_version, conventions, n_rves, n_jobs. It is rebuilt whole from the
 // catalog under a temporary name and renamed into place. Internal to database/.
+#include <cstdint>
 #include <filesystem>
 #include <map>
 #include <string>
 
 namespace polargrain::database {
 
-inline constexpr const char* response_index_format = "polargrain.responses/1";
+inline constexpr const char* response_index_format = "polargrain.responses/2";
+
+struct JobLink {
+  std::string shard;  ///< relative to the directory, e.g. shards/jobs/K.batch256.h5
+  std::string kind;   ///< the shard's table: "perturbation" | "paths"
+  std::int64_t row = 0;
+  bool operator==(const JobLink&) const = default;
+};
 
 struct IndexLinks {
   std::map<std::string, std::string> rves;  ///< key -> shard path relative to the directory
-  std::map<std::string, std::string> jobs;
+  std::map<std::string, JobLink> jobs;
   bool operator==(const IndexLinks&) const = default;
 };
 

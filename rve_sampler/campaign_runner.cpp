@@ -4,6 +4,9 @@
 
 #include <atomic>
 #include <chrono>
+#include <condition_variable>
+#include <exception>
+#include <iterator>
 #include <deque>
 #include <fstream>
 #include <mutex>
@@ -36,86 +39,111 @@ void write_summary_file(const std::filesystem::path& directory, const nlohmann::
   std::filesystem::rename(temporary, path);
 }
 
-// What rank 0 does with finished records: a queue filled by any thread and drained by one
-// thread at a time into the database (store_jobs: one transaction per batch).
+// What rank 0 does with finished records: compute threads (and the MPI server) push them
+// into a queue; one writer thread of its own stores them in batches (store_jobs: one shard
+// file and one catalog transaction per batch) while the compute threads go on. A batch is
+// written when `batch_records` are queued or `batch_age` after the last write: what a kill -9
+// can lose is the jobs queued since (at most ~0.25 s of work) plus those in flight, and a
+// rerun recomputes them (their keys are not in the catalog).
 class Writer {
  public:
-  Writer(database::Database& db, std::int64_t campaign, const Campaign& c, CampaignSummary& summary,
-         ProgressReporter* progress)
-      : db_(db), campaign_(campaign), campaign_def_(c), summary_(summary), progress_(progress) {}
+  Writer(database::Database& db, std::int64_t campaign, CampaignSummary& summary, ProgressReporter* progress)
+      : db_(db), campaign_(campaign), summary_(summary), progress_(progress), thread_([this] { loop(); }) {}
+  ~Writer() {
+    if (thread_.joinable()) {
+      {
+        std::lock_guard lock(mutex_);
+        stop_ = true;
+      }
+      wake_.notify_one();
+      thread_.join();
+    }
+  }
+  Writer(const Writer&) = delete;
+  Writer& operator=(const Writer&) = delete;
 
   void push(database::JobRecord record) {
-    std::lock_guard lock(queue_mutex_);
-    queue_.push_back(std::move(record));
-  }
-
-  /// Writes what is queued when a batch is due (enough records, or old enough), unless
-  /// another thread is writing (then it will). Batches amortize the commit (one catalog
-  /// transaction and one directory fsync per batch); a batch is due every quarter second,
-  /// which bounds what a kill -9 can lose to the jobs finished since.
-  void drain_if_due() {
+    bool full = false;
     {
-      std::lock_guard lock(queue_mutex_);
-      if (queue_.empty()) return;
-      if (queue_.size() < batch_records && std::chrono::steady_clock::now() - last_write_ < batch_age) return;
+      std::lock_guard lock(mutex_);
+      queue_.push_back(std::move(record));
+      full = queue_.size() >= batch_records;
     }
-    std::unique_lock writing(write_mutex_, std::try_to_lock);
-    if (writing.owns_lock()) drain_locked();
+    if (full) wake_.notify_one();
   }
-  /// Writes what is queued, waiting for the writer section.
-  void drain() {
-    std::lock_guard writing(write_mutex_);
-    drain_locked();
+  /// True once storing failed: compute threads stop taking jobs (finish() rethrows).
+  bool failed() const { return failed_.load(std::memory_order_relaxed); }
+  /// Stores everything queued, stops the thread and rethrows its error, if any.
+  void finish() {
+    {
+      std::lock_guard lock(mutex_);
+      stop_ = true;
+    }
+    wake_.notify_one();
+    thread_.join();
+    if (error_) std::rethrow_exception(error_);
   }
 
  private:
-  void drain_locked() {
+  void loop() {
+    std::unique_lock lock(mutex_);
     while (true) {
-      std::vector<database::JobRecord> batch;
-      {
-        std::lock_guard lock(queue_mutex_);
-        while (!queue_.empty()) {
-          batch.push_back(std::move(queue_.front()));
-          queue_.pop_front();
+      wake_.wait_for(lock, batch_age, [&] { return stop_ || queue_.size() >= batch_records; });
+      if (queue_.empty()) {
+        if (stop_) return;
+        continue;
+      }
+      std::vector<database::JobRecord> batch(std::make_move_iterator(queue_.begin()),
+                                             std::make_move_iterator(queue_.end()));
+      queue_.clear();
+      lock.unlock();
+      if (!error_) {
+        try {
+          store(batch);
+        } catch (...) {
+          error_ = std::current_exception();
+          failed_ = true;
         }
       }
-      if (batch.empty()) return;
-      db_.store_jobs(batch);
-      {
-        std::lock_guard lock(queue_mutex_);
-        last_write_ = std::chrono::steady_clock::now();
+      lock.lock();
+    }
+  }
+
+  void store(const std::vector<database::JobRecord>& batch) {
+    db_.store_jobs(batch);
+    std::vector<std::string> keys;
+    keys.reserve(batch.size());
+    for (const auto& r : batch) keys.push_back(r.key);
+    db_.add_campaign_jobs(campaign_, keys, false);
+    for (const auto& r : batch) {
+      KindCounts& k = r.kind == database::job_kind_perturbation ? summary_.perturbation : summary_.paths;
+      ++k.run;
+      ++summary_.jobs_run;
+      if (r.status == database::job_status_failed) {
+        ++k.failed;
+        ++summary_.jobs_failed;
+        log::warn("job {} failed: {}", r.key.substr(0, 12), r.failure_reason);
       }
-      std::vector<std::string> keys;
-      for (const auto& r : batch) keys.push_back(r.key);
-      db_.add_campaign_jobs(campaign_, keys, false);
-      for (const auto& r : batch) {
-        KindCounts& k = r.kind == database::job_kind_perturbation ? summary_.perturbation : summary_.paths;
-        ++k.run;
-        ++summary_.jobs_run;
-        if (r.status == database::job_status_failed) {
-          ++k.failed;
-          ++summary_.jobs_failed;
-          log::warn("job {} failed: {}", r.key.substr(0, 12), r.failure_reason);
-        }
-      }
-      if (progress_) {
-        progress_->set_detail(fmt::format("{} reused, {} failed", summary_.jobs_reused, summary_.jobs_failed));
-        progress_->update(summary_.jobs_reused + summary_.jobs_run);
-      }
+    }
+    if (progress_) {
+      progress_->set_detail(fmt::format("{} reused, {} failed", summary_.jobs_reused, summary_.jobs_failed));
+      progress_->update(summary_.jobs_reused + summary_.jobs_run);
     }
   }
 
   database::Database& db_;
   std::int64_t campaign_;
-  const Campaign& campaign_def_;
-  CampaignSummary& summary_;
+  CampaignSummary& summary_;  // written by the writer thread only until finish()
   ProgressReporter* progress_;
-  std::mutex queue_mutex_, write_mutex_;
-  std::deque<database::JobRecord> queue_;
-  /// Guarded by queue_mutex_. Slow jobs (longer than batch_age) are written as each finishes.
-  std::chrono::steady_clock::time_point last_write_ = std::chrono::steady_clock::now();
+  std::mutex mutex_;
+  std::condition_variable wake_;
+  std::deque<database::JobRecord> queue_;  // guarded by mutex_
+  bool stop_ = false;                      // guarded by mutex_
+  std::exception_ptr error_;               // the writer thread's until finish()
+  std::atomic<bool> failed_{false};
   static constexpr std::size_t batch_records = 256;
   static constexpr std::chrono::milliseconds batch_age{250};
+  std::thread thread_;  // last: starts after every other member is constructed
 };
 
 database::JobRecord run_one(const Campaign& c, std::size_t index) {
@@ -172,13 +200,17 @@ CampaignSummary run_campaign(const Campaign& c, const RunOptions& options) {
   const std::int64_t campaign_id = db.begin_campaign(c.name, c.config);
   std::vector<std::size_t> pending;
   std::vector<std::string> reused;
+  std::vector<std::string> keys;
+  keys.reserve(c.jobs.size());
+  for (const CampaignJob& job : c.jobs) keys.push_back(job.key);
+  const auto statuses = db.job_statuses(keys);
   for (std::size_t i = 0; i < c.jobs.size(); ++i) {
     KindCounts& k = std::holds_alternative<PerturbationJob>(c.jobs[i].definition) ? summary.perturbation : summary.paths;
     ++k.total;
     // A stored failure is reused too: the key covers every input, so a rerun would fail the
     // same way; --retry-failed runs failed jobs again.
-    const auto stored = db.find_job(c.jobs[i].key);
-    if (stored && (stored->status == database::job_status_done || !options.retry_failed)) {
+    const auto& stored = statuses[i];
+    if (stored && (*stored == database::job_status_done || !options.retry_failed)) {
       ++k.reused;
       ++summary.jobs_reused;
       reused.push_back(c.jobs[i].key);
@@ -192,7 +224,7 @@ CampaignSummary run_campaign(const Campaign& c, const RunOptions& options) {
 
   std::optional<ProgressReporter> progress;
   if (options.progress) progress.emplace(c.name, summary.jobs_total, "jobs");
-  Writer writer(db, campaign_id, c, summary, progress ? &*progress : nullptr);
+  Writer writer(db, campaign_id, summary, progress ? &*progress : nullptr);
   if (progress) {
     progress->set_detail(fmt::format("{} reused, 0 failed", summary.jobs_reused));
     progress->update(summary.jobs_reused);
@@ -200,6 +232,7 @@ CampaignSummary run_campaign(const Campaign& c, const RunOptions& options) {
 
   std::atomic<std::size_t> next{0};
   auto take = [&]() -> long long {
+    if (writer.failed()) return -1;  // storing failed: stop, finish() reports why
     const std::size_t i = next.fetch_add(1);
     return i < pending.size() ? static_cast<long long>(pending[i]) : -1;
   };
@@ -207,10 +240,8 @@ CampaignSummary run_campaign(const Campaign& c, const RunOptions& options) {
   if (mpi.size == 1) {
 #pragma omp parallel num_threads(threads)
     {
-      for (long long index = take(); index >= 0; index = take()) {
+      for (long long index = take(); index >= 0; index = take())
         writer.push(run_one(c, static_cast<std::size_t>(index)));
-        writer.drain_if_due();
-      }
     }
   }
 #ifdef POLARGRAIN_HAVE_MPI
@@ -227,7 +258,6 @@ CampaignSummary run_campaign(const Campaign& c, const RunOptions& options) {
             ++summary.jobs_by_rank[static_cast<std::size_t>(rank)];
             writer.push(decode_record(bytes));
           });
-          writer.drain_if_due();
           long long index = -1;
           if (alone && (index = take()) >= 0)
             writer.push(run_one(c, static_cast<std::size_t>(index)));
@@ -241,7 +271,7 @@ CampaignSummary run_campaign(const Campaign& c, const RunOptions& options) {
     }
   }
 #endif
-  writer.drain();
+  writer.finish();
   long long remote = 0;
   for (std::size_t r = 1; r < summary.jobs_by_rank.size(); ++r) remote += summary.jobs_by_rank[r];
   summary.jobs_by_rank[0] = summary.jobs_run - remote;

@@ -2,10 +2,11 @@
 // Runs a campaign's jobs into its database (docs/rve_sampler.md §Running):
 //  - reuse: a job whose key the database holds is not run again (a stored failure neither,
 //    unless retry_failed);
-//  - OpenMP threads over the jobs of a rank; finished jobs are written by one thread at a
-//    time (the writer section), in batches (one catalog transaction per batch, after every
-//    shard of the batch is durable: a kill -9 loses at most the jobs in flight and those
-//    finished in the last 0.25 s);
+//  - OpenMP threads over the jobs of a rank compute only; on rank 0 one writer thread of its
+//    own stores finished jobs in batches (256 jobs or 0.25 s: one shard file, then one
+//    catalog transaction once the shard is durable), so compute threads never wait for
+//    HDF5, SQLite or fsync; a kill -9 loses at most the jobs in flight and those queued since
+//    the last commit, which a rerun recomputes;
 //  - MPI (when built with it and launched by mpirun with more than one rank): rank 0 is the
 //    writer and serves a dynamic queue (a job index per request); the other ranks run jobs
 //    with their threads and send each finished record to rank 0;
