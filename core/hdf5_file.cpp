@@ -174,8 +174,13 @@ void Hdf5File::write_strings(const std::string& dataset, std::span<const std::st
   create_parents(dataset);
   if (exists(dataset) && H5Ldelete(file_, dataset.c_str(), H5P_DEFAULT) < 0)
     fail(dataset, "cannot replace dataset");
+  // Fixed-length (NUL-padded to the longest): one contiguous write. Variable-length strings
+  // cost a global-heap object each, which made string columns of many rows the slowest part.
+  std::size_t width = 1;
+  for (const std::string& s : data) width = std::max(width, s.size());
   Handle type(H5Tcopy(H5T_C_S1), H5Tclose);
-  H5Tset_size(type.get(), H5T_VARIABLE);
+  H5Tset_size(type.get(), width);
+  H5Tset_strpad(type.get(), H5T_STR_NULLPAD);
   H5Tset_cset(type.get(), H5T_CSET_UTF8);
   const hsize_t count = data.size();
   Handle space(H5Screate_simple(1, &count, nullptr), H5Sclose);
@@ -183,10 +188,9 @@ void Hdf5File::write_strings(const std::string& dataset, std::span<const std::st
                         H5P_DEFAULT),
              H5Dclose);
   if (!set.valid()) fail(dataset, "cannot create dataset");
-  std::vector<const char*> pointers;
-  pointers.reserve(data.size());
-  for (const std::string& s : data) pointers.push_back(s.c_str());
-  if (count > 0 && H5Dwrite(set.get(), type.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, pointers.data()) < 0)
+  std::vector<char> buffer(width * data.size(), '\0');
+  for (std::size_t i = 0; i < data.size(); ++i) std::copy(data[i].begin(), data[i].end(), buffer.begin() + static_cast<std::ptrdiff_t>(i * width));
+  if (count > 0 && H5Dwrite(set.get(), type.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, buffer.data()) < 0)
     fail(dataset, "cannot write dataset");
 }
 
@@ -194,23 +198,34 @@ std::vector<std::string> Hdf5File::read_strings(const std::string& dataset) cons
   Handle set(H5Dopen2(file_, dataset.c_str(), H5P_DEFAULT), H5Dclose);
   if (!set.valid()) fail(dataset, "no such dataset");
   Handle stored(H5Dget_type(set.get()), H5Tclose);
-  if (H5Tget_class(stored.get()) != H5T_STRING || H5Tis_variable_str(stored.get()) <= 0)
-    fail(dataset, "not a dataset of variable-length strings");
+  if (H5Tget_class(stored.get()) != H5T_STRING) fail(dataset, "not a dataset of strings");
   Handle space(H5Dget_space(set.get()), H5Sclose);
   if (H5Sget_simple_extent_ndims(space.get()) != 1) fail(dataset, "not a 1-D dataset");
   hsize_t count = 0;
   H5Sget_simple_extent_dims(space.get(), &count, nullptr);
-  Handle type(H5Tcopy(H5T_C_S1), H5Tclose);
-  H5Tset_size(type.get(), H5T_VARIABLE);
-  H5Tset_cset(type.get(), H5T_CSET_UTF8);
-  std::vector<char*> pointers(static_cast<std::size_t>(count), nullptr);
-  if (count > 0 && H5Dread(set.get(), type.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, pointers.data()) < 0)
-    fail(dataset, "cannot read dataset (truncated file?)");
   std::vector<std::string> out;
-  out.reserve(pointers.size());
-  for (char* p : pointers) out.emplace_back(p ? p : "");
-  // The library allocated the strings; it frees them (H5Treclaim in 1.12+, this in 1.10).
-  if (count > 0) H5Dvlen_reclaim(type.get(), space.get(), H5P_DEFAULT, pointers.data());
+  out.reserve(static_cast<std::size_t>(count));
+  if (count == 0) return out;
+  if (H5Tis_variable_str(stored.get()) > 0) {
+    Handle type(H5Tcopy(H5T_C_S1), H5Tclose);
+    H5Tset_size(type.get(), H5T_VARIABLE);
+    H5Tset_cset(type.get(), H5T_CSET_UTF8);
+    std::vector<char*> pointers(static_cast<std::size_t>(count), nullptr);
+    if (H5Dread(set.get(), type.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, pointers.data()) < 0)
+      fail(dataset, "cannot read dataset (truncated file?)");
+    for (char* p : pointers) out.emplace_back(p ? p : "");
+    // The library allocated the strings; it frees them (H5Treclaim in 1.12+, this in 1.10).
+    H5Dvlen_reclaim(type.get(), space.get(), H5P_DEFAULT, pointers.data());
+    return out;
+  }
+  const std::size_t width = H5Tget_size(stored.get());
+  std::vector<char> buffer(width * static_cast<std::size_t>(count));
+  if (H5Dread(set.get(), stored.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, buffer.data()) < 0)
+    fail(dataset, "cannot read dataset (truncated file?)");
+  for (std::size_t i = 0; i < count; ++i) {
+    const char* begin = buffer.data() + i * width;
+    out.emplace_back(begin, std::find(begin, begin + width, '\0'));
+  }
   return out;
 }
 

@@ -40,7 +40,8 @@ class Hdf5File {
                                    std::vector<std::size_t>* dims = nullptr) const;
   std::vector<std::int64_t> read_integers(const std::string& dataset,
                                           std::vector<std::size_t>* dims = nullptr) const;
-  /// A 1-D dataset of variable-length UTF-8 strings (h5py reads them as str/bytes).
+  /// A 1-D dataset of UTF-8 strings, fixed-length NUL-padded to the longest (h5py reads
+  /// bytes); read_strings also reads variable-length ones.
   void write_strings(const std::string& dataset, std::span<const std::string> data);
   std::vector<std::string> read_strings(const std::string& dataset) const;
 

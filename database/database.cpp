@@ -113,6 +113,27 @@ struct Database::Impl {
 
   [[noreturn]] void fail(const std::string& what) const { throw Error(context + ": " + what); }
 
+  /// Campaign bookkeeping (campaign rows, which jobs a campaign used) is committed without
+  /// an fsync of its own (WAL, synchronous = NORMAL): it survives a kill -9 like every
+  /// commit (the OS has the bytes), a power loss may drop the last such rows, never a job's.
+  /// A reuse rerun then waits for no disk flush at all.
+  class Bookkeeping {
+   public:
+    explicit Bookkeeping(SqliteConnection& c) : c_(c) { c_.execute("PRAGMA synchronous = NORMAL"); }
+    ~Bookkeeping() {
+      try {
+        c_.execute("PRAGMA synchronous = FULL");
+      } catch (const std::exception& e) {
+        log::warn("{}: synchronous = FULL not restored: {}", c_.context(), e.what());
+      }
+    }
+    Bookkeeping(const Bookkeeping&) = delete;
+    Bookkeeping& operator=(const Bookkeeping&) = delete;
+
+   private:
+    SqliteConnection& c_;
+  };
+
   void require_writer(const char* operation) const {
     if (mode != Mode::write) fail(std::string(operation) + " needs the database opened for writing");
   }
@@ -532,6 +553,7 @@ void Database::store_jobs(std::span<const JobRecord> jobs) {
 std::int64_t Database::begin_campaign(const std::string& name, const nlohmann::json& config) {
   Impl& d = *impl_;
   d.require_writer("begin_campaign");
+  const Impl::Bookkeeping bookkeeping(*d.catalog);
   auto insert = d.catalog->prepare("INSERT INTO campaigns (name, config, started) VALUES (?1, ?2, ?3)");
   insert.bind(1, name).bind(2, config.dump()).bind(3, utc_now());
   insert.run();
@@ -541,6 +563,7 @@ std::int64_t Database::begin_campaign(const std::string& name, const nlohmann::j
 void Database::add_campaign_job(std::int64_t id, const std::string& job_key, bool reused) {
   Impl& d = *impl_;
   d.require_writer("add_campaign_job");
+  const Impl::Bookkeeping bookkeeping(*d.catalog);
   auto insert = d.catalog->prepare("INSERT OR REPLACE INTO campaign_jobs VALUES (?1, ?2, ?3)");
   insert.bind(1, id).bind(2, job_key).bind(3, static_cast<std::int64_t>(reused ? 1 : 0));
   insert.run();
@@ -549,6 +572,7 @@ void Database::add_campaign_job(std::int64_t id, const std::string& job_key, boo
 void Database::add_campaign_jobs(std::int64_t id, std::span<const std::string> job_keys, bool reused) {
   Impl& d = *impl_;
   d.require_writer("add_campaign_jobs");
+  const Impl::Bookkeeping bookkeeping(*d.catalog);
   SqliteTransaction transaction(*d.catalog);
   auto insert = d.catalog->prepare("INSERT OR REPLACE INTO campaign_jobs VALUES (?1, ?2, ?3)");
   for (const std::string& key : job_keys) {
@@ -561,6 +585,7 @@ void Database::add_campaign_jobs(std::int64_t id, std::span<const std::string> j
 void Database::finish_campaign(std::int64_t id, const nlohmann::json& summary) {
   Impl& d = *impl_;
   d.require_writer("finish_campaign");
+  const Impl::Bookkeeping bookkeeping(*d.catalog);
   auto update = d.catalog->prepare("UPDATE campaigns SET finished = ?1, summary = ?2 WHERE id = ?3");
   update.bind(1, utc_now()).bind(2, summary.dump()).bind(3, id);
   update.run();

@@ -39,6 +39,21 @@ TEST(Hdf5File, RoundTripIsExact) {
   std::filesystem::remove(path);
 }
 
+TEST(Hdf5File, StringDatasetsRoundTrip) {
+  const auto path = temp("strings.h5");
+  const std::vector<std::string> values{"key-1", "", R"({"delta":1e-06})", "\xce\xba\xce\xb3 utf-8", "x"};
+  {
+    Hdf5File file(path, Hdf5File::Mode::create_truncate);
+    file.write_strings("/table/names", values);
+    file.write_strings("/table/none", std::vector<std::string>{});
+  }
+  const Hdf5File file(path, Hdf5File::Mode::read_only);
+  EXPECT_EQ(file.read_strings("/table/names"), values);
+  EXPECT_TRUE(file.read_strings("/table/none").empty());
+  EXPECT_THROW((void)file.read_strings("/table/missing"), Error);
+  std::filesystem::remove(path);
+}
+
 TEST(Hdf5File, MissingAndCorruptFilesGiveOneLineErrors) {
   EXPECT_THROW(Hdf5File(temp("absent.h5"), Hdf5File::Mode::read_only), Error);
   const auto path = temp("truncated.h5");

@@ -156,7 +156,7 @@ TEST(Rvedb, ForeignIndexNewerSchemaAndLeftovers) {
   auto before = snapshot(f.dir);
   const auto verify = rvedb("verify " + db_arg(f.dir), capture);
   expect_one_line_error(verify, "verify found 1 problem(s)");
-  EXPECT_NE(verify.out.find("not a polargrain.responses/1 index"), std::string::npos) << verify.out;
+  EXPECT_NE(verify.out.find("not a polargrain.responses/2 index"), std::string::npos) << verify.out;
   EXPECT_EQ(snapshot(f.dir), before);
   ASSERT_EQ(rvedb("gc " + db_arg(f.dir), capture).status, 0);
   EXPECT_EQ(rvedb("verify " + db_arg(f.dir), capture).status, 0);
@@ -182,10 +182,10 @@ TEST(Rvedb, ForeignIndexNewerSchemaAndLeftovers) {
 
   // A catalog of a newer schema version.
   ASSERT_EQ(std::system(("sqlite3 '" + (f.dir / "catalog.sqlite").string() +
-                         "' \"INSERT INTO schema_version VALUES (2, 'x', 'now')\"").c_str()), 0);
+                         "' \"INSERT INTO schema_version VALUES (3, 'x', 'now')\"").c_str()), 0);
   before = snapshot(f.dir);
   for (const char* command : {"list", "verify", "gc", "export --format json"})
-    expect_one_line_error(rvedb(std::string(command) + " " + db_arg(f.dir), capture), "schema version 2, newer than this build's 1");
+    expect_one_line_error(rvedb(std::string(command) + " " + db_arg(f.dir), capture), "schema version 3, newer than this build's 2");
   EXPECT_EQ(snapshot(f.dir), before);
 }
 

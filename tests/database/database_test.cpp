@@ -3,6 +3,9 @@
 // refusal of directories and catalogs that are not (this version's) databases.
 #include <gtest/gtest.h>
 
+#include <chrono>
+#include <thread>
+
 #include "core/error.hpp"
 #include "database/database.hpp"
 #include "rve_generator/rve_file.hpp"
@@ -212,14 +215,102 @@ TEST(Database, RefusesANewerSchema) {
   const auto dir = scratch("newer_schema");
   { Database db(dir, Database::Mode::write); }
   {
-    const auto command = "sqlite3 '" + (dir / "catalog.sqlite").string() + "' 'INSERT INTO schema_version VALUES (2, \"x\", \"now\")'";
+    const auto command = "sqlite3 '" + (dir / "catalog.sqlite").string() + "' 'INSERT INTO schema_version VALUES (3, \"x\", \"now\")'";
     ASSERT_EQ(std::system(command.c_str()), 0);
   }
   const auto before = snapshot(dir);
   for (auto mode : {Database::Mode::read_only, Database::Mode::write})
-    EXPECT_NE(message_of([&] { Database db(dir, mode); }).find("schema version 2, newer than this build's 1"),
+    EXPECT_NE(message_of([&] { Database db(dir, mode); }).find("schema version 3, newer than this build's 2"),
               std::string::npos);
   EXPECT_EQ(snapshot(dir), before);
+}
+
+TEST(Database, RefusesASchemaOneCatalogNamingTheVersion) {
+  const auto dir = scratch("old_schema");
+  { Database db(dir, Database::Mode::write); }
+  const auto command = "sqlite3 '" + (dir / "catalog.sqlite").string() + "' 'UPDATE schema_version SET version = 1'";
+  ASSERT_EQ(std::system(command.c_str()), 0);
+  const auto before = snapshot(dir);
+  for (auto mode : {Database::Mode::read_only, Database::Mode::write}) {
+    const auto message = message_of([&] { Database db(dir, mode); });
+    EXPECT_NE(message.find("catalog.sqlite has schema version 1 (one HDF5 group per job), which this build (version 2"),
+              std::string::npos) << message;
+    EXPECT_EQ(message.find('\n'), std::string::npos);
+  }
+  EXPECT_EQ(snapshot(dir), before);
+}
+
+// A store_jobs batch is one shard file with one table row per job, whatever their kinds and
+// optional parts; replacing some of its jobs keeps the file for the others, replacing all
+// of them removes it.
+TEST(Database, ABatchIsOneShardWithARowPerJob) {
+  const auto dir = scratch("batch_tables");
+  const auto rve = cubic_rve(3);
+  Database db(dir, Database::Mode::write);
+  db.store_rve(rve);
+  std::vector<JobRecord> batch{perturbation_job(1, rve.key), path_job(2, rve.key, 5), perturbation_job(3, rve.key),
+                               path_job(4, rve.key, 3, false), path_job(5, rve.key, 0)};
+  batch[2].moduli->condensed_tangent.reset();
+  batch[3].path->micro_state.erase("coordination");  // columns may differ between jobs
+  batch[3].path->micro_state["own_column"] = {1.5, 2.5, 3.5};
+  db.store_jobs(batch);
+  const auto shards = [&] {
+    return std::distance(fs::directory_iterator(dir / "shards" / "jobs"), fs::directory_iterator{});
+  };
+  EXPECT_EQ(shards(), 1);
+  for (const auto& job : batch) expect_same_job(db.read_job(job.key), job);
+  // The catalog names the row of each job in its kind's table.
+  const auto rows = "sqlite3 '" + (dir / "catalog.sqlite").string() +
+                    "' 'SELECT group_concat(key || \":\" || shard_row, \" \") FROM (SELECT * FROM jobs ORDER BY key)' > '" +
+                    (dir.parent_path() / "rows.txt").string() + "'";
+  ASSERT_EQ(std::system(rows.c_str()), 0);
+  EXPECT_EQ(file_text(dir.parent_path() / "rows.txt"), "path-2:0 path-4:1 path-5:2 perturbation-1:0 perturbation-3:1\n");
+
+  JobRecord changed = perturbation_job(1, rve.key);
+  changed.moduli->D(1, 1) = -7.0;
+  db.store_job(changed);
+  EXPECT_EQ(shards(), 2);  // the batch's file still holds the other four jobs
+  expect_same_job(db.read_job(changed.key), changed);
+  expect_same_job(db.read_job("path-4"), batch[3]);
+  db.write_index();
+  auto report = db.verify();
+  EXPECT_TRUE(report.ok()) << (report.problems.empty() ? "" : report.problems[0]);
+  std::vector<JobRecord> rest{batch[1], batch[2], batch[3], batch[4]};
+  db.store_jobs(rest);
+  EXPECT_EQ(shards(), 2);  // no row names the first batch's file any more: deleted
+  db.write_index();
+  report = db.verify();
+  EXPECT_TRUE(report.ok()) << (report.problems.empty() ? "" : report.problems[0]);
+}
+
+// A writer's open rebuilds responses.h5 only when it does not match the catalog (after a
+// kill between a commit and the rebuild); a rerun that stores nothing leaves it as it is.
+TEST(Database, WriterOpenRebuildsTheIndexOnlyWhenStale) {
+  const auto dir = scratch("index_on_open");
+  const auto rve = cubic_rve(3);
+  {
+    Database db(dir, Database::Mode::write);
+    db.store_rve(rve);
+    db.store_job(perturbation_job(1, rve.key));
+  }
+  const auto index = dir / "responses.h5";
+  const auto stale = dir.parent_path() / "stale_responses.h5";
+  fs::copy_file(index, stale, fs::copy_options::overwrite_existing);
+  const auto time_of = [&] { return fs::last_write_time(index); };
+  const auto written = time_of();
+  std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  { Database db(dir, Database::Mode::write); }
+  EXPECT_EQ(time_of(), written) << "a current index was rewritten";
+  {
+    Database db(dir, Database::Mode::write);
+    db.store_job(perturbation_job(2, rve.key));
+  }
+  // As if killed after the commit and before the index was rebuilt.
+  fs::copy_file(stale, index, fs::copy_options::overwrite_existing);
+  EXPECT_FALSE(Database(dir, Database::Mode::read_only).verify().ok());
+  { Database db(dir, Database::Mode::write); }
+  const auto report = Database(dir, Database::Mode::read_only).verify();
+  EXPECT_TRUE(report.ok()) << (report.problems.empty() ? "" : report.problems[0]);
 }
 
 }  // namespace

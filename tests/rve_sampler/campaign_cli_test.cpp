@@ -125,8 +125,10 @@ TEST(CampaignCli, PathsRandom400ConfigRunsReduced) {
   EXPECT_EQ(summary["jobs_run"], 2);
   EXPECT_EQ(summary["threads"], 2);
   // 4 increments per path; E, S and the tangent per row, read by h5py.
-  write_file(dir / "rows.py", "import h5py, sys\nf = h5py.File(sys.argv[1], 'r')\n"
-                              "for k in sorted(f['jobs']):\n  g = f['jobs'][k]\n  print(g['E'].shape[0], g['S'].shape[1], g['D'].shape)\n");
+  // Through the index: /jobs names each job's shard and row in the shard's paths table.
+  write_file(dir / "rows.py", "import h5py, sys\nf = h5py.File(sys.argv[1], 'r')\nj = f['jobs']\n"
+                              "for shard, row in zip(j['shard'], j['row']):\n  p = f[shard.decode()]['paths']\n"
+                              "  n = int(p['n_rows'][row])\n  print(n, p['S'].shape[1], (n,) + p['D'].shape[1:])\n");
   const Result rows = run_shell(dir, "/usr/bin/python3 rows.py db/responses.h5");
   EXPECT_EQ(rows.output, "4 7 (4, 7, 7)\n4 7 (4, 7, 7)\n") << rows.errors;
   fs::remove_all(dir);
