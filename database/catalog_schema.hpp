@@ -1,7 +1,8 @@
 #pragma once
 // The catalog's SQL schema, version 2 (documented column by column in docs/database.md §2).
 // A change of tables or columns bumps database::schema_version. Version 2 = version 1 plus
-// jobs.shard_row (a job is one row of its shard's table). Internal to database/.
+// jobs.shard_row (a job is one row of its shard's table) and generation (bumped by every
+// transaction that changes what responses.h5 links). Internal to database/.
 namespace polargrain::database {
 
 inline constexpr const char* catalog_schema_v2 = R"sql(
@@ -9,6 +10,9 @@ CREATE TABLE schema_version (
   version     INTEGER NOT NULL,
   conventions TEXT    NOT NULL,
   created     TEXT    NOT NULL
+);
+CREATE TABLE generation (
+  value INTEGER NOT NULL
 );
 CREATE TABLE rves (
   key                 TEXT PRIMARY KEY,

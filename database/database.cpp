@@ -189,6 +189,7 @@ struct Database::Impl {
       auto insert = connection.prepare("INSERT INTO schema_version VALUES (?1, ?2, ?3)");
       insert.bind(1, static_cast<std::int64_t>(schema_version)).bind(2, std::string(conventions_version)).bind(3, utc_now());
       insert.run();
+      connection.execute("INSERT INTO generation VALUES (0)");
       transaction.commit();
     }
     fsync_path(temporary);
@@ -222,8 +223,15 @@ struct Database::Impl {
     return links;
   }
 
+  std::int64_t generation() {
+    auto q = catalog->prepare("SELECT value FROM generation");
+    return q.step() ? q.integer(0) : -1;
+  }
+  /// Inside every transaction that changes what responses.h5 links.
+  void bump_generation() { catalog->execute("UPDATE generation SET value = value + 1"); }
+
   void write_index() {
-    write_response_index(directory, catalog_links());
+    write_response_index(directory, catalog_links(), generation());
     index_dirty = false;
     last_index = std::chrono::steady_clock::now();
   }
@@ -267,6 +275,7 @@ struct Database::Impl {
           erase.run();
           report.removed.push_back("catalog job " + key + " (" + why + ")");
         }
+        bump_generation();
         transaction.commit();
       }
     }
@@ -331,14 +340,12 @@ struct Database::Impl {
     return found;
   }
 
-  /// True when responses.h5 links exactly what the catalog holds (then a writer's open
-  /// need not rebuild it: a rerun that reuses every job writes no HDF5 at all).
+  /// True when responses.h5 was built at the catalog's current generation, i.e. it links
+  /// exactly what the catalog holds (then a writer's open need not rebuild it: a rerun that
+  /// reuses every job writes no HDF5). One attribute read; verify() compares in full.
   bool index_current() {
-    try {
-      return read_response_index(directory / "responses.h5") == catalog_links();
-    } catch (const std::exception&) {
-      return false;
-    }
+    const auto built = response_index_generation(directory / "responses.h5");
+    return built >= 0 && built == generation();
   }
 
   JobSummary job_summary_row(SqliteStatement& q) {
@@ -442,6 +449,7 @@ void Database::store_rve(const rve::Rve& rve) {
       .bind(8, s.porosity).bind(9, s.coordination_number).bind(10, rve.material.dump())
       .bind(11, relative.string()).bind(12, sha).bind(13, utc_now());
   insert.run();
+  d.bump_generation();
   transaction.commit();
   d.index_dirty = true;
   d.maybe_write_index();
@@ -537,6 +545,7 @@ void Database::store_jobs(std::span<const JobRecord> jobs) {
       insert_moduli.run();
     }
   }
+  d.bump_generation();
   transaction.commit();
   auto still_used = d.catalog->prepare("SELECT 1 FROM jobs WHERE shard = ?1");
   for (const auto& w : written) {

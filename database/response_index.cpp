@@ -62,7 +62,8 @@ std::map<std::string, std::string> external_links(hid_t file, const std::filesys
 
 }  // namespace
 
-void write_response_index(const std::filesystem::path& directory, const IndexLinks& links) {
+void write_response_index(const std::filesystem::path& directory, const IndexLinks& links,
+                          std::int64_t generation) {
   const auto final_path = directory / index_name;
   const auto temporary = directory / (".tmp-" + std::to_string(::getpid()) + "-" + index_name);
   std::map<std::string, std::pair<std::string, std::string>> rve_links, shard_links;
@@ -87,6 +88,7 @@ void write_response_index(const std::filesystem::path& directory, const IndexLin
     file.write_attribute("/", "conventions", conventions_version);
     file.write_attribute("/", "n_rves", static_cast<double>(links.rves.size()));
     file.write_attribute("/", "n_jobs", static_cast<double>(links.jobs.size()));
+    file.write_attribute("/", "catalog_generation", static_cast<double>(generation));
     file.write_strings("/jobs/key", keys);
     file.write_strings("/jobs/kind", kinds);
     file.write_strings("/jobs/shard", shards);
@@ -96,6 +98,18 @@ void write_response_index(const std::filesystem::path& directory, const IndexLin
   create_links(temporary, "/shards/jobs", shard_links);
   fsync_path(temporary);
   durable_rename(temporary, final_path);
+}
+
+std::int64_t response_index_generation(const std::filesystem::path& index_file) {
+  try {
+    const Hdf5File file(index_file, Hdf5File::Mode::read_only);
+    if (!file.has_attribute("/", "format") || file.read_string_attribute("/", "format") != response_index_format ||
+        !file.has_attribute("/", "catalog_generation"))
+      return -1;
+    return static_cast<std::int64_t>(file.read_number_attribute("/", "catalog_generation"));
+  } catch (const std::exception&) {
+    return -1;
+  }
 }
 
 IndexLinks read_response_index(const std::filesystem::path& index_file) {

@@ -6,8 +6,9 @@
 //                            `row` of table `kind` in the shard named by `shard`, so that
 //                            f[shard][kind]["D"][row] is its data
 // (relative link targets, resolved by HDF5 against the index file's own directory) and root
-// attributes format, schema_version, conventions, n_rves, n_jobs. It is rebuilt whole from the
-// catalog under a temporary name and renamed into place. Internal to database/.
+// attributes format, schema_version, conventions, n_rves, n_jobs, catalog_generation. It is
+// rebuilt whole from the catalog under a temporary name and renamed into place. Internal to
+// database/.
 #include <cstdint>
 #include <filesystem>
 #include <map>
@@ -30,7 +31,12 @@ struct IndexLinks {
   bool operator==(const IndexLinks&) const = default;
 };
 
-void write_response_index(const std::filesystem::path& directory, const IndexLinks& links);
+/// `generation`: the catalog's generation the links were read at (root attribute
+/// catalog_generation, so that a writer's open tells a current index in O(1)).
+void write_response_index(const std::filesystem::path& directory, const IndexLinks& links,
+                          std::int64_t generation);
+/// The catalog_generation of a responses index, or -1 when it is absent or not an index.
+std::int64_t response_index_generation(const std::filesystem::path& index_file);
 /// Reads the links back; throws naming the file when it is not a responses index.
 IndexLinks read_response_index(const std::filesystem::path& index_file);
 
