@@ -13,13 +13,13 @@ namespace {
 
 using Factory = std::unique_ptr<ConstitutiveModel> (*)(const ConfigNode&, const ModelContext&);
 
-struct Entry {
+struct ModelEntry {
   std::string_view name;
   Factory make;  ///< null: a known mode that is not implemented in this build
 };
 
 // The registry: one line per model.
-constexpr std::array<Entry, 3> models{{
+constexpr std::array<ModelEntry, 3> models{{
     {"micropolar_elastic", &MicropolarElasticModel::from_config},
     {"dem", &DemRveModel::from_config},
     {"database", &DatabaseModel::from_config},
