@@ -9,7 +9,7 @@
 #include "core/error.hpp"
 
 namespace polargrain {
-namespace {
+namespace config_sweep_test {  // named, not anonymous: a unity build (docs/design.md §5) joins files
 
 const nlohmann::json base = nlohmann::json::parse(
     R"({"packing": {"count": [5, 5], "radius": 0.05}, "jobs": [{"delta": 1e-6}, {"delta": 2e-6}], "n": 3})");
@@ -95,5 +95,5 @@ TEST(ContentKey, NumbersAreNormalizedAndKeyOrderIsIrrelevant) {
   EXPECT_TRUE(numbers_as_doubles(a)["list"][0].is_number_float());
 }
 
-}  // namespace
+}  // namespace config_sweep_test
 }  // namespace polargrain
