@@ -13,7 +13,7 @@
 #include "lattice.hpp"
 
 namespace polargrain::dem {
-namespace {
+namespace explicit_test {  // named, not anonymous: a unity build (docs/design.md §5) joins files
 
 using testing::cohesive_spec;
 using testing::lattice_volume;
@@ -180,7 +180,7 @@ TEST(ContactDetection, StatePersistsAcrossRebuilds) {
   EXPECT_NEAR(list.state[1].reference_distance, 0.0195, 1e-15);
 }
 
-}  // namespace
+}  // namespace explicit_test
 }  // namespace polargrain::dem
 
 #include <Eigen/Eigenvalues>
@@ -188,7 +188,7 @@ TEST(ContactDetection, StatePersistsAcrossRebuilds) {
 #include "dem/rve_evaluation.hpp"
 
 namespace polargrain::dem {
-namespace {
+namespace explicit_test {  // named, not anonymous: a unity build (docs/design.md §5) joins files
 
 // The time-step estimate 2/omega_max with the Gershgorin bound must not exceed the true
 // stability limit 2/sqrt(max eig M^-1 K) of the free bonded lattice (and not be absurdly small).
@@ -232,5 +232,5 @@ TEST(Explicit, CriticalTimeStepIsBelowTheExactStabilityLimit) {
   RecordProperty("estimate_over_exact", std::to_string(estimate / exact));
 }
 
-}  // namespace
+}  // namespace explicit_test
 }  // namespace polargrain::dem

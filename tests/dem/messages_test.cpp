@@ -8,7 +8,7 @@
 #include "lattice.hpp"
 
 namespace polargrain::dem {
-namespace {
+namespace messages_test {  // named, not anonymous: a unity build (docs/design.md §5) joins files
 
 std::string error_of(const std::function<void()>& body) {
   try {
@@ -34,5 +34,5 @@ TEST(Messages, SmallNumbersAreNotRoundedToZero) {
             "RVE: volume must be > 0, got -4e-10");
 }
 
-}  // namespace
+}  // namespace messages_test
 }  // namespace polargrain::dem

@@ -14,7 +14,7 @@
 #include "lattice.hpp"
 
 namespace polargrain::dem {
-namespace {
+namespace rve_definition_test {  // named, not anonymous: a unity build (docs/design.md §5) joins files
 
 constexpr double R = 0.05;
 
@@ -187,5 +187,5 @@ TEST(RveDefinition, HistoryOfAnotherRveIsRefused) {
   EXPECT_THROW(solver.solve(*five, initial_history(*four), GeneralizedStrain{}, trial), Error);
 }
 
-}  // namespace
+}  // namespace rve_definition_test
 }  // namespace polargrain::dem
