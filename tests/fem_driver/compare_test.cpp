@@ -18,7 +18,7 @@
 #include "fem_driver/mesh_generators.hpp"
 
 namespace polargrain::fem {
-namespace {
+namespace compare_test {  // named, not anonymous: a unity build (docs/design.md §5) joins files
 
 namespace fs = std::filesystem;
 const fs::path binary = fs::path(POLARGRAIN_BINARY_DIR) / "bin/fem_driver";
@@ -194,5 +194,5 @@ TEST(CompareCli, UnknownSubcommandAndComparisonConfigRunAlone) {
   fs::remove_all(dir);
 }
 
-}  // namespace
+}  // namespace compare_test
 }  // namespace polargrain::fem

@@ -21,7 +21,7 @@
 #include "rve_generator/rve_file.hpp"
 
 namespace polargrain::fem {
-namespace {
+namespace paper_example_test {  // named, not anonymous: a unity build (docs/design.md §5) joins files
 
 namespace fs = std::filesystem;
 const fs::path binary = fs::path(POLARGRAIN_BINARY_DIR) / "bin/fem_driver";
@@ -118,5 +118,5 @@ TEST(PaperExample, HoleCompareAndHoleDemEndToEnd) {
   fs::remove_all(dir);
 }
 
-}  // namespace
+}  // namespace paper_example_test
 }  // namespace polargrain::fem

@@ -9,7 +9,7 @@
 #include "test_support.hpp"
 
 namespace polargrain::fem {
-namespace {
+namespace solver_test {  // named, not anonymous: a unity build (docs/design.md §5) joins files
 
 const EringenConstants constants{2.0e9, 1.9e9, 0.7e9, 1.2e7};
 
@@ -120,5 +120,5 @@ TEST(StressRecovery, ReproducesBilinearFieldsAtNodes) {
     EXPECT_LT((nodal[n] - value(mesh.nodes[n])).cwiseAbs().maxCoeff(), 1e-13);
 }
 
-}  // namespace
+}  // namespace solver_test
 }  // namespace polargrain::fem
