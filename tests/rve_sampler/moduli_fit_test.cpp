@@ -11,7 +11,7 @@
 #include "rve_sampler/moduli_fit.hpp"
 
 namespace polargrain::sampler {
-namespace {
+namespace moduli_fit_test {  // named, not anonymous: a unity build (docs/design.md §5) joins files
 
 constexpr double R = 0.05;
 
@@ -139,5 +139,5 @@ TEST(ModuliFit, InadmissibleFitIsReportedNotHidden) {
   EXPECT_TRUE(fit.to_json()["l"].is_null());
 }
 
-}  // namespace
+}  // namespace moduli_fit_test
 }  // namespace polargrain::sampler
