@@ -14,6 +14,16 @@ list(APPEND CMAKE_MODULE_PATH ${CMAKE_SOURCE_DIR}/cmake)
 option(POLARGRAIN_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(POLARGRAIN_BENCHMARKS "Build the Google Benchmark programs in bench/" ON)
 option(POLARGRAIN_FUZZ "Build the libFuzzer targets of tests/fuzz/ (clang; scripts/fuzz)" OFF)
+# Unity build (docs/design.md §5): each target's sources compiled in batches, so the heavy
+# headers (Eigen, nlohmann-json, fmt/spdlog, CLI11, gtest) are parsed and their templates
+# instantiated once per batch instead of once per file. scripts/build (and so the CI) turns it
+# on; a plain configure keeps one object per file, which rebuilds faster after a small edit.
+option(POLARGRAIN_UNITY_BUILD "Compile each target's sources in batches (CMake unity build)" OFF)
+set(POLARGRAIN_UNITY_BATCH_SIZE 8 CACHE STRING "Sources per unity batch (POLARGRAIN_UNITY_BUILD)")
+if(POLARGRAIN_UNITY_BUILD)
+  set(CMAKE_UNITY_BUILD ON)
+  set(CMAKE_UNITY_BUILD_BATCH_SIZE ${POLARGRAIN_UNITY_BATCH_SIZE})
+endif()
 
 include(Dependencies)
 include(Warnings)
