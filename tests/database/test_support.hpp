@@ -149,7 +149,13 @@ inline CommandResult run_command(const std::string& command, const fs::path& cap
 inline const fs::path rvedb_executable = fs::path(POLARGRAIN_BINARY_DIR) / "bin" / "rvedb";
 
 inline CommandResult rvedb(const std::string& arguments, const fs::path& capture_dir) {
-  return run_command("'" + rvedb_executable.string() + "' " + arguments, capture_dir);
+  // Appended, not "'" + path + ...: GCC 12 at -O3 gives a false -Wrestrict on
+  // operator+(const char*, std::string&&) once this is inlined into a unity batch.
+  std::string command = "'";
+  command += rvedb_executable.string();
+  command += "' ";
+  command += arguments;
+  return run_command(command, capture_dir);
 }
 
 /// Every regular file under `dir` (relative path -> bytes), to prove a failed command
