@@ -154,7 +154,7 @@ with tempfile.TemporaryDirectory(prefix="polargrain-examples-") as tmp_name:
 
     # --- read_database.py, against rvedb and the hand-derived lattice modulus
     lines, out = example("read_database.py", tmp / "db", cwd=tmp)
-    check(out["index"] == ["polargrain.responses/1", "rves", "1", "jobs", "2"], f"index {out['index']}")
+    check(out["index"] == ["polargrain.responses/2", "rves", "1", "jobs", "2"], f"index {out['index']}")
     key = json.loads(run(bin_dir / "rvedb", "list", "--db", tmp / "db", "--json", cwd=tmp))[0]["key"]
     check(out["rve"][:3] == [key[:12], "particles", "25"], f"rve line {out['rve']}")
     check(out["rve"][-1] == "25", "radii read through the index's external link")

@@ -3,9 +3,9 @@
 
     /usr/bin/python3 tools/examples/read_database.py output/databases/identify_cubic_5x5
 
-The catalog (catalog.sqlite) says what exists; responses.h5 links every RVE and done job to
-its shard. For each RVE this prints the latest identified moduli of each boundary mode from
-the catalog, checks them against the job's HDF5 group, and recomputes N and l from the
+The catalog (catalog.sqlite) says what exists; responses.h5 links every RVE and job shard
+(schema 2: a done job is one row of its shard's table). For each RVE this prints the latest identified moduli of each boundary mode from
+the catalog, checks them against the job's row in its HDF5 shard, and recomputes N and l from the
 fitted Eringen constants (docs/conventions.md §3). Then the campaigns. Run by
 tests/tools/examples_test.py, which checks what it prints.
 """
@@ -33,18 +33,19 @@ with h5py.File(f"{db}/responses.h5", "r") as index:
               "radii_in_shard", radii.shape[0])
         for boundary in ("relaxed", "affine"):
             row = catalog.execute(
-                "SELECT m.job_key, m.lambda, m.mu, m.kappa, m.gamma, m.E, m.nu, m.N, m.l, m.D "
+                "SELECT m.job_key, m.lambda, m.mu, m.kappa, m.gamma, m.E, m.nu, m.N, m.l, m.D, j.shard, j.shard_row "
                 "FROM moduli m JOIN jobs j ON j.key = m.job_key "
                 "WHERE m.rve_key = ? AND m.boundary = ? AND j.status = 'done' "
                 "ORDER BY j.finished DESC LIMIT 1", (key, boundary)).fetchone()
             if row is None:
                 print(" ", boundary, "none")
                 continue
-            job_key, lam, mu, kappa, gamma, E, nu, N, l, D = row
-            job = index["jobs"][job_key]
-            D_h5 = job["D"][()]                          # 6 x 6, gamma11 gamma22 gamma12 gamma21 kappa31 kappa32
+            job_key, lam, mu, kappa, gamma, E, nu, N, l, D, shard, shard_row = row
+            table = index[shard]["perturbation"]         # the job is row shard_row of its shard's table
+            assert text(table["key"][shard_row]) == job_key
+            D_h5 = table["D"][shard_row]                 # 6 x 6, gamma11 gamma22 gamma12 gamma21 kappa31 kappa32
             assert np.array_equal(D_h5, np.array(json.loads(D)))
-            assert text(job["moduli"].attrs["boundary"]) == boundary
+            assert text(table["boundary"][shard_row]) == boundary
             G = mu + kappa / 2
             print(" ", boundary, "job", job_key[:12], "E", E, "nu", nu, "N", N, "l", l)
             print(" ", boundary, "recomputed N", math.sqrt(kappa / (2 * (mu + kappa))),
