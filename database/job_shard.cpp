@@ -62,6 +62,10 @@ void append_matrix(std::vector<double>& out, const auto& matrix) {
     for (Eigen::Index j = 0; j < matrix.cols(); ++j) out.push_back(matrix(i, j));
 }
 
+}  // namespace
+
+// Named, not anonymous: JobShardReader::Tables (declared in the header) holds it.
+namespace job_shard_detail {
 /// The columns shared by both tables: who the job is and when it ran.
 struct JobColumns {
   std::vector<std::string> key, rve_key, definition, started, finished;
@@ -95,6 +99,10 @@ struct JobColumns {
       throw Error(file.path().string() + ": " + table + ": columns differ in length");
   }
 };
+}  // namespace job_shard_detail
+
+namespace {
+using job_shard_detail::JobColumns;
 
 void write_perturbation_table(Hdf5File& file, std::span<const JobRecord* const> jobs) {
   const std::string t = perturbation_table;
@@ -238,12 +246,12 @@ struct JobShardReader::Tables {
   std::filesystem::path path;
   bool has_perturbation = false, has_paths = false;
   // /perturbation
-  JobColumns perturbation;
+  job_shard_detail::JobColumns perturbation;
   std::vector<std::string> boundary, cubic;
   std::vector<double> D, condensed, moduli;
   std::vector<std::int64_t> has_condensed;
   // /paths
-  JobColumns paths;
+  job_shard_detail::JobColumns paths;
   std::vector<std::int64_t> first_row, n_rows, has_tangent;
   std::vector<std::string> micro_names;
   std::vector<double> E, S, tangent;
@@ -323,7 +331,7 @@ JobShardReader& JobShardReader::operator=(JobShardReader&&) noexcept = default;
 void JobShardReader::read(JobRecord& job, std::int64_t row) const {
   const Tables& t = *tables_;
   const bool perturbation = job.kind == job_kind_perturbation;
-  const JobColumns& columns = perturbation ? t.perturbation : t.paths;
+  const job_shard_detail::JobColumns& columns = perturbation ? t.perturbation : t.paths;
   const std::string table = perturbation ? perturbation_table : paths_table;
   const auto where = table + " row " + std::to_string(row);
   if (!(perturbation ? t.has_perturbation : t.has_paths) || row < 0 ||

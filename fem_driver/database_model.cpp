@@ -55,7 +55,6 @@ DatabaseModel::DatabaseModel(const Matrix7& D, std::size_t gauss_points, nlohman
 
 namespace {
 
-constexpr std::array<std::string_view, 2> boundary_names = {"relaxed", "affine"};
 constexpr std::array<std::string_view, 4> lookup_names = {"full", "isotropic", "surrogate", "hybrid"};
 
 nlohmann::json matrix_json(const auto& m) {
@@ -102,7 +101,7 @@ std::unique_ptr<ConstitutiveModel> DatabaseModel::from_config(const ConfigNode& 
   const RveSource source = read_rve_source(m, context.config_dir);
   const std::filesystem::path& directory = source.database;
   const std::string& rve = source.key;
-  const std::string boundary = m.choice_or("boundary", "relaxed", boundary_names);
+  const std::string boundary = m.choice_or("boundary", "relaxed", rve_boundary_names);
   const std::string lookup = m.choice_or("lookup", "full", lookup_names);
   if (source.campaign && !has_moduli(source, boundary)) {
     // Validating a config (no Gauss points) must not start a campaign: the keys are read,

@@ -84,10 +84,9 @@ std::pair<rve::Rve, std::optional<Matrix7>> rve_from_database(const ConfigNode& 
 }  // namespace
 
 std::unique_ptr<ConstitutiveModel> DemRveModel::from_config(const ConfigNode& m, const ModelContext& context) {
-  constexpr std::array<std::string_view, 2> boundaries = {"relaxed", "affine"};
   if (m.has("database")) {
     if (m.has("file")) m.fail("file", "give the RVE either by `file` or by `database`, not both");
-    const std::string boundary = m.choice_or("boundary", "relaxed", boundaries);
+    const std::string boundary = m.choice_or("boundary", "relaxed", rve_boundary_names);
     const double density = m.number_or("density", 2650.0, Positive);
     dem::QuasiStaticOptions options;
     if (auto q = m.optional_child("quasi_static")) options = dem::read_quasi_static_options(*q);
@@ -106,7 +105,7 @@ std::unique_ptr<ConstitutiveModel> DemRveModel::from_config(const ConfigNode& m,
   std::filesystem::path file = m.string("file");
   if (file.is_relative()) file = context.config_dir / file;
   if (!std::filesystem::exists(file)) m.fail("file", fmt::format("'{}' does not exist", file.string()));
-  const std::string boundary = m.choice_or("boundary", "relaxed", boundaries);
+  const std::string boundary = m.choice_or("boundary", "relaxed", rve_boundary_names);
   const double density = m.number_or("density", 2650.0, Positive);
   dem::QuasiStaticOptions options;
   if (auto q = m.optional_child("quasi_static")) options = dem::read_quasi_static_options(*q);

@@ -9,13 +9,18 @@
 //       first (its `database` must be the material's `database`); jobs already done are
 //       reused, so a second run costs nothing.
 // Paths are relative to the config file's folder.
+#include <array>
 #include <filesystem>
 #include <optional>
 #include <string>
+#include <string_view>
 
 #include "core/config.hpp"
 
 namespace polargrain::fem {
+
+/// The RVE boundary modes an identification or a live RVE can use (docs/identification.md).
+inline constexpr std::array<std::string_view, 2> rve_boundary_names = {"relaxed", "affine"};
 
 struct RveSource {
   std::filesystem::path database;           ///< resolved

@@ -28,7 +28,7 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-double seconds_since(Clock::time_point start) { return std::chrono::duration<double>(Clock::now() - start).count(); }
+double seconds_from(Clock::time_point start) { return std::chrono::duration<double>(Clock::now() - start).count(); }
 
 // The study prints one line per stage and case; the tools it calls log their own steps at
 // info level. While they run, the level is raised to warn (their warnings still show)
@@ -124,7 +124,7 @@ StudyCase run_case(const StudyConfig& c, const IdentifiedSet& set, const std::fi
     out.converged = false;
     out.failure = e.what();
   }
-  out.wall_seconds = seconds_since(start);
+  out.wall_seconds = seconds_from(start);
   return out;
 }
 
@@ -156,7 +156,7 @@ StudyResult run_study(const ConfigDocument& doc) {
   const Generated generated = generate(c, rve_file);
   result.rves = static_cast<long long>(generated.rves.size());
   result.rve_file_reused = generated.reused;
-  result.timings.generation = seconds_since(stage);
+  result.timings.generation = seconds_from(stage);
   log::info("study: generate: {} RVE(s) from {} ({} {}) in {:.2f} s", result.rves, c.generator.string(),
             rve_file.string(), generated.reused ? "reused: same content keys" : "written", result.timings.generation);
 
@@ -166,7 +166,7 @@ StudyResult run_study(const ConfigDocument& doc) {
   result.jobs_total = summary.jobs_total;
   result.jobs_run = summary.jobs_run;
   result.jobs_reused = summary.jobs_reused;
-  result.timings.identification = seconds_since(stage);
+  result.timings.identification = seconds_from(stage);
   log::info("study: identify: {} job(s): {} computed, {} reused from the database, {} failed, in {:.2f} s",
             summary.jobs_total, summary.jobs_run, summary.jobs_reused, summary.jobs_failed,
             result.timings.identification);
@@ -198,7 +198,7 @@ StudyResult run_study(const ConfigDocument& doc) {
       QuietInnerLog quiet;
       result.readings = identify_table1_readings(*paper, c.table1_readings);
     }
-    const double seconds = seconds_since(stage);
+    const double seconds = seconds_from(stage);
     result.timings.identification += seconds;
     log::info("study: Table 1 readings: {} identification(s) of the R = {} m RVE ({}) in {:.2f} s",
               result.readings.size(), paper_fig6_grain_radius, c.table1_readings.string(), seconds);
@@ -244,8 +244,8 @@ StudyResult run_study(const ConfigDocument& doc) {
   // 4. Tables, CSV, plot, report.
   stage = Clock::now();
   write_study_outputs(result);
-  result.timings.outputs = seconds_since(stage);
-  result.timings.total = seconds_since(start);
+  result.timings.outputs = seconds_from(stage);
+  result.timings.total = seconds_from(start);
   write_study_report(result);
   log::info("study: outputs in {:.2f} s; total {:.1f} s (generation {:.2f}, identification {:.2f}, lookup FEM {:.2f}, "
             "live FEM {:.2f})",

@@ -1,4 +1,5 @@
 #include "fem_driver/study_config.hpp"
+#include "fem_driver/rve_source.hpp"
 
 #include <array>
 #include <set>
@@ -10,7 +11,6 @@ namespace polargrain::fem {
 
 namespace {
 
-constexpr std::array<std::string_view, 2> boundary_names = {"relaxed", "affine"};
 constexpr std::array<std::string_view, 3> mode_names = {"dem", "database_full", "database_isotropic"};
 
 std::filesystem::path resolved(const std::filesystem::path& p, const std::filesystem::path& folder) {
@@ -61,7 +61,7 @@ StudyConfig parse_study_config(const ConfigDocument& doc) {
     root.fail("campaign", "no such rve_sampler campaign " + c.campaign.string());
   c.database = root.has("database") ? resolved(root.string("database"), folder) : c.output_dir / "database";
   if (c.database.empty()) root.fail("database", "must not be empty");
-  c.boundaries = distinct_choices(root, "boundaries", boundary_names, c.boundaries);
+  c.boundaries = distinct_choices(root, "boundaries", rve_boundary_names, c.boundaries);
   c.modes = distinct_choices(root, "modes", mode_names, c.modes);
 
   const ConfigNode problem = root.child("problem");

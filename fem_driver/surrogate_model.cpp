@@ -40,7 +40,6 @@ std::vector<SurrogateSample> load_path_samples(const database::Database& store, 
 
 namespace {
 
-constexpr std::array<std::string_view, 2> boundary_names = {"relaxed", "affine"};
 
 }  // namespace
 
@@ -49,7 +48,7 @@ SurrogateSetup read_surrogate_setup(const ConfigNode& m, const ModelContext& con
   if (source.campaign)
     m.fail("campaign", "is not used by the surrogate and hybrid lookups: fill the database with "
                        "`rve_sampler CAMPAIGN` (path jobs) first");
-  const std::string boundary = m.choice_or("boundary", "relaxed", boundary_names);
+  const std::string boundary = m.choice_or("boundary", "relaxed", rve_boundary_names);
   const auto neighbours = m.integer_or("neighbours", 8, NumberRange{.at_least = 1.0, .at_most = static_cast<double>(max_neighbours)});
   const double power = m.number_or("weight_power", 2.0, Positive);
   if (!database::Database::exists(source.database))
