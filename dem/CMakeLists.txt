@@ -13,9 +13,11 @@ add_library(polargrain_dem
   elastic_tangent.cpp
   solver_settings.cpp
   rve_definition.cpp
+  parallel_blocks.cpp
+  pair_load_buffers.cpp
 )
 add_library(polargrain::dem ALIAS polargrain_dem)
 target_include_directories(polargrain_dem PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(polargrain_dem
   PUBLIC polargrain::core Eigen3::Eigen nlohmann_json::nlohmann_json
-  PRIVATE polargrain_warnings SuiteSparse::CHOLMOD)
+  PRIVATE polargrain_warnings SuiteSparse::CHOLMOD OpenMP::OpenMP_CXX)

@@ -28,6 +28,8 @@
 
 namespace polargrain::dem {
 
+struct PairLoadBuffers;
+
 enum class Kinematics { large_displacement, small_displacement };
 
 struct ForceInput {
@@ -58,6 +60,9 @@ struct ForceOutput {
   std::span<double> force_x, force_y, moment;
   /// When set, resized to contacts.size() and filled for every pair (zero when inactive).
   std::vector<PairResponse>* pairs = nullptr;
+  /// When set (and prepared for this list), the pairs are evaluated on the OpenMP threads
+  /// through these buffers; the results have the same bits as without (docs/dem.md §Threads).
+  PairLoadBuffers* buffers = nullptr;
   bool want_energy = false;
   double energy = 0.0;              ///< stored elastic energy [J/m], when want_energy
   bool want_force_sum = true;       ///< compute sum_force_magnitude (a sqrt per contact)

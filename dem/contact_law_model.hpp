@@ -13,9 +13,13 @@
 //   double energy(const ContactInput&, const ContactState&, const ContactOutput&) const;
 // Rule shared by all laws of this model (no long-range attraction): a pair that is neither
 // bonded nor overlapping carries no force and its history is reset.
+#include <algorithm>
 #include <cmath>
+#include <vector>
 
 #include "dem/contact_law.hpp"
+#include "dem/pair_load_buffers.hpp"
+#include "dem/parallel_blocks.hpp"
 
 namespace polargrain::dem {
 
@@ -48,16 +52,100 @@ class ContactLawModel : public ContactLaw {
     }
   }
 
+  /// Sums of one block of pairs (added over the blocks in block order).
+  struct Statistics {
+    std::size_t active = 0, touching = 0;
+    double sum_force = 0.0, energy = 0.0;
+  };
+
+  // Blocks of particles_per_block particles, their pairs evaluated block by block: serially
+  // in block order, or, with buffers and threads, the blocks on the threads (loads on b into
+  // the buffers, gathered afterwards per particle). Either way every sum has the same order.
   template <bool Full, bool Small, bool Periodic, bool Velocity>
   void run(const ForceInput& in, const ContactList& contacts, std::span<ContactState> trial,
            ForceOutput& out) const {
-    const Law& law = static_cast<const Law&>(*this);
-    const std::size_t n = contacts.size();
+    const std::size_t n = contacts.size(), particles = in.x.size();
     if (out.pairs != nullptr) out.pairs->assign(n, PairResponse{});
+    const std::size_t blocks = block_count(particles);
+    std::vector<Statistics> statistics(std::max<std::size_t>(blocks, 1));
+    PairLoadBuffers* buffers = out.buffers;
+    if (buffers != nullptr && buffers->matches(contacts, particles) && blocks > 1 && thread_count() > 1) {
+      const std::uint32_t* first_start = buffers->first_start.data();
+      for_each_block(blocks, [&](std::size_t block) {
+        const auto [begin, end] = block_range(block, particles);
+        statistics[block] = pair_range<Full, Small, Periodic, Velocity, true>(
+            in, contacts, trial.data(), out, first_start[begin], first_start[end]);
+      });
+      for_each_block(blocks, [&](std::size_t block) {
+        const auto [begin, end] = block_range(block, particles);
+        gather(*buffers, out, begin, end);
+      });
+    } else {
+      // Block boundaries by bisection of the sorted `first`; clamped to be monotone so that
+      // an unsorted list is still evaluated once per pair.
+      const std::uint32_t* first = contacts.first.data();
+      std::size_t begin = 0;
+      for (std::size_t block = 0; block < statistics.size(); ++block) {
+        std::size_t end = n;
+        if (block + 1 < statistics.size()) {
+          const auto limit = static_cast<std::uint32_t>(block_range(block, particles).second);
+          end = std::max(begin, static_cast<std::size_t>(std::lower_bound(first, first + n, limit) - first));
+        }
+        statistics[block] = pair_range<Full, Small, Periodic, Velocity, false>(in, contacts, trial.data(), out, begin, end);
+        begin = end;
+      }
+    }
+    Statistics total;
+    for (const Statistics& s : statistics) {
+      total.active += s.active;
+      total.touching += s.touching;
+      total.sum_force += s.sum_force;
+      total.energy += s.energy;
+    }
+    out.active += total.active;
+    out.touching += total.touching;
+    out.sum_force_magnitude += total.sum_force;
+    out.energy += total.energy;
+  }
+
+  // load[i] = initial - (b-side loads of the pairs (a, i), in pair order) + a-side sum: the
+  // serial scatter's order (the pairs (a, i) precede the pairs (i, b) in the sorted list).
+  static void gather(const PairLoadBuffers& buffers, ForceOutput& out, std::size_t begin, std::size_t end) {
+    const std::uint32_t* first_start = buffers.first_start.data();
+    const std::uint32_t* second_start = buffers.second_start.data();
+    const std::uint32_t* second_pairs = buffers.second_pairs.data();
+    const PairLoad* b_load = buffers.b_load.data();
+    for (std::size_t i = begin; i < end; ++i) {
+      double fx = out.force_x[i], fy = out.force_y[i], m = out.moment[i];
+      for (std::uint32_t s = second_start[i]; s < second_start[i + 1]; ++s) {
+        const PairLoad& load = b_load[second_pairs[s]];
+        fx -= load.force_x;
+        fy -= load.force_y;
+        m += load.moment;
+      }
+      if (first_start[i] != first_start[i + 1]) {
+        const PairLoad& sum = buffers.a_sum[i];
+        fx += sum.force_x;
+        fy += sum.force_y;
+        m += sum.moment;
+      }
+      out.force_x[i] = fx;
+      out.force_y[i] = fy;
+      out.moment[i] = m;
+    }
+  }
+
+  // The pairs [k_begin, k_end): kinematics -> law -> loads. Buffered: the loads on b go to
+  // buffers->b_load (a pair without force writes (+0, +0, -0), which leave every sum's bits
+  // unchanged: x - (+0) = x and x + (-0) = x, signed zeros included), the a-side sums to
+  // buffers->a_sum; otherwise both straight into the particle arrays.
+  template <bool Full, bool Small, bool Periodic, bool Velocity, bool Buffered>
+  Statistics pair_range(const ForceInput& in, const ContactList& contacts, ContactState* next, ForceOutput& out,
+                        std::size_t k_begin, std::size_t k_end) const {
+    const Law& law = static_cast<const Law&>(*this);
     const std::uint32_t* first = contacts.first.data();
     const std::uint32_t* second = contacts.second.data();
     const ContactState* committed = contacts.state.data();
-    ContactState* next = trial.data();
     const double* x = in.x.data();
     const double* y = in.y.data();
     const double* ux = in.displacement_x.data();
@@ -74,22 +162,31 @@ class ContactLawModel : public ContactLaw {
     double* fx = out.force_x.data();
     double* fy = out.force_y.data();
     double* moment = out.moment.data();
+    PairLoad* b_load = Buffered ? out.buffers->b_load.data() : nullptr;
+    PairLoad* a_sum = Buffered ? out.buffers->a_sum.data() : nullptr;
     const PeriodicBox box = in.box != nullptr ? *in.box : PeriodicBox{};
-    std::size_t active = 0, touching = 0;
-    double sum_force = 0.0, energy = 0.0;
+    Statistics stats;
     const bool force_sum = out.want_force_sum;
+    constexpr PairLoad no_load{0.0, 0.0, -0.0};
 
     // Pairs are sorted by a (and b > a): the loads on a are summed in registers while a
     // repeats and written once, which halves the read-modify-write traffic on the
     // particle arrays.
-    std::uint32_t current = n > 0 ? first[0] : 0;
+    std::uint32_t current = k_begin < k_end ? first[k_begin] : 0;
     double sum_fx = 0.0, sum_fy = 0.0, sum_m = 0.0;
-    for (std::size_t k = 0; k < n; ++k) {
-      const std::uint32_t a = first[k], b = second[k];
-      if (a != current) {
+    const auto flush = [&] {
+      if constexpr (Buffered) {
+        a_sum[current] = {sum_fx, sum_fy, sum_m};
+      } else {
         fx[current] += sum_fx;
         fy[current] += sum_fy;
         moment[current] += sum_m;
+      }
+    };
+    for (std::size_t k = k_begin; k < k_end; ++k) {
+      const std::uint32_t a = first[k], b = second[k];
+      if (a != current) {
+        flush();
         sum_fx = sum_fy = sum_m = 0.0;
         current = a;
       }
@@ -104,6 +201,7 @@ class ContactLawModel : public ContactLaw {
         distance_change = dx * (ux[b] - ux[a]) + dy * (uy[b] - uy[a]);
         if (!s.bonded && (s.reference_distance - ra - rb) + distance_change >= 0.0) {
           release(s, next, committed, k);
+          if constexpr (Buffered) b_load[k] = no_load;
           continue;
         }
       } else {
@@ -112,6 +210,7 @@ class ContactLawModel : public ContactLaw {
         const double reach = ra + rb;
         if (!s.bonded && d2 >= reach * reach) {
           release(s, next, committed, k);
+          if constexpr (Buffered) b_load[k] = no_load;
           continue;
         }
         d = std::sqrt(d2);
@@ -143,18 +242,25 @@ class ContactLawModel : public ContactLaw {
       double tangent[9];
       law.evaluate(ci, s, q, Full ? tangent : nullptr);
       store(next[k], s);
-      if (ci.reference_gap + ci.distance_change < 0.0) ++touching;
-      if (!s.active) continue;
+      if (ci.reference_gap + ci.distance_change < 0.0) ++stats.touching;
+      if (!s.active) {
+        if constexpr (Buffered) b_load[k] = no_load;
+        continue;
+      }
       const double force_x = q.normal_force * nx + q.shear_force * tx;
       const double force_y = q.normal_force * ny + q.shear_force * ty;
       sum_fx += force_x;
       sum_fy += force_y;
       sum_m += arm_a * q.shear_force + q.rolling_moment;
-      fx[b] -= force_x;
-      fy[b] -= force_y;
-      moment[b] += arm_b * q.shear_force - q.rolling_moment;
-      ++active;
-      if (force_sum) sum_force += std::sqrt(force_x * force_x + force_y * force_y);
+      if constexpr (Buffered) {
+        b_load[k] = {force_x, force_y, arm_b * q.shear_force - q.rolling_moment};
+      } else {
+        fx[b] -= force_x;
+        fy[b] -= force_y;
+        moment[b] += arm_b * q.shear_force - q.rolling_moment;
+      }
+      ++stats.active;
+      if (force_sum) stats.sum_force += std::sqrt(force_x * force_x + force_y * force_y);
       if constexpr (Full) {
         if (out.pairs != nullptr) {
           PairResponse& p = (*out.pairs)[k];
@@ -166,18 +272,11 @@ class ContactLawModel : public ContactLaw {
           p.distance = d;
           for (int i = 0; i < 9; ++i) p.tangent[i] = tangent[i];
         }
-        if (out.want_energy) energy += law.energy(ci, s, q);
+        if (out.want_energy) stats.energy += law.energy(ci, s, q);
       }
     }
-    if (n > 0) {
-      fx[current] += sum_fx;
-      fy[current] += sum_fy;
-      moment[current] += sum_m;
-    }
-    out.active += active;
-    out.touching += touching;
-    out.sum_force_magnitude += sum_force;
-    out.energy += energy;
+    if (k_begin < k_end) flush();
+    return stats;
   }
 
   // A separated pair: reset its history; skip the store when evaluating in place and the

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "core/error.hpp"
+#include "dem/parallel_blocks.hpp"
 #include "dem/rve_evaluation.hpp"
 
 namespace polargrain::dem {
@@ -135,12 +136,15 @@ ExplicitReport ExplicitSolver::advance(Assembly& assembly, std::size_t steps) {
     if (box != nullptr)
       for (std::size_t i = 0; i < n; ++i) box->wrap(p.x[i], p.y[i]);
     detect_contacts(p.x, p.y, p.radius, box, settings, assembly.contacts);
+    buffers_.prepare(assembly.contacts, n);
     ++report.rebuilds;
   };
   if (assembly.contacts.settings.range_factor != settings.range_factor ||
       assembly.contacts.settings.skin != settings.skin ||
       assembly.contacts.needs_rebuild(p.x, p.y, p.radius, box))
     rebuild();
+  else  // the caller may have changed the list since the last call
+    buffers_.prepare(assembly.contacts, n);
 
   // Time step and (possibly scaled) inverse inertia.
   std::vector<double> translation, rotation;
@@ -188,6 +192,7 @@ ExplicitReport ExplicitSolver::advance(Assembly& assembly, std::size_t steps) {
     in.radius = p.radius;
     in.mass = p.mass;
     ForceOutput out{.force_x = p.force_x, .force_y = p.force_y, .moment = p.moment};
+    out.buffers = &buffers_;
     out.want_energy = energy;
     out.want_force_sum = statistics;
     law_->compute(in, assembly.contacts, assembly.contacts.state, out);
@@ -201,6 +206,12 @@ ExplicitReport ExplicitSolver::advance(Assembly& assembly, std::size_t steps) {
   const double skin = assembly.contacts.settings.skin;
   double measure = assembly.contacts.rebuild_measure(p.x, p.y, p.radius, box);
   double max_speed2 = 0.0;
+  struct BlockSums {
+    double kinetic = 0.0, resultant = 0.0, max_speed2 = 0.0;
+    std::size_t free_count = 0;
+  };
+  const std::size_t blocks = block_count(n);
+  std::vector<BlockSums> block_sums(blocks);
   for (std::size_t step = 0; step < steps; ++step) {
     if (step > 0) {
       measure += 2.0 * std::sqrt(max_speed2) * dt;
@@ -212,45 +223,58 @@ ExplicitReport ExplicitSolver::advance(Assembly& assembly, std::size_t steps) {
         }
       }
     }
-    max_speed2 = 0.0;
     // The contact states are consistent with the positions at entry (scale 0); afterwards
     // the increment is the last position update v_{n-1/2} dt.
     // The unbalanced ratio (a sqrt per contact and per particle) only at the last step.
     const bool statistics = step + 1 == steps;
     last = evaluate(step == 0 ? 0.0 : dt, options_.record_energy, statistics);
     touching_total += last.touching;
-    double kinetic = 0.0, resultant = 0.0;
-    std::size_t free_count = 0;
-    for (std::size_t i = 0; i < n; ++i) {
-      if (p.driven[i]) {
+    // Particles in the fixed blocks (parallel_blocks.hpp): sums per block, then in block
+    // order, so that the bits do not depend on the thread count.
+    for_each_block(blocks, [&](std::size_t block) {
+      const auto [begin, end] = block_range(block, n);
+      BlockSums sums;
+      for (std::size_t i = begin; i < end; ++i) {
+        if (p.driven[i]) {
+          p.x[i] += dt * p.velocity_x[i];
+          p.y[i] += dt * p.velocity_y[i];
+          p.rotation[i] += dt * p.angular_velocity[i];
+          sums.max_speed2 = std::max(sums.max_speed2, p.velocity_x[i] * p.velocity_x[i] + p.velocity_y[i] * p.velocity_y[i]);
+          continue;
+        }
+        const double fx = p.force_x[i], fy = p.force_y[i], m = p.moment[i];
+        if (options_.record_energy) {  // velocity at the full step, v_n = v_{n-1/2} + a_n dt/2
+          const double vx = p.velocity_x[i] + 0.5 * dt * fx * inverse_mass_[i];
+          const double vy = p.velocity_y[i] + 0.5 * dt * fy * inverse_mass_[i];
+          const double w = p.angular_velocity[i] + 0.5 * dt * m * inverse_inertia_[i];
+          sums.kinetic += 0.5 * (p.mass[i] * (vx * vx + vy * vy) + p.inertia[i] * w * w);
+        }
+        if (statistics) sums.resultant += std::sqrt(fx * fx + fy * fy);
+        ++sums.free_count;
+        double dfx = fx, dfy = fy, dm = m;
+        if (alpha > 0.0) {
+          dfx -= alpha * std::abs(fx) * sign(p.velocity_x[i]);
+          dfy -= alpha * std::abs(fy) * sign(p.velocity_y[i]);
+          dm -= alpha * std::abs(m) * sign(p.angular_velocity[i]);
+        }
+        p.velocity_x[i] += dt * dfx * inverse_mass_[i];
+        p.velocity_y[i] += dt * dfy * inverse_mass_[i];
+        p.angular_velocity[i] += dt * dm * inverse_inertia_[i];
         p.x[i] += dt * p.velocity_x[i];
         p.y[i] += dt * p.velocity_y[i];
         p.rotation[i] += dt * p.angular_velocity[i];
-        max_speed2 = std::max(max_speed2, p.velocity_x[i] * p.velocity_x[i] + p.velocity_y[i] * p.velocity_y[i]);
-        continue;
+        sums.max_speed2 = std::max(sums.max_speed2, p.velocity_x[i] * p.velocity_x[i] + p.velocity_y[i] * p.velocity_y[i]);
       }
-      const double fx = p.force_x[i], fy = p.force_y[i], m = p.moment[i];
-      if (options_.record_energy) {  // velocity at the full step, v_n = v_{n-1/2} + a_n dt/2
-        const double vx = p.velocity_x[i] + 0.5 * dt * fx * inverse_mass_[i];
-        const double vy = p.velocity_y[i] + 0.5 * dt * fy * inverse_mass_[i];
-        const double w = p.angular_velocity[i] + 0.5 * dt * m * inverse_inertia_[i];
-        kinetic += 0.5 * (p.mass[i] * (vx * vx + vy * vy) + p.inertia[i] * w * w);
-      }
-      if (statistics) resultant += std::sqrt(fx * fx + fy * fy);
-      ++free_count;
-      double dfx = fx, dfy = fy, dm = m;
-      if (alpha > 0.0) {
-        dfx -= alpha * std::abs(fx) * sign(p.velocity_x[i]);
-        dfy -= alpha * std::abs(fy) * sign(p.velocity_y[i]);
-        dm -= alpha * std::abs(m) * sign(p.angular_velocity[i]);
-      }
-      p.velocity_x[i] += dt * dfx * inverse_mass_[i];
-      p.velocity_y[i] += dt * dfy * inverse_mass_[i];
-      p.angular_velocity[i] += dt * dm * inverse_inertia_[i];
-      p.x[i] += dt * p.velocity_x[i];
-      p.y[i] += dt * p.velocity_y[i];
-      p.rotation[i] += dt * p.angular_velocity[i];
-      max_speed2 = std::max(max_speed2, p.velocity_x[i] * p.velocity_x[i] + p.velocity_y[i] * p.velocity_y[i]);
+      block_sums[block] = sums;
+    });
+    double kinetic = 0.0, resultant = 0.0;
+    std::size_t free_count = 0;
+    max_speed2 = 0.0;
+    for (const BlockSums& sums : block_sums) {
+      kinetic += sums.kinetic;
+      resultant += sums.resultant;
+      free_count += sums.free_count;
+      max_speed2 = std::max(max_speed2, sums.max_speed2);
     }
     if (options_.record_energy) report.energy.push_back(kinetic + last.energy);
     ++report.steps;

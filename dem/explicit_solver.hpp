@@ -23,6 +23,7 @@
 
 #include "dem/contact_detection.hpp"
 #include "dem/contact_law.hpp"
+#include "dem/pair_load_buffers.hpp"
 #include "dem/particles.hpp"
 #include "dem/periodic_box.hpp"
 #include "dem/rve_state.hpp"
@@ -93,6 +94,7 @@ class ExplicitSolver {
   // Workspace reused across calls (no allocation per step).
   std::vector<double> inverse_mass_, inverse_inertia_;
   std::vector<double> zero_;
+  PairLoadBuffers buffers_;  ///< threaded force evaluation, prepared for assembly.contacts
 };
 
 }  // namespace polargrain::dem

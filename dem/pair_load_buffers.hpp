@@ -1,0 +1,45 @@
+#pragma once
+// Work space of the threaded force evaluation (ContactLawModel::compute with
+// ForceOutput::buffers set): the pairs' loads on their b particle are written per pair and
+// then gathered per particle, so that no two threads write the same particle and every
+// particle's sum keeps the serial order (docs/dem.md §"Threads"):
+//   load[i] = initial - (loads of the pairs (a, i), in pair order) + (sum over the pairs (i, b))
+// which is exactly the order of the serial scatter, hence the same bits for any number of
+// threads, the serial path included.
+//
+//   PairLoadBuffers buffers;
+//   buffers.prepare(contacts, particles.size());   // after every change of the pair list
+//   ForceOutput out{...};  out.buffers = &buffers;
+//   law.compute(in, contacts, trial, out);
+#include <cstdint>
+#include <vector>
+
+#include "dem/contact_detection.hpp"
+
+namespace polargrain::dem {
+
+struct PairLoad {
+  double force_x = 0.0, force_y = 0.0, moment = 0.0;
+};
+
+struct PairLoadBuffers {
+  /// Pairs (i, b) are [first_start[i], first_start[i+1]) (the list is sorted by a).
+  std::vector<std::uint32_t> first_start;
+  /// Pairs (a, i) are second_pairs[second_start[i] .. second_start[i+1]), increasing.
+  std::vector<std::uint32_t> second_start, second_pairs;
+  std::vector<PairLoad> b_load;  ///< per pair: load on its b particle (zero when inactive)
+  std::vector<PairLoad> a_sum;   ///< per particle: sum of its pairs' loads on it as a
+  std::size_t pairs = 0, particles = 0;  ///< what the index was prepared for
+  bool valid = false;            ///< prepared, and the list sorted with a < b < particles
+
+  /// Indexes `contacts` (O(pairs + particles)); a list that is not sorted by (a, b) leaves
+  /// the buffers invalid and compute() then runs serially.
+  void prepare(const ContactList& contacts, std::size_t particle_count);
+  /// Prepared for a list of this size and these particles (the caller re-prepares after
+  /// every change of the list; the sizes only guard against forgetting it).
+  bool matches(const ContactList& contacts, std::size_t particle_count) const {
+    return valid && pairs == contacts.size() && particles == particle_count;
+  }
+};
+
+}  // namespace polargrain::dem

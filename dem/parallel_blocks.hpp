@@ -1,0 +1,44 @@
+#pragma once
+// Fixed blocks of particles for the threaded explicit kernel (docs/dem.md §"Threads").
+//
+// Results must not depend on the number of threads: every floating-point sum over many
+// particles or pairs is split into the same blocks of `particles_per_block` consecutive
+// particles whatever the thread count, each block summed in index order, and the block
+// partials summed in block order. Threads only decide who computes which block.
+//
+//   for_each_block(block_count(n), [&](std::size_t block) { ... block_range(block, n) ... });
+#include <cstddef>
+#include <type_traits>
+#include <utility>
+
+namespace polargrain::dem {
+
+/// Particles per block: large enough that the fork/join and the per-block bookkeeping are
+/// negligible, small enough that two threads get balanced work from ~5000 particles on.
+inline constexpr std::size_t particles_per_block = 1024;
+
+inline std::size_t block_count(std::size_t particles) {
+  return (particles + particles_per_block - 1) / particles_per_block;
+}
+/// [begin, end) of the particles of `block`.
+inline std::pair<std::size_t, std::size_t> block_range(std::size_t block, std::size_t particles) {
+  const std::size_t begin = block * particles_per_block;
+  return {begin, begin + particles_per_block < particles ? begin + particles_per_block : particles};
+}
+
+/// Number of threads the next parallel loop will use (OMP_NUM_THREADS, omp_set_num_threads).
+int thread_count();
+
+namespace detail {
+void for_each_block(std::size_t count, void* context, void (*body)(void*, std::size_t));
+}
+
+/// Calls body(b) for b in [0, count), spread over the OpenMP threads in contiguous ranges
+/// (serial when count < 2 or one thread). The first exception thrown by a body is rethrown
+/// once all blocks are done.
+template <class Body>
+void for_each_block(std::size_t count, Body&& body) {
+  detail::for_each_block(count, &body, [](void* context, std::size_t b) { (*static_cast<std::remove_reference_t<Body>*>(context))(b); });
+}
+
+}  // namespace polargrain::dem

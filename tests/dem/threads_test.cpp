@@ -1,0 +1,221 @@
+// The threaded explicit kernel gives the same bits for any number of threads
+// (docs/dem.md §Threads): 1 vs 2 threads after many steps on a dense random packing and
+// on a periodic box of cohesive bonds, and the buffered gather against the serial scatter
+// of one force evaluation.
+#include <gtest/gtest.h>
+#include <omp.h>
+
+#include <cstring>
+#include <random>
+#include <vector>
+
+#include "dem/contact_law_registry.hpp"
+#include "dem/explicit_solver.hpp"
+#include "dem/pair_load_buffers.hpp"
+#include "dem/parallel_blocks.hpp"
+
+namespace polargrain::dem {
+namespace {
+
+/// Sets the OpenMP thread count for the scope (tests only: the library never sets it).
+class Threads {
+ public:
+  explicit Threads(int n) : saved_(omp_get_max_threads()) { omp_set_num_threads(n); }
+  ~Threads() { omp_set_num_threads(saved_); }
+  Threads(const Threads&) = delete;
+  Threads& operator=(const Threads&) = delete;
+
+ private:
+  int saved_;
+};
+
+/// side x side discs on a jittered square grid in a periodic box, overlapping their
+/// neighbours by up to ~10 % of a radius, with random velocities: a dense, moving packing.
+Assembly random_packing(int side, std::uint32_t seed) {
+  Assembly a;
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  const double spacing = 1.96e-3;
+  a.box = PeriodicBox{0.0, side * spacing, 0.0, side * spacing};
+  for (int k = 0; k < side * side; ++k) {
+    const std::size_t i = a.particles.add(spacing * (k % side + 0.5 + 0.02 * u(rng)),
+                                          spacing * (k / side + 0.5 + 0.02 * u(rng)),
+                                          1e-3 * (1.0 + 0.03 * u(rng)), 2650.0);
+    a.particles.velocity_x[i] = 0.01 * u(rng);
+    a.particles.velocity_y[i] = 0.01 * u(rng);
+    a.particles.angular_velocity[i] = 10.0 * u(rng);
+  }
+  return a;
+}
+
+template <class T>
+bool same_bits(const std::vector<T>& a, const std::vector<T>& b) {
+  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(T)) == 0;
+}
+
+void expect_same_bits(const Assembly& a, const Assembly& b) {
+  const Particles &p = a.particles, &q = b.particles;
+  EXPECT_TRUE(same_bits(p.x, q.x));
+  EXPECT_TRUE(same_bits(p.y, q.y));
+  EXPECT_TRUE(same_bits(p.rotation, q.rotation));
+  EXPECT_TRUE(same_bits(p.velocity_x, q.velocity_x));
+  EXPECT_TRUE(same_bits(p.velocity_y, q.velocity_y));
+  EXPECT_TRUE(same_bits(p.angular_velocity, q.angular_velocity));
+  EXPECT_TRUE(same_bits(p.force_x, q.force_x));
+  EXPECT_TRUE(same_bits(p.force_y, q.force_y));
+  EXPECT_TRUE(same_bits(p.moment, q.moment));
+  ASSERT_EQ(a.contacts.size(), b.contacts.size());
+  EXPECT_TRUE(same_bits(a.contacts.first, b.contacts.first));
+  EXPECT_TRUE(same_bits(a.contacts.second, b.contacts.second));
+  bool states = true;
+  for (std::size_t k = 0; k < a.contacts.size(); ++k) {
+    const ContactState &s = a.contacts.state[k], &t = b.contacts.state[k];
+    states = states && std::memcmp(&s.reference_distance, &t.reference_distance, sizeof(double)) == 0 &&
+             std::memcmp(&s.shear, &t.shear, sizeof(double)) == 0 &&
+             std::memcmp(&s.rolling, &t.rolling, sizeof(double)) == 0 && s.bonded == t.bonded &&
+             s.broken == t.broken && s.sliding == t.sliding && s.active == t.active;
+  }
+  EXPECT_TRUE(states);
+}
+
+/// Runs `steps` steps of `a` with `threads` threads; returns the report.
+ExplicitReport run(Assembly& a, const ContactLaw& law, const ExplicitOptions& options, int threads,
+                   std::size_t steps) {
+  Threads scope(threads);
+  ExplicitSolver solver(law, options);
+  return solver.advance(a, steps);
+}
+
+TEST(Threads, RandomPackingHasTheSameBitsOnOneAndTwoThreads) {
+  // 2500 discs: three blocks of particles, so two threads really split the work.
+  auto law = make_contact_law(
+      {{"law", "linear_frictional"}, {"kn", 1e6}, {"ks", 5e5}, {"friction", 0.5}, {"damping_ratio", 0.05}}, "test");
+  const Assembly start = random_packing(50, 3);
+  ASSERT_GT(block_count(start.particles.size()), 2u);
+  const ExplicitOptions options{.local_damping = 0.3, .time_step = 5e-6, .skin = 5e-5, .record_energy = true};
+  Assembly one = start, two = start;
+  const ExplicitReport r1 = run(one, *law, options, 1, 150);
+  const ExplicitReport r2 = run(two, *law, options, 2, 150);
+  // The run is not trivial: many touching pairs, neighbour-list rebuilds, sliding contacts.
+  EXPECT_GT(r1.mean_touching, 1.2 * static_cast<double>(start.particles.size()));
+  EXPECT_GT(r1.rebuilds, 1u);
+  std::size_t sliding = 0;
+  for (const ContactState& s : one.contacts.state) sliding += s.sliding;
+  EXPECT_GT(sliding, 0u);
+  expect_same_bits(one, two);
+  EXPECT_EQ(r1.rebuilds, r2.rebuilds);
+  EXPECT_EQ(std::memcmp(&r1.unbalanced_ratio, &r2.unbalanced_ratio, sizeof(double)), 0);
+  EXPECT_EQ(std::memcmp(&r1.kinetic_energy, &r2.kinetic_energy, sizeof(double)), 0);
+  EXPECT_TRUE(same_bits(r1.energy, r2.energy));
+}
+
+TEST(Threads, CohesiveBondsInPeriodicBoxHaveTheSameBitsOnOneAndTwoThreads) {
+  // Bonds to 1.5 (R_a + R_b), stretched by an expanding box until some break.
+  auto law = make_contact_law({{"law", "cohesive_bond"}, {"interaction_radius_factor", 1.5}, {"kn", 1e7},
+                               {"ks", 2e6}, {"kr", 1e-1}, {"tensile_strength", 3e2}, {"shear_cohesion", 3e2},
+                               {"friction", 0.5}},
+                              "test");
+  Assembly start = random_packing(40, 11);
+  detect_contacts(start.particles.x, start.particles.y, start.particles.radius, &*start.box,
+                  {.range_factor = law->range_factor(), .skin = 5e-5}, start.contacts);
+  law->create_bonds(start.contacts, start.particles.radius);
+  const std::size_t bonds = start.contacts.bonded_count();
+  ASSERT_GT(bonds, 2 * start.particles.size());
+  const ExplicitOptions options{.local_damping = 0.2, .time_step = 1e-6, .skin = 5e-5};
+  Assembly one = start, two = start;
+  for (int stage = 0; stage < 8; ++stage) {
+    for (Assembly* a : {&one, &two}) {
+      PeriodicBox box = *a->box;
+      box.x_high *= 1.003;
+      box.y_high *= 1.001;
+      ExplicitSolver::resize_box(*a, box);
+    }
+    run(one, *law, options, 1, 30);
+    run(two, *law, options, 2, 30);
+  }
+  const std::size_t broken = one.contacts.size() - one.contacts.bonded_count();
+  EXPECT_GT(broken, 0u);
+  EXPECT_GT(one.contacts.bonded_count(), bonds / 5);  // and most bonds hold
+  expect_same_bits(one, two);
+}
+
+// One evaluation: the buffered, threaded gather against the serial scatter (no buffers).
+// This is the test that catches a reduction in another order.
+TEST(Threads, BufferedGatherHasTheBitsOfTheSerialScatter) {
+  auto law = make_contact_law({{"law", "linear_frictional"}, {"kn", 1e6}, {"ks", 5e5}, {"friction", 0.3}}, "test");
+  Assembly a = random_packing(64, 5);
+  detect_contacts(a.particles.x, a.particles.y, a.particles.radius, &*a.box, {.range_factor = 1.0, .skin = 1e-4},
+                  a.contacts);
+  const Particles& p = a.particles;
+  const std::size_t n = p.size();
+  ForceInput in;
+  in.x = p.x;
+  in.y = p.y;
+  in.increment_x = p.velocity_x;
+  in.increment_y = p.velocity_y;
+  in.increment_rotation = p.angular_velocity;
+  in.increment_scale = 1e-3;  // large shear increments: some pairs slide
+  in.radius = p.radius;
+  in.mass = p.mass;
+  in.box = &*a.box;
+  // Non-zero initial loads: compute() accumulates onto them.
+  std::vector<double> fx0(n), fy0(n), m0(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    fx0[i] = 1e-3 * p.velocity_x[i];
+    fy0[i] = -1e-3 * p.velocity_y[i];
+    m0[i] = 1e-7 * p.angular_velocity[i];
+  }
+  const auto evaluate = [&](PairLoadBuffers* buffers, int threads, std::vector<ContactState>& trial,
+                            std::vector<double>& fx, std::vector<double>& fy, std::vector<double>& m) {
+    Threads scope(threads);
+    trial = a.contacts.state;
+    fx = fx0;
+    fy = fy0;
+    m = m0;
+    ForceOutput out{.force_x = fx, .force_y = fy, .moment = m};
+    out.buffers = buffers;
+    out.want_energy = true;
+    law->compute(in, a.contacts, trial, out);
+    return out;
+  };
+  std::vector<ContactState> ts, tt;
+  std::vector<double> sfx, sfy, sm, tfx, tfy, tm;
+  const ForceOutput serial = evaluate(nullptr, 1, ts, sfx, sfy, sm);
+  PairLoadBuffers buffers;
+  buffers.prepare(a.contacts, n);
+  ASSERT_TRUE(buffers.valid);
+  const ForceOutput threaded = evaluate(&buffers, 2, tt, tfx, tfy, tm);
+  EXPECT_GT(serial.active, n);
+  EXPECT_TRUE(same_bits(sfx, tfx));
+  EXPECT_TRUE(same_bits(sfy, tfy));
+  EXPECT_TRUE(same_bits(sm, tm));
+  EXPECT_EQ(serial.active, threaded.active);
+  EXPECT_EQ(serial.touching, threaded.touching);
+  EXPECT_EQ(std::memcmp(&serial.sum_force_magnitude, &threaded.sum_force_magnitude, sizeof(double)), 0);
+  EXPECT_EQ(std::memcmp(&serial.energy, &threaded.energy, sizeof(double)), 0);
+  // Independent check of the loads: Newton's third law, the total force is the initial one.
+  double total_x = 0.0, initial_x = 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    total_x += tfx[i];
+    initial_x += fx0[i];
+  }
+  EXPECT_NEAR(total_x, initial_x, 1e-9 * serial.sum_force_magnitude);
+}
+
+TEST(Threads, UnsortedListIsNotIndexed) {
+  ContactList contacts;
+  contacts.first = {1, 0};
+  contacts.second = {2, 2};
+  contacts.state.resize(2);
+  PairLoadBuffers buffers;
+  buffers.prepare(contacts, 3);
+  EXPECT_FALSE(buffers.valid);
+  contacts.first = {0, 1};
+  buffers.prepare(contacts, 3);
+  EXPECT_TRUE(buffers.valid);
+  EXPECT_TRUE(buffers.matches(contacts, 3));
+  EXPECT_FALSE(buffers.matches(contacts, 4));
+}
+
+}  // namespace
+}  // namespace polargrain::dem
