@@ -3,6 +3,8 @@
 # `lammps` package) on the same dense random packings and the same contact law, in one go.
 #
 #   bench/dem_vs_lammps.sh                 # full comparison; last line: ratio X
+#   bench/dem_vs_lammps.sh --cores 2       # two cores each: LAMMPS on 2 MPI ranks, polargrain
+#                                          # on 2 OpenMP threads; last line: ratio X
 #   bench/dem_vs_lammps.sh --lammps-only   # LAMMPS half only (no polargrain build, no ratio)
 #
 # Environment: BUILD_DIR (default <repo>/build-bench), REPEATS (timed runs per code and size,
@@ -16,7 +18,8 @@
 #     codes read the very same numbers;
 #  2. bench/lammps/packing_stress.py counts the touching pairs and the contact pressure of the
 #     packing, independently of both codes;
-#  3. timed runs, alternating the codes, serial, one core each:
+#  3. timed runs, alternating the codes, one core each (--cores 2: two each, the packing, its
+#     checks and the physics runs unchanged):
 #     LAMMPS (bench/lammps/run_packing.in): contact-updates/s = mean touching pairs (11
 #       samples, compute contact/atom) * steps / "Loop time";
 #     polargrain (build/bin/dem_explicit_throughput, OMP_NUM_THREADS=1): its own line
@@ -41,17 +44,23 @@ set -euo pipefail
 die() { echo "dem_vs_lammps: error: $*" >&2; exit 1; }
 warn() { echo "dem_vs_lammps: warning: $*" >&2; }
 
-lammps_only=0
-case "${1:-}" in
-  "") ;;
-  --lammps-only) lammps_only=1 ;;
-  *) die "unknown argument '$1' (usage: $0 [--lammps-only])" ;;
-esac
+lammps_only=0 cores=1
+while (( $# )); do
+  case "$1" in
+    --lammps-only) lammps_only=1 ;;
+    --cores)
+      [[ ${2:-} == 1 || ${2:-} == 2 ]] || die "--cores takes 1 or 2, got '${2:-}'"
+      cores=$2
+      shift ;;
+    *) die "unknown argument '$1' (usage: $0 [--cores 1|2] [--lammps-only])" ;;
+  esac
+  shift
+done
 
 repo=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 decks=$repo/bench/lammps
 build=${BUILD_DIR:-$repo/build-bench}
-work=$build/dem_vs_lammps
+work=$build/dem_vs_lammps$( (( cores == 1 )) || echo "_${cores}cores")
 repeats=${REPEATS:-3}
 [[ $repeats =~ ^[1-9][0-9]*$ ]] || die "REPEATS must be a positive integer, got '$repeats'"
 
@@ -98,11 +107,21 @@ if (( ! lammps_only )); then
 fi
 
 lammps() { OMP_NUM_THREADS=1 "$lmp" -log none -screen "$@"; }
+# The timed and reference runs on $cores MPI ranks (the packing generation stays serial).
+if (( cores > 1 )); then
+  command -v mpirun >/dev/null || die "--cores $cores needs mpirun (OpenMPI, installed with lammps)"
+  lammps_ranks() {
+    OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMP_NUM_THREADS=1 \
+      mpirun --oversubscribe -n "$cores" "$lmp" -log none -screen "$@"
+  }
+else
+  lammps_ranks() { lammps "$@"; }
+fi
 # Thermo table of a LAMMPS screen file (the rows of the last run), columns:
 # step contacts pressure pxx pyy pxy ke_translational ke_rotational_disc
 thermo_rows() { awk '/^ *Step /{rows=""; on=1; next} /^Loop time/{on=0} on && $1 ~ /^[0-9]+$/ {rows=rows $0 "\n"} END{printf "%s", rows}' "$1"; }
 lammps_run() {  # out data steps sample
-  lammps "$1" -in "$decks/run_packing.in" -var data "$2" -var rho "$rho" -var kn "$kn" -var kt "$ks" \
+  lammps_ranks "$1" -in "$decks/run_packing.in" -var data "$2" -var rho "$rho" -var kn "$kn" -var kt "$ks" \
     -var mu "$mu" -var dt "$dt" -var steps "$3" -var sample "$4" -var skin "$skin" ||
     die "LAMMPS run failed; see $1"
 }
@@ -111,6 +130,7 @@ is_less() { awk -v a="$1" -v b="$2" 'BEGIN{exit !(a < b)}'; }
 echo "machine: $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //'), $(. /etc/os-release; echo "$PRETTY_NAME")"
 echo "lammps: $lmp, $(grep -m1 -oE 'Simulator - .*' <<<"$lammps_help" | cut -c13- || true), $(dpkg-query -W -f='Debian ${Package} ${Version}' lammps 2>/dev/null || true)"
 echo "load average at start: $(cut -d' ' -f1-3 /proc/loadavg)"
+echo "cores per code: $cores (LAMMPS: MPI ranks; polargrain: OpenMP threads, OMP_NUM_THREADS=$cores)"
 echo "law: kn $kn ks $ks mu $mu, no damping, rho $rho, radii [$rmin, $rmax] m, dt $dt s, best of $repeats runs"
 echo
 
@@ -139,20 +159,20 @@ for n in "${sizes[@]}"; do
     if [[ -z $best_lmp ]] || is_less "$t" "$best_lmp"; then
       best_lmp=$t best_lmp_log=$out best_lmp_cpu=$(awk '/% CPU use/{print $1}' "$out")
     fi
-    is_less "$(awk '/% CPU use/{print $1 + 0}' "$out")" 95 && busy=1
+    is_less "$(awk '/% CPU use/{print $1 + 0}' "$out")" 95 && busy=1  # per rank, of one core
     if (( ! lammps_only )); then
       pout=$work/run_${n}_polargrain_$r.log
       # bash's `time`: CPU share of the whole process (a contention indicator)
-      { TIMEFORMAT='%R %U %S'; time OMP_NUM_THREADS=1 "$polargrain" --packing "$packing" --steps "$s" \
+      { TIMEFORMAT='%R %U %S'; time OMP_NUM_THREADS=$cores "$polargrain" --packing "$packing" --steps "$s" \
           --kn "$kn" --ks "$ks" --friction "$mu" --density "$rho" --dt "$dt" --damping-ratio 0 \
           >"$pout" 2>&1; } 2>"$pout.time" || die "polargrain run failed for $n discs: $(tail -n1 "$pout")"
       line=$(grep -m1 '^particles ' "$pout") || die "no 'particles ... contact_updates_per_second' line in $pout"
       t=$(awk '{print $8}' <<<"$line")
       if [[ -z $best_pg ]] || is_less "$t" "$best_pg"; then
         best_pg=$t best_pg_line=$line best_pg_log=$pout
-        best_pg_cpu=$(awk '{printf "%.1f%%", 100 * ($2 + $3) / $1}' "$pout.time")
+        best_pg_cpu=$(awk -v c="$cores" '{printf "%.1f%%", 100 * ($2 + $3) / ($1 * c)}' "$pout.time")
       fi
-      is_less "$(awk '{print 100 * ($2 + $3) / $1}' "$pout.time")" 95 && busy=1
+      is_less "$(awk -v c="$cores" '{print 100 * ($2 + $3) / ($1 * c)}' "$pout.time")" 95 && busy=1
     fi
   done
 
@@ -179,7 +199,7 @@ for n in "${sizes[@]}"; do
     die "$n discs: LAMMPS's initial contacts/pressure ($(awk 'NR == 1 {print $2, $3}' "$work/physics_${n}_lammps.txt")) differ from packing_stress.py's ($c0 $p0)"
   prow=$(printf "%6d %6d %8.6g %8.6g" "$n" "$c0" "$phi" "$p0")
   if (( have_probe )); then
-    "$probe" --packing "$packing" --steps "$s" --sample $((s / 10)) --kn "$kn" --ks "$ks" --friction "$mu" \
+    OMP_NUM_THREADS=$cores "$probe" --packing "$packing" --steps "$s" --sample $((s / 10)) --kn "$kn" --ks "$ks" --friction "$mu" \
       --density "$rho" --dt "$dt" >"$work/physics_${n}_polargrain.txt" 2>&1 ||
       die "polargrain physics probe failed for $n discs: $(tail -n1 "$work/physics_${n}_polargrain.txt")"
     prow+=$(paste "$work/physics_${n}_lammps.txt" "$work/physics_${n}_polargrain.txt" | awk '
@@ -207,8 +227,8 @@ for n in "${sizes[@]}"; do
   physics+=("$prow")
 done
 
-echo "throughput, one core each (contacts: mean touching pairs; cpu: CPU share of the fastest run,"
-echo "below ~95 % the machine was busy and wall times are inflated; cpu_ratio: the ratio with each"
+echo "throughput, $cores core(s) each (contacts: mean touching pairs; cpu: CPU share of the fastest run"
+echo "per core (LAMMPS: of a rank), below ~95 % the machine was busy and wall times are inflated; cpu_ratio: the ratio with each"
 echo "time multiplied by its CPU share, an estimate of the unloaded ratio)"
 header=$(printf "%6s %7s %9s %8s %6s %10s" discs steps lmp_cont lmp_s cpu lmp_cu/s)
 (( lammps_only )) || header+=$(printf " %9s %8s %6s %10s %6s %9s" pg_cont pg_s cpu pg_cu/s ratio cpu_ratio)
@@ -244,7 +264,7 @@ echo "independent numpy integrator ($n discs, $ref_steps steps, 11 samples, valu
 echo "in each code's own conventions:"
 echo "  LAMMPS     vs numpy (contact point at R, velocity Verlet):             $(compare "$work/reference_lammps.txt" "$work/reference_numpy_lammps.txt")"
 if (( have_probe )); then
-  "$probe" --packing "$work/packing_$n.txt" --steps "$ref_steps" --sample "$sample" --kn "$kn" --ks "$ks" \
+  OMP_NUM_THREADS=$cores "$probe" --packing "$work/packing_$n.txt" --steps "$ref_steps" --sample "$sample" --kn "$kn" --ks "$ks" \
     --friction "$mu" --density "$rho" --dt "$dt" >"$work/reference_polargrain.txt"
   ref --arms contact-point --integrator leapfrog >"$work/reference_numpy_polargrain.txt"
   echo "  polargrain vs numpy (contact point at d R/(Ra+Rb), central difference): $(compare "$work/reference_polargrain.txt" "$work/reference_numpy_polargrain.txt")"

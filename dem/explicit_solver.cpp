@@ -97,6 +97,10 @@ std::vector<ContactState> forces_at_rest(const ContactLaw& law, const Assembly& 
   in.mass = p.mass;
   in.box = assembly.box ? &*assembly.box : nullptr;
   ForceOutput out{.force_x = fx, .force_y = fy, .moment = m, .pairs = pairs};
+  // Threaded like the time steps (the packing generator reads the stress every 50 steps).
+  PairLoadBuffers buffers;
+  buffers.prepare(assembly.contacts, p.size());
+  out.buffers = &buffers;
   out.want_energy = energy != nullptr;
   law.compute(in, assembly.contacts, trial, out);
   if (energy != nullptr) *energy = out.energy;

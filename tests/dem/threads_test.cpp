@@ -107,6 +107,14 @@ TEST(Threads, RandomPackingHasTheSameBitsOnOneAndTwoThreads) {
   EXPECT_EQ(std::memcmp(&r1.unbalanced_ratio, &r2.unbalanced_ratio, sizeof(double)), 0);
   EXPECT_EQ(std::memcmp(&r1.kinetic_energy, &r2.kinetic_energy, sizeof(double)), 0);
   EXPECT_TRUE(same_bits(r1.energy, r2.energy));
+  // The read-outs (threaded through the same buffers).
+  const auto stress = [&](int threads) {
+    Threads scope(threads);
+    return ExplicitSolver(*law, options).stress(one);
+  };
+  const AssemblyStress s1 = stress(1), s2 = stress(2);
+  EXPECT_GT(s1.pressure, 0.0);
+  EXPECT_EQ(std::memcmp(s1.sigma.data(), s2.sigma.data(), 4 * sizeof(double)), 0);
 }
 
 TEST(Threads, CohesiveBondsInPeriodicBoxHaveTheSameBitsOnOneAndTwoThreads) {
