@@ -61,7 +61,7 @@ struct ForceOutput {
   /// When set, resized to contacts.size() and filled for every pair (zero when inactive).
   std::vector<PairResponse>* pairs = nullptr;
   /// When set (and prepared for this list), the pairs are evaluated on the OpenMP threads
-  /// through these buffers; the results have the same bits as without (docs/dem.md §Threads).
+  /// through these buffers; the results have the same bits as without (docs/dem.md §16).
   PairLoadBuffers* buffers = nullptr;
   bool want_energy = false;
   double energy = 0.0;              ///< stored elastic energy [J/m], when want_energy

@@ -2,7 +2,7 @@
 // Work space of the threaded force evaluation (ContactLawModel::compute with
 // ForceOutput::buffers set): the pairs' loads on their b particle are written per pair and
 // then gathered per particle, so that no two threads write the same particle and every
-// particle's sum keeps the serial order (docs/dem.md §"Threads"):
+// particle's sum keeps the serial order (docs/dem.md §16):
 //   load[i] = initial - (loads of the pairs (a, i), in pair order) + (sum over the pairs (i, b))
 // which is exactly the order of the serial scatter, hence the same bits for any number of
 // threads, the serial path included.

@@ -1,5 +1,5 @@
 #pragma once
-// Fixed blocks of particles for the threaded explicit kernel (docs/dem.md §"Threads").
+// Fixed blocks of particles for the threaded explicit kernel (docs/dem.md §16).
 //
 // Results must not depend on the number of threads: every floating-point sum over many
 // particles or pairs is split into the same blocks of `particles_per_block` consecutive

@@ -5,7 +5,7 @@
 // largest run so far. 16000 shows where the cost per particle-step levels off.
 //   cd build && ./bin/rve_generator_bench --benchmark_counters_tabular=true
 // RandomPackingThreads: 16000 and 100000 grains on 1 and 2 OpenMP threads (the explicit
-// kernel's threads, docs/dem.md §Threads; the packings are bit-identical), one after the
+// kernel's threads, docs/dem.md §16; the packings are bit-identical), one after the
 // other so that the ratio comes from one run (bench/RESULTS.md "DEM kernel on 2 threads"):
 //   ./bin/rve_generator_bench --benchmark_filter=RandomPackingThreads --benchmark_counters_tabular=true
 #include <benchmark/benchmark.h>

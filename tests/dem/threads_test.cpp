@@ -1,5 +1,5 @@
 // The threaded explicit kernel gives the same bits for any number of threads
-// (docs/dem.md §Threads): 1 vs 2 threads after many steps on a dense random packing and
+// (docs/dem.md §16): 1 vs 2 threads after many steps on a dense random packing and
 // on a periodic box of cohesive bonds, and the buffered gather against the serial scatter
 // of one force evaluation.
 #include <gtest/gtest.h>
