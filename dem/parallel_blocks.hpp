@@ -14,8 +14,8 @@
 namespace polargrain::dem {
 
 /// Particles per block: large enough that the fork/join and the per-block bookkeeping are
-/// negligible, small enough that two threads get balanced work from ~5000 particles on.
-inline constexpr std::size_t particles_per_block = 1024;
+/// negligible, small enough that two threads share the work from ~1000 particles on.
+inline constexpr std::size_t particles_per_block = 256;
 
 inline std::size_t block_count(std::size_t particles) {
   return (particles + particles_per_block - 1) / particles_per_block;

@@ -87,7 +87,7 @@ ExplicitReport run(Assembly& a, const ContactLaw& law, const ExplicitOptions& op
 }
 
 TEST(Threads, RandomPackingHasTheSameBitsOnOneAndTwoThreads) {
-  // 2500 discs: three blocks of particles, so two threads really split the work.
+  // 2500 discs: ten blocks of particles, so two threads really split the work.
   auto law = make_contact_law(
       {{"law", "linear_frictional"}, {"kn", 1e6}, {"ks", 5e5}, {"friction", 0.5}, {"damping_ratio", 0.05}}, "test");
   const Assembly start = random_packing(50, 3);
