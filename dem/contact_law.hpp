@@ -63,6 +63,10 @@ struct ForceOutput {
   /// When set (and prepared for this list), the pairs are evaluated on the OpenMP threads
   /// through these buffers; the results have the same bits as without (docs/dem.md §16).
   PairLoadBuffers* buffers = nullptr;
+  /// With buffers: leave the gather to the caller (PairLoadBuffers::gather per block);
+  /// gather_pending is then set when the threaded path ran and the loads are not yet added.
+  bool defer_gather = false;
+  bool gather_pending = false;
   bool want_energy = false;
   double energy = 0.0;              ///< stored elastic energy [J/m], when want_energy
   bool want_force_sum = true;       ///< compute sum_force_magnitude (a sqrt per contact)

@@ -76,10 +76,14 @@ class ContactLawModel : public ContactLaw {
         statistics[block] = pair_range<Full, Small, Periodic, Velocity, true>(
             in, contacts, trial.data(), out, first_start[begin], first_start[end]);
       });
-      for_each_block(blocks, [&](std::size_t block) {
-        const auto [begin, end] = block_range(block, particles);
-        gather(*buffers, out, begin, end);
-      });
+      if (out.defer_gather) {
+        out.gather_pending = true;
+      } else {
+        for_each_block(blocks, [&](std::size_t block) {
+          const auto [begin, end] = block_range(block, particles);
+          buffers->gather(out.force_x, out.force_y, out.moment, begin, end);
+        });
+      }
     } else {
       // Block boundaries by bisection of the sorted `first`; clamped to be monotone so that
       // an unsorted list is still evaluated once per pair.
@@ -106,33 +110,6 @@ class ContactLawModel : public ContactLaw {
     out.touching += total.touching;
     out.sum_force_magnitude += total.sum_force;
     out.energy += total.energy;
-  }
-
-  // load[i] = initial - (b-side loads of the pairs (a, i), in pair order) + a-side sum: the
-  // serial scatter's order (the pairs (a, i) precede the pairs (i, b) in the sorted list).
-  static void gather(const PairLoadBuffers& buffers, ForceOutput& out, std::size_t begin, std::size_t end) {
-    const std::uint32_t* first_start = buffers.first_start.data();
-    const std::uint32_t* second_start = buffers.second_start.data();
-    const std::uint32_t* second_pairs = buffers.second_pairs.data();
-    const PairLoad* b_load = buffers.b_load.data();
-    for (std::size_t i = begin; i < end; ++i) {
-      double fx = out.force_x[i], fy = out.force_y[i], m = out.moment[i];
-      for (std::uint32_t s = second_start[i]; s < second_start[i + 1]; ++s) {
-        const PairLoad& load = b_load[second_pairs[s]];
-        fx -= load.force_x;
-        fy -= load.force_y;
-        m += load.moment;
-      }
-      if (first_start[i] != first_start[i + 1]) {
-        const PairLoad& sum = buffers.a_sum[i];
-        fx += sum.force_x;
-        fy += sum.force_y;
-        m += sum.moment;
-      }
-      out.force_x[i] = fx;
-      out.force_y[i] = fy;
-      out.moment[i] = m;
-    }
   }
 
   // The pairs [k_begin, k_end): kinematics -> law -> loads. Buffered: the loads on b go to

@@ -180,7 +180,7 @@ ExplicitReport ExplicitSolver::advance(Assembly& assembly, std::size_t steps) {
   ForceInput in;
   in.kinematics = Kinematics::large_displacement;
   in.box = box;
-  const auto evaluate = [&](double scale, bool energy, bool statistics) {
+  const auto evaluate = [&](double scale, bool energy, bool statistics, bool defer_gather) {
     std::fill(p.force_x.begin(), p.force_x.end(), 0.0);
     std::fill(p.force_y.begin(), p.force_y.end(), 0.0);
     std::fill(p.moment.begin(), p.moment.end(), 0.0);
@@ -197,6 +197,7 @@ ExplicitReport ExplicitSolver::advance(Assembly& assembly, std::size_t steps) {
     in.mass = p.mass;
     ForceOutput out{.force_x = p.force_x, .force_y = p.force_y, .moment = p.moment};
     out.buffers = &buffers_;
+    out.defer_gather = defer_gather;
     out.want_energy = energy;
     out.want_force_sum = statistics;
     law_->compute(in, assembly.contacts, assembly.contacts.state, out);
@@ -231,12 +232,14 @@ ExplicitReport ExplicitSolver::advance(Assembly& assembly, std::size_t steps) {
     // the increment is the last position update v_{n-1/2} dt.
     // The unbalanced ratio (a sqrt per contact and per particle) only at the last step.
     const bool statistics = step + 1 == steps;
-    last = evaluate(step == 0 ? 0.0 : dt, options_.record_energy, statistics);
+    last = evaluate(step == 0 ? 0.0 : dt, options_.record_energy, statistics, true);
     touching_total += last.touching;
     // Particles in the fixed blocks (parallel_blocks.hpp): sums per block, then in block
     // order, so that the bits do not depend on the thread count.
     for_each_block(blocks, [&](std::size_t block) {
       const auto [begin, end] = block_range(block, n);
+      // The loads of this block's particles, then their motion while in cache.
+      if (last.gather_pending) buffers_.gather(p.force_x, p.force_y, p.moment, begin, end);
       BlockSums sums;
       for (std::size_t i = begin; i < end; ++i) {
         if (p.driven[i]) {
@@ -289,7 +292,7 @@ ExplicitReport ExplicitSolver::advance(Assembly& assembly, std::size_t steps) {
   }
   if (steps > 0) {  // commit the states to the final positions
     if (assembly.contacts.needs_rebuild(p.x, p.y, p.radius, box)) rebuild();
-    evaluate(dt, false, false);
+    evaluate(dt, false, false, false);
   }
   double kinetic = 0.0;
   for (std::size_t i = 0; i < n; ++i)

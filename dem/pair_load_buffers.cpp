@@ -31,4 +31,25 @@ void PairLoadBuffers::prepare(const ContactList& contacts, std::size_t particle_
   valid = true;
 }
 
+void PairLoadBuffers::gather(std::span<double> force_x, std::span<double> force_y, std::span<double> moment,
+                             std::size_t begin, std::size_t end) const {
+  for (std::size_t i = begin; i < end; ++i) {
+    double fx = force_x[i], fy = force_y[i], m = moment[i];
+    for (std::uint32_t s = second_start[i]; s < second_start[i + 1]; ++s) {
+      const PairLoad& load = b_load[second_pairs[s]];
+      fx -= load.force_x;
+      fy -= load.force_y;
+      m += load.moment;
+    }
+    if (first_start[i] != first_start[i + 1]) {
+      fx += a_sum[i].force_x;
+      fy += a_sum[i].force_y;
+      m += a_sum[i].moment;
+    }
+    force_x[i] = fx;
+    force_y[i] = fy;
+    moment[i] = m;
+  }
+}
+
 }  // namespace polargrain::dem

@@ -11,7 +11,11 @@
 //   buffers.prepare(contacts, particles.size());   // after every change of the pair list
 //   ForceOutput out{...};  out.buffers = &buffers;
 //   law.compute(in, contacts, trial, out);
+// With out.defer_gather the caller runs the gather itself, block by block, fused with its own
+// per-particle loop (the explicit solver: one join per step less); out.gather_pending says
+// whether it must.
 #include <cstdint>
+#include <span>
 #include <vector>
 
 #include "dem/contact_detection.hpp"
@@ -40,6 +44,11 @@ struct PairLoadBuffers {
   bool matches(const ContactList& contacts, std::size_t particle_count) const {
     return valid && pairs == contacts.size() && particles == particle_count;
   }
+  /// The gather phase for particles [begin, end): load[i] = initial - (b-side loads of the
+  /// pairs (a, i), increasing pair index) + a_sum[i] when i has pairs (i, b) — the serial
+  /// scatter's order (the pairs (a, i) precede the pairs (i, b) in the sorted list).
+  void gather(std::span<double> force_x, std::span<double> force_y, std::span<double> moment,
+              std::size_t begin, std::size_t end) const;
 };
 
 }  // namespace polargrain::dem
