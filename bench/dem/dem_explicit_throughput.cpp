@@ -1,5 +1,6 @@
 // Explicit-kernel throughput for the comparison with LAMMPS gran/hooke/history
-// (bench/dem_vs_lammps.sh): linear_frictional, no local damping, single thread.
+// (bench/dem_vs_lammps.sh): linear_frictional, no local damping, OMP_NUM_THREADS threads
+// (the script sets 1, or 2 with --cores 2; docs/dem.md §16).
 //   dem_explicit_throughput --packing FILE --steps N --kn K --ks K --friction MU --density RHO
 //                           [--damping-ratio Z] [--dt DT]
 // prints: particles P contacts C steps S seconds T contact_updates_per_second X
@@ -15,7 +16,7 @@
 #include "packing_file.hpp"
 
 int main(int argc, char** argv) {
-  CLI::App app{"polargrain explicit DEM throughput (contact updates per second, one core)"};
+  CLI::App app{"polargrain explicit DEM throughput (contact updates per second; threads: OMP_NUM_THREADS)"};
   std::string packing;
   std::size_t steps = 1000;
   double kn = 0, ks = 0, friction = 0, density = 0, damping_ratio = 0, dt = 0;
