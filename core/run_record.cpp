@@ -8,6 +8,7 @@
 #include <CLI/Version.hpp>
 #include <Eigen/Core>
 #include <array>
+#include <ctime>
 #include <cholmod.h>
 #include <umfpack.h>
 
@@ -32,6 +33,15 @@ std::string sha256_hex(std::string_view bytes) {
 }
 
 std::string content_hash(const nlohmann::json& value) { return sha256_hex(value.dump()); }
+
+std::string utc_now() {
+  const std::time_t now = std::time(nullptr);
+  std::tm tm{};
+  gmtime_r(&now, &tm);
+  char buffer[32];
+  std::strftime(buffer, sizeof buffer, "%Y-%m-%dT%H:%M:%SZ", &tm);
+  return buffer;
+}
 
 std::string project_version() { return build_info::git_describe; }
 

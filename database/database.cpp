@@ -7,11 +7,11 @@
 #include <chrono>
 #include <cmath>
 #include <iterator>
-#include <ctime>
 #include <map>
 #include <set>
 #include <utility>
 
+#include "core/run_record.hpp"
 #include "core/error.hpp"
 #include "core/hdf5_file.hpp"
 #include "core/log.hpp"
@@ -32,15 +32,6 @@ constexpr const char* temporary_prefix = ".tmp-";
 // While a writer runs, responses.h5 is rebuilt at most this often (rebuilding is linear in
 // the number of jobs); it is exact after the writer closes.
 constexpr auto index_interval = std::chrono::seconds(2);
-
-std::string utc_now() {
-  const std::time_t now = std::time(nullptr);
-  std::tm tm{};
-  gmtime_r(&now, &tm);
-  char buffer[32];
-  std::strftime(buffer, sizeof buffer, "%Y-%m-%dT%H:%M:%SZ", &tm);
-  return buffer;
-}
 
 bool valid_name(const std::string& key) {
   // Keys become file and HDF5 names: keep them to a portable alphabet.

@@ -4,8 +4,8 @@
 
 #include <chrono>
 #include <cmath>
-#include <ctime>
 
+#include "core/run_record.hpp"
 #include "core/error.hpp"
 #include "dem/contact_law_registry.hpp"
 #include "dem/elastic_tangent.hpp"
@@ -13,15 +13,6 @@
 
 namespace polargrain::sampler {
 namespace {
-
-std::string utc_now() {
-  const std::time_t now = std::time(nullptr);
-  std::tm tm{};
-  gmtime_r(&now, &tm);
-  char buffer[32];
-  std::strftime(buffer, sizeof buffer, "%Y-%m-%dT%H:%M:%SZ", &tm);
-  return buffer;
-}
 
 database::JobRecord started_record(const rve::Rve& rve, const JobDefinition& job, const std::string& key) {
   database::JobRecord r;
