@@ -19,7 +19,6 @@ namespace {
 
 constexpr const char* staging_prefix = ".staging-";
 constexpr const char* failed_name = "failed";
-constexpr const char* summary_name = "summary.json";
 
 bool process_alive(long pid) {
   return pid > 0 && (::kill(static_cast<pid_t>(pid), 0) == 0 || errno == EPERM);
@@ -50,12 +49,12 @@ void write_summary(const fs::path& path, const nlohmann::json& summary) {
 
 bool is_run_output(const std::string& name) {
   static const std::regex step_file(R"(step_[0-9]+\.vtu)");
-  return name == summary_name || name == "solution.pvd" || name == "results.h5" ||
+  return name == "summary.json" || name == "solution.pvd" || name == "results.h5" ||
          std::regex_match(name, step_file);
 }
 
-OutputStaging::OutputStaging(fs::path final_dir, nlohmann::json run_record)
-    : final_(std::move(final_dir)), run_record_(std::move(run_record)) {
+OutputStaging::OutputStaging(fs::path final_dir, nlohmann::json run_record, OwnedOutputs owned)
+    : final_(std::move(final_dir)), run_record_(std::move(run_record)), owned_(std::move(owned)) {
   std::error_code ec;
   fs::create_directories(final_, ec);
   if (ec || !fs::is_directory(final_))
@@ -74,21 +73,24 @@ OutputStaging::~OutputStaging() {
 }
 
 void OutputStaging::commit() {
-  // 1. The old summary goes first: from here on the folder claims no complete run until
-  //    the new summary arrives (step 3), never a mix of two runs.
-  fs::remove(final_ / summary_name);
+  const std::string& claim = owned_.claim;
+  // 1. The old claim goes first: from here on the folder claims no complete run until the
+  //    new claim arrives (step 3), never a mix of two runs.
+  fs::remove(final_ / claim);
   for (const auto& entry : fs::directory_iterator(final_)) {
     const std::string name = entry.path().filename().string();
-    if (entry.is_regular_file() && is_run_output(name) && !fs::exists(staging_ / name))
-      fs::remove(entry.path());
+    if (owned_.owns(name) && !fs::exists(staging_ / name)) fs::remove_all(entry.path());
   }
-  // 2. The new outputs, each by an atomic rename (same file system: a subfolder).
+  // 2. The new outputs, each by an atomic rename (same file system: a subfolder). A file
+  //    replaces its old version in the rename; a folder cannot, so the old one goes first.
   for (const auto& entry : fs::directory_iterator(staging_)) {
     const std::string name = entry.path().filename().string();
-    if (name != summary_name) fs::rename(entry.path(), final_ / name);
+    if (name == claim) continue;
+    if (entry.is_directory()) fs::remove_all(final_ / name);
+    fs::rename(entry.path(), final_ / name);
   }
-  // 3. The summary last.
-  if (fs::exists(staging_ / summary_name)) fs::rename(staging_ / summary_name, final_ / summary_name);
+  // 3. The claim last.
+  if (fs::exists(staging_ / claim)) fs::rename(staging_ / claim, final_ / claim);
   fs::remove_all(staging_);
   fs::remove_all(final_ / failed_name);
   done_ = true;
@@ -99,7 +101,7 @@ fs::path OutputStaging::fail(const std::string& reason) noexcept {
   try {
     const fs::path failed = final_ / failed_name;
     nlohmann::json summary;
-    const fs::path staged_summary = staging_ / summary_name;
+    const fs::path staged_summary = staging_ / owned_.claim;
     if (fs::exists(staged_summary)) {
       try {
         summary = nlohmann::json::parse(std::ifstream(staged_summary));

@@ -15,6 +15,7 @@
 #include "database/database.hpp"
 #include "fem_driver/compare.hpp"
 #include "fem_driver/hole_closed_form.hpp"
+#include "fem_driver/output_staging.hpp"
 #include "fem_driver/python_script.hpp"
 #include "fem_driver/study_report.hpp"
 #include "rve_generator/generator.hpp"
@@ -132,6 +133,51 @@ double number_or_nan(const nlohmann::json& j) {
   return j.is_number() ? j.get<double>() : std::numeric_limits<double>::quiet_NaN();
 }
 
+// Stages 3 and 4 into the staging folder `dir`.
+void run_cases_and_write_outputs(StudyResult& result, const std::vector<rve::Rve>& rves, const std::filesystem::path& dir) {
+  const StudyConfig& c = result.config;
+  const std::filesystem::path cases = dir / "cases";
+  std::filesystem::create_directories(cases);
+  const std::size_t n_cases = rves.size() * c.boundaries.size();
+  for (const rve::Rve& r : rves)
+    for (const std::string& boundary : c.boundaries) {
+      const auto set = std::find_if(result.identified.begin(), result.identified.end(), [&](const IdentifiedSet& s) {
+        return s.rve_key == r.key && s.moduli.boundary == boundary;
+      });
+      StudyCase sc = run_case(c, *set, cases);
+      const EngineeringConstants& e = set->moduli.engineering;
+      const double closed = hole_kc_closed_form(e, c.hole_radius);
+      std::string line;
+      for (const std::string& mode : c.modes) {
+        const nlohmann::json m = sc.report["modes"].value(mode, nlohmann::json::object());
+        KcRow row{.mode = mode,
+                  .boundary = boundary,
+                  .case_label = sc.label,
+                  .grain_radius = set->grain_radius,
+                  .l = e.l,
+                  .r_over_l = c.hole_radius / e.l,
+                  .nu = e.nu,
+                  .N = e.N,
+                  .Kc = number_or_nan(m.value("Kc", nlohmann::json())),
+                  .Kc_closed_form = closed,
+                  .iterations = m.value("iterations", 0),
+                  .wall_seconds = m.value("wall_seconds", 0.0),
+                  .converged = m.value("converged", false)};
+        (mode == "dem" ? result.timings.live_fem : result.timings.lookup_fem) += row.wall_seconds;
+        line += fmt::format(", {} {:.4f} ({} it, {:.2f} s)", mode, row.Kc, row.iterations, row.wall_seconds);
+        result.rows.push_back(std::move(row));
+      }
+      log::info("study: case {}/{} {}: r/l {:.3g}, closed form {:.4f}{}{}", result.cases.size() + 1, n_cases,
+                sc.label, c.hole_radius / e.l, closed, line, sc.converged ? "" : " -- NOT CONVERGED");
+      result.cases.push_back(std::move(sc));
+    }
+
+  // 4. Tables, CSV, plot (the report follows once the timings are complete).
+  const auto stage = Clock::now();
+  write_study_outputs(result, dir);
+  result.timings.outputs = seconds_from(stage);
+}
+
 }  // namespace
 
 bool StudyResult::converged() const {
@@ -204,58 +250,32 @@ StudyResult run_study(const ConfigDocument& doc) {
               result.readings.size(), paper_fig6_grain_radius, c.table1_readings.string(), seconds);
   }
 
-  // 3. The hole problem per RVE and boundary mode.
-  const std::filesystem::path cases = out / "cases";
-  std::filesystem::create_directories(cases);
-  const std::size_t n_cases = generated.rves.size() * c.boundaries.size();
-  for (const rve::Rve& r : generated.rves)
-    for (const std::string& boundary : c.boundaries) {
-      const auto set = std::find_if(result.identified.begin(), result.identified.end(), [&](const IdentifiedSet& s) {
-        return s.rve_key == r.key && s.moduli.boundary == boundary;
-      });
-      StudyCase sc = run_case(c, *set, cases);
-      const EngineeringConstants& e = set->moduli.engineering;
-      const double closed = hole_kc_closed_form(e, c.hole_radius);
-      std::string line;
-      for (const std::string& mode : c.modes) {
-        const nlohmann::json m = sc.report["modes"].value(mode, nlohmann::json::object());
-        KcRow row{.mode = mode,
-                  .boundary = boundary,
-                  .case_label = sc.label,
-                  .grain_radius = set->grain_radius,
-                  .l = e.l,
-                  .r_over_l = c.hole_radius / e.l,
-                  .nu = e.nu,
-                  .N = e.N,
-                  .Kc = number_or_nan(m.value("Kc", nlohmann::json())),
-                  .Kc_closed_form = closed,
-                  .iterations = m.value("iterations", 0),
-                  .wall_seconds = m.value("wall_seconds", 0.0),
-                  .converged = m.value("converged", false)};
-        (mode == "dem" ? result.timings.live_fem : result.timings.lookup_fem) += row.wall_seconds;
-        line += fmt::format(", {} {:.4f} ({} it, {:.2f} s)", mode, row.Kc, row.iterations, row.wall_seconds);
-        result.rows.push_back(std::move(row));
-      }
-      log::info("study: case {}/{} {}: r/l {:.3g}, closed form {:.4f}{}{}", result.cases.size() + 1, n_cases,
-                sc.label, c.hole_radius / e.l, closed, line, sc.converged ? "" : " -- NOT CONVERGED");
-      result.cases.push_back(std::move(sc));
-    }
-
-  // 4. Tables, CSV, plot, report.
-  stage = Clock::now();
-  write_study_outputs(result);
-  result.timings.outputs = seconds_from(stage);
+  // 3. The hole problem per RVE and boundary mode. Everything from here on is written into
+  //    a staging folder and replaces the previous study's outputs only when every case
+  //    converged and every output is written, so a failed or killed study never leaves new
+  //    cases beside an older report (the failed one goes to <output.dir>/failed/).
+  OutputStaging staging(out, run_record(c.resolved), {.claim = "study.json", .owns = is_study_output});
+  try {
+    run_cases_and_write_outputs(result, generated.rves, staging.dir());
+  } catch (const std::exception& e) {
+    staging.fail(e.what());
+    throw;
+  }
   result.timings.total = seconds_from(start);
-  write_study_report(result);
+  if (!result.converged()) {
+    const auto failed = std::find_if(result.cases.begin(), result.cases.end(), [](const StudyCase& s) { return !s.converged; });
+    const std::string reason = "study: case " + failed->label + " did not converge (" + failed->failure + ")";
+    write_study_report(result, staging.dir());
+    const std::filesystem::path kept = staging.fail(reason);
+    throw Error(reason + "; report written to " + (kept / "report.md").string() + ", the previous outputs in " +
+                out.string() + " are untouched");
+  }
+  write_study_report(result, staging.dir());
+  staging.commit();
   log::info("study: outputs in {:.2f} s; total {:.1f} s (generation {:.2f}, identification {:.2f}, lookup FEM {:.2f}, "
             "live FEM {:.2f})",
             result.timings.outputs, result.timings.total, result.timings.generation, result.timings.identification,
             result.timings.lookup_fem, result.timings.live_fem);
-  if (!result.converged()) {
-    const auto failed = std::find_if(result.cases.begin(), result.cases.end(), [](const StudyCase& s) { return !s.converged; });
-    throw Error("study: case " + failed->label + " did not converge (" + failed->failure + "); report written to " +
-                (out / "report.md").string());
-  }
   return result;
 }
 

@@ -7,6 +7,7 @@
 #include <fstream>
 #include <limits>
 #include <optional>
+#include <set>
 
 #include "core/error.hpp"
 #include "core/micropolar_constants.hpp"
@@ -381,8 +382,7 @@ nlohmann::json table1_json(const StudyResult& r) {
   return j;
 }
 
-void write_study_outputs(const StudyResult& r) {
-  const std::filesystem::path& dir = r.config.output_dir;
+void write_study_outputs(const StudyResult& r, const std::filesystem::path& dir) {
   write_json_file(dir / "table1.json", table1_json(r));
   write_table1_md(r, dir / "table1.md");
   write_kc_csv(r, dir / "kc_vs_rl.csv");
@@ -395,9 +395,16 @@ void write_study_outputs(const StudyResult& r) {
                      (dir / "kc_vs_rl.png").string()});
 }
 
-void write_study_report(const StudyResult& r) {
-  write_json_file(r.config.output_dir / "study.json", r.to_json());
-  write_report_md(r, r.config.output_dir / "report.md");
+void write_study_report(const StudyResult& r, const std::filesystem::path& dir) {
+  write_json_file(dir / "study.json", r.to_json());
+  write_report_md(r, dir / "report.md");
+}
+
+bool is_study_output(const std::string& name) {
+  static const std::set<std::string, std::less<>> names = {"study.json",     "report.md",          "table1.json",
+                                                           "table1.md",      "kc_vs_rl.csv",       "kc_closed_form.csv",
+                                                           "kc_vs_rl.png",   "cases"};
+  return names.contains(name);
 }
 
 }  // namespace polargrain::fem

@@ -8,7 +8,9 @@
 //   kc_closed_form.csv       the closed form against r/l for each identified set and Table 1
 //   kc_vs_rl.png             tools/plot_kc_vs_rl.py over the two CSV files
 //   study.json, report.md    what ran, jobs computed vs reused, timings, every gap in numbers
+#include <filesystem>
 #include <nlohmann/json.hpp>
+#include <string>
 
 #include "fem_driver/study.hpp"
 
@@ -22,10 +24,14 @@ nlohmann::json scaling_spread(const StudyResult& result);
 nlohmann::json table1_json(const StudyResult& result);
 
 /// Writes table1.json, table1.md, kc_vs_rl.csv, kc_closed_form.csv and (with the study's
-/// Python) kc_vs_rl.png into the study folder.
-void write_study_outputs(const StudyResult& result);
+/// Python) kc_vs_rl.png into `dir` (the study's staging folder).
+void write_study_outputs(const StudyResult& result, const std::filesystem::path& dir);
 
-/// Writes study.json and report.md (after the timings are complete).
-void write_study_report(const StudyResult& result);
+/// Writes study.json and report.md into `dir` (after the timings are complete).
+void write_study_report(const StudyResult& result, const std::filesystem::path& dir);
+
+/// True for the names a study owns in its output folder (the files above and `cases/`):
+/// what a successful rerun replaces. rves.h5 and a database inside the folder are kept.
+bool is_study_output(const std::string& name);
 
 }  // namespace polargrain::fem

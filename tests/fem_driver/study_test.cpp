@@ -8,6 +8,7 @@
 // same folders on a plate 20 m wide computes no RVE job and puts the isotropic lookup within
 // 1 % of the infinite-plate closed form (tests/fem_driver/hole_closed_form.hpp, independent
 // of the library's fem_driver/hole_closed_form.hpp, which is checked against it here too).
+// Then a study that fails at its last output leaves the previous one untouched.
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -274,6 +275,41 @@ TEST(Study, ReducedStudyEndToEndAndRerunReusesTheDatabase) {
     }
     EXPECT_LT(std::abs(3.0 - number(iso.back(), "Kc")), 0.01) << boundary;  // r/l = 40: classical within 0.3 %
   }
+
+  // A study that fails after its cases ran (here the plot script exits 3) leaves the previous
+  // study's outputs byte for byte and its cases folder as it was; its own outputs, marked
+  // failed, are in failed/, and no staging folder is left.
+  const auto listing = [](const fs::path& dir) {
+    std::vector<std::string> names;
+    for (const auto& e : fs::recursive_directory_iterator(dir)) names.push_back(fs::relative(e.path(), dir).string());
+    std::sort(names.begin(), names.end());
+    return names;
+  };
+  const std::vector<std::string> before = listing(out / "cases");
+  std::map<std::string, std::string> kept;
+  for (const char* name : {"study.json", "report.md", "kc_vs_rl.csv", "table1.json"}) kept[name] = text_of(out / name);
+  std::ofstream(t.dir / "failing_plot.py") << "import sys\nsys.exit(3)\n";
+  const CliRun failing = run("study " + reduced.string() + where + tiny_mesh + " --set 'modes=[\"database_full\"]'" +
+                                 " --set plot.script=" + (t.dir / "failing_plot.py").string(),
+                             t.dir / "run3");
+  EXPECT_EQ(failing.status, 1) << failing.err;
+  EXPECT_NE(failing.err.find("failing_plot.py"), std::string::npos) << failing.err;
+  for (const auto& [name, text] : kept) EXPECT_EQ(text_of(out / name), text) << name << " was touched by the failed study";
+  EXPECT_EQ(listing(out / "cases"), before);
+  const nlohmann::json failed = json_of(out / "failed/study.json");
+  EXPECT_FALSE(failed["converged"].get<bool>());
+  EXPECT_NE(failed["error"].get<std::string>().find("failing_plot.py"), std::string::npos) << failed.dump();
+  EXPECT_TRUE(fs::exists(out / "failed/cases/R0.05_relaxed/database_full/summary.json"));
+  for (const auto& e : fs::directory_iterator(out))
+    EXPECT_NE(e.path().filename().string().rfind(".staging-", 0), 0u) << e.path();
+
+  // The next successful study replaces the outputs and removes failed/.
+  const CliRun again_ok = run("study " + reduced.string() + where + tiny_mesh + " --set 'modes=[\"database_full\"]'",
+                              t.dir / "run4");
+  ASSERT_EQ(again_ok.status, 0) << again_ok.err;
+  EXPECT_FALSE(fs::exists(out / "failed"));
+  EXPECT_TRUE(fs::exists(out / "cases/R0.05_relaxed/database_full/summary.json"));
+  EXPECT_FALSE(fs::exists(out / "cases/R0.05_relaxed/database_isotropic")) << "the older study's cases are replaced as a whole";
 }
 
 // The library's closed form (what the study writes) against the tests' own copy and its limits.
