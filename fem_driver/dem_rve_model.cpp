@@ -4,6 +4,7 @@
 
 #include <array>
 #include <chrono>
+#include <ctime>
 #include <optional>
 #include <utility>
 #include <spdlog/fmt/fmt.h>
@@ -132,6 +133,28 @@ std::unique_ptr<ConstitutiveModel> DemRveModel::from_config(const ConfigNode& m,
   return model;
 }
 
+namespace {
+
+// One point's answer as a row of the exchange: S (7), converged, iterations[, tangent (49)].
+constexpr std::size_t result_row(bool tangents) { return 9 + (tangents ? 49 : 0); }
+
+void pack_result(double* r, const GeneralizedStress& stress, const PointStatus& status, const Matrix7* tangent) {
+  Eigen::Map<Vector7>{r} = stress.values;
+  r[7] = status.converged ? 1.0 : 0.0;
+  r[8] = status.iterations;
+  if (tangent) Eigen::Map<Matrix7>{r + 9} = *tangent;
+}
+
+void unpack_result(const double* r, GeneralizedStress& stress, PointStatus& status, Matrix7* tangent) {
+  stress.values = Eigen::Map<const Vector7>(r);
+  const bool converged = r[7] != 0.0;
+  status = PointStatus{.converged = converged, .iterations = static_cast<int>(r[8]),
+                       .reason = converged ? "" : not_converged};
+  if (tangent) *tangent = Eigen::Map<const Matrix7>(r + 9);
+}
+
+}  // namespace
+
 void DemRveModel::update(std::span<const GeneralizedStrain> strains, std::span<GeneralizedStress> stresses,
                          std::span<PointStatus> status, std::span<Matrix7> tangents) {
   const std::size_t n = partition_.count;
@@ -141,12 +164,12 @@ void DemRveModel::update(std::span<const GeneralizedStrain> strains, std::span<G
   for (const GeneralizedStrain& e : strains)
     if (!e.values.allFinite()) throw Error("dem model: a trial strain is not finite");
   const bool want_tangents = !tangents.empty();
-  // Distributed: this rank's results go into rows of `exchanged` (S, converged,
-  // iterations[, tangent]) and are all-gathered below.
+  // Distributed: this rank's results go into rows of `exchanged` and are all-gathered below.
   const bool distributed = partition_.distributed();
-  const std::size_t row = 9 + (want_tangents ? 49 : 0);
+  const std::size_t row = result_row(want_tangents);
   std::vector<double> exchanged(distributed ? committed_.size() * row : 0);
   const auto count = static_cast<std::ptrdiff_t>(committed_.size());
+  const std::clock_t cpu_start = std::clock();
 #pragma omp parallel for schedule(dynamic, 16) num_threads(threads_)
   for (std::ptrdiff_t i = 0; i < count; ++i) {
     const auto k = static_cast<std::size_t>(i), g = partition_.global(k);
@@ -158,24 +181,15 @@ void DemRveModel::update(std::span<const GeneralizedStrain> strains, std::span<G
     PointStatus point_status;
     Matrix7 tangent;
     solve_point(k, strains[g], stress, point_status, want_tangents ? &tangent : nullptr);
-    double* r = exchanged.data() + k * row;
-    Eigen::Map<Vector7>{r} = stress.values;
-    r[7] = point_status.converged ? 1.0 : 0.0;
-    r[8] = point_status.iterations;
-    if (want_tangents) Eigen::Map<Matrix7>{r + 9} = tangent;
+    pack_result(exchanged.data() + k * row, stress, point_status, want_tangents ? &tangent : nullptr);
   }
+  solve_cpu_seconds_ += static_cast<double>(std::clock() - cpu_start) / CLOCKS_PER_SEC;
   if (distributed) {
     const auto start = std::chrono::steady_clock::now();
     const std::vector<double> all = gather_points(partition_, exchanged, row, false);
     exchange_seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    for (std::size_t g = 0; g < n; ++g) {
-      const double* r = all.data() + g * row;
-      stresses[g].values = Eigen::Map<const Vector7>(r);
-      const bool converged = r[7] != 0.0;
-      status[g] = PointStatus{.converged = converged, .iterations = static_cast<int>(r[8]),
-                              .reason = converged ? "" : not_converged};
-      if (want_tangents) tangents[g] = Eigen::Map<const Matrix7>(r + 9);
-    }
+    for (std::size_t g = 0; g < n; ++g)
+      unpack_result(all.data() + g * row, stresses[g], status[g], want_tangents ? &tangents[g] : nullptr);
   }
   has_trial_ = true;
   trial_is_subset_ = false;
@@ -199,10 +213,7 @@ void DemRveModel::solve_point(std::size_t k, const GeneralizedStrain& strain, Ge
 void DemRveModel::update_points(std::span<const std::size_t> points, std::span<const GeneralizedStrain> strains,
                                 std::span<GeneralizedStress> stresses, std::span<PointStatus> status,
                                 std::span<Matrix7> tangents) {
-  // The hybrid model's subset updates index points globally: one rank holds them all.
-  if (partition_.distributed())
-    throw Error("dem model: a subset of Gauss points (the hybrid lookup) runs on one rank (not under mpirun -n > 1)");
-  const std::size_t n = committed_.size();
+  const std::size_t n = partition_.count;
   if (strains.size() != n || stresses.size() != n || status.size() != n || (!tangents.empty() && tangents.size() != n))
     throw Error(fmt::format("dem model: update_points called with {} strains, {} stresses, {} statuses, {} tangents "
                             "for {} Gauss points", strains.size(), stresses.size(), status.size(), tangents.size(), n));
@@ -210,16 +221,46 @@ void DemRveModel::update_points(std::span<const std::size_t> points, std::span<c
     if (k >= n) throw Error(fmt::format("dem model: update_points: point {} of {}", k, n));
     if (!strains[k].values.allFinite()) throw Error("dem model: a trial strain is not finite");
   }
-  const auto count = static_cast<std::ptrdiff_t>(points.size());
+  // The listed points are global and the same on every rank; each rank relaxes those it
+  // holds (a point's history never moves: the partition of update()), then the answers of
+  // all listed points are all-gathered.
+  const bool want_tangents = !tangents.empty(), distributed = partition_.distributed();
+  std::vector<std::size_t> mine;
+  mine.reserve(points.size());
+  for (const std::size_t g : points)
+    if (partition_.owns(g)) mine.push_back(g);
+  const std::size_t row = result_row(want_tangents);
+  std::vector<double> exchanged(distributed ? mine.size() * row : 0);
+  const auto count = static_cast<std::ptrdiff_t>(mine.size());
+  const std::clock_t cpu_start = std::clock();
 #pragma omp parallel for schedule(dynamic, 4) num_threads(threads_)
   for (std::ptrdiff_t i = 0; i < count; ++i) {
-    const std::size_t k = points[static_cast<std::size_t>(i)];
-    solve_point(k, strains[k], stresses[k], status[k], tangents.empty() ? nullptr : &tangents[k]);
+    const std::size_t g = mine[static_cast<std::size_t>(i)], k = partition_.local_index(g);
+    if (!distributed) {
+      solve_point(k, strains[g], stresses[g], status[g], want_tangents ? &tangents[g] : nullptr);
+      continue;
+    }
+    GeneralizedStress stress;
+    PointStatus point_status;
+    Matrix7 tangent;
+    solve_point(k, strains[g], stress, point_status, want_tangents ? &tangent : nullptr);
+    pack_result(exchanged.data() + static_cast<std::size_t>(i) * row, stress, point_status,
+                want_tangents ? &tangent : nullptr);
   }
-  trial_points_.assign(points.begin(), points.end());
+  solve_cpu_seconds_ += static_cast<double>(std::clock() - cpu_start) / CLOCKS_PER_SEC;
+  if (distributed) {
+    const auto start = std::chrono::steady_clock::now();
+    const std::vector<double> all = gather_listed_points(partition_, points, exchanged, row);
+    exchange_seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    for (std::size_t j = 0; j < points.size(); ++j) {
+      const std::size_t g = points[j];
+      unpack_result(all.data() + j * row, stresses[g], status[g], want_tangents ? &tangents[g] : nullptr);
+    }
+  }
+  trial_points_ = std::move(mine);
   has_trial_ = true;
   trial_is_subset_ = true;
-  rve_solves_ += points.size();
+  rve_solves_ += points.size();  // the global count: the same on every rank
 }
 
 void DemRveModel::elastic_tangents(std::span<Matrix7> tangents) const {
@@ -229,7 +270,10 @@ void DemRveModel::elastic_tangents(std::span<Matrix7> tangents) const {
 void DemRveModel::commit() {
   if (!has_trial_) return;
   if (trial_is_subset_) {
-    for (const std::size_t k : trial_points_) std::swap(committed_[k], trial_[k]);
+    for (const std::size_t g : trial_points_) {  // this rank's points of the subset
+      const std::size_t k = partition_.local_index(g);
+      std::swap(committed_[k], trial_[k]);
+    }
   } else {
     committed_.swap(trial_);  // commit by move: the old committed buffers become the next trial's
   }
@@ -344,6 +388,9 @@ nlohmann::json DemRveModel::describe() const {
   out["bytes_per_point"] = bytes_per_point();
   out["definition_bytes"] = definition_->bytes();
   out["elastic_tangent_asymmetry"] = asymmetry_;
+  // This rank's (rank 0's in summary.json) process CPU seconds in the RVE relaxations
+  // (all threads) and wall seconds in the all-gathers: where the model update goes.
+  out["timing"] = {{"rve_solve_cpu_seconds", solve_cpu_seconds_}, {"exchange_seconds", exchange_seconds_}};
   if (partition_.distributed())
     out["distributed"] = {{"ranks", partition_.ranks}, {"points_on_rank_0", partition_.local_count(0)},
                           {"exchange_seconds_rank_0", exchange_seconds_}};

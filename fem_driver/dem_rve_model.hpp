@@ -9,7 +9,9 @@
 // holds and relaxes only its own points' histories, and update() all-gathers the stresses
 // and statuses so every rank returns every point's answer (bitwise the one-rank answer: a
 // point's result does not depend on where it runs). gather_state() collects the histories
-// on rank 0 for a checkpoint; read_state() reads each rank's own points.
+// on rank 0 for a checkpoint; read_state() reads each rank's own points. update_points()
+// (the hybrid lookup's live subset) relaxes the listed points each rank holds and
+// all-gathers their answers in list order.
 //
 // Config (`material`):
 //   "model": "dem",
@@ -53,7 +55,9 @@ class DemRveModel final : public ConstitutiveModel {
   bool symmetric_tangent() const override { return symmetric_; }
   /// update() of the listed points only (arrays of state_count(), indexed by point; the
   /// other entries untouched): the hybrid lookup's live points. commit() then commits
-  /// only those points (the others keep their committed history).
+  /// only those points (the others keep their committed history). Collective under MPI:
+  /// `points` (global) must be the same list on every rank; each rank relaxes the listed
+  /// points it holds and every rank gets every listed point's answer.
   void update_points(std::span<const std::size_t> points, std::span<const GeneralizedStrain> strains,
                      std::span<GeneralizedStress> stresses, std::span<PointStatus> status,
                      std::span<Matrix7> tangents = {});
@@ -67,7 +71,8 @@ class DemRveModel final : public ConstitutiveModel {
   std::size_t bytes_per_point() const override;
 
   const dem::RveDefinition& definition() const { return *definition_; }
-  /// Committed history of local point `point` (= the global point on one rank).
+  /// Committed history of local point `point` (= the global point on one rank; global
+  /// point g is local point partition().local_index(g) on rank partition().owner(g)).
   const dem::RveHistory& committed(std::size_t point) const { return committed_[point]; }
   const GaussPointPartition& partition() const { return partition_; }
   const Matrix7& elastic_tangent() const { return elastic_; }
@@ -84,9 +89,10 @@ class DemRveModel final : public ConstitutiveModel {
   std::vector<dem::RveHistory> committed_, trial_;  ///< this rank's points
   std::vector<dem::RveHistory> gathered_;           ///< rank 0, after gather_state(): every point
   double exchange_seconds_ = 0.0;                   ///< in the all-gathers (waiting for the slowest rank included)
+  double solve_cpu_seconds_ = 0.0;                  ///< process CPU (std::clock) in this rank's RVE relaxations
   std::vector<dem::RveSolver> solvers_;  ///< one per thread
   bool has_trial_ = false;
-  std::vector<std::size_t> trial_points_;  ///< update_points' last points; empty after update()
+  std::vector<std::size_t> trial_points_;  ///< update_points' last points held here (global)
   bool trial_is_subset_ = false;
   std::size_t rve_solves_ = 0;  ///< RVE relaxations run (summary.json's live_rve_calls)
   void solve_point(std::size_t k, const GeneralizedStrain& strain, GeneralizedStress& stress, PointStatus& status,

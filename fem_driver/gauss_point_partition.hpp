@@ -31,6 +31,10 @@ struct GaussPointPartition {
     return static_cast<std::size_t>(rank) + local * static_cast<std::size_t>(ranks);
   }
   bool distributed() const { return ranks > 1; }
+  /// The rank that holds global point g, and g's index there.
+  int owner(std::size_t g) const { return static_cast<int>(g % static_cast<std::size_t>(ranks)); }
+  bool owns(std::size_t g) const { return owner(g) == rank; }
+  std::size_t local_index(std::size_t g) const { return g / static_cast<std::size_t>(ranks); }
 };
 
 /// Collective: every rank gives `per_point` values of each of its local points (local
@@ -38,5 +42,16 @@ struct GaussPointPartition {
 /// receives (the others get an empty vector). Throws when MPI fails.
 std::vector<double> gather_points(const GaussPointPartition& partition, std::span<const double> local,
                                   std::size_t per_point, bool root_only);
+
+/// Collective, for a subset of the points (the hybrid lookup's live points): `points` is
+/// the same list of global points on every rank; each rank gives `per_point` values of
+/// each listed point it owns, in list order; every rank gets the values of all listed
+/// points, in list order. The counts per rank follow from the list, so nothing but the
+/// values is exchanged. Throws when MPI fails.
+std::vector<double> gather_listed_points(const GaussPointPartition& partition, std::span<const std::size_t> points,
+                                         std::span<const double> owned, std::size_t per_point);
+
+/// Collective: whether `value` is the same on every rank (true on one rank).
+bool same_on_every_rank(const GaussPointPartition& partition, double value);
 
 }  // namespace polargrain::fem

@@ -66,6 +66,11 @@ HybridModel::HybridModel(SurrogateSetup setup, std::unique_ptr<DemRveModel> live
     live_->elastic_tangents(std::span(&reference.D, 1));
     setup_.surrogate.add({reference});
   }
+  // Under MPI every rank read the database itself: a run writing into it in between would
+  // give the ranks different surrogates (and different answers), so refuse.
+  if (!same_on_every_rank(live_->partition(), static_cast<double>(setup_.surrogate.size())))
+    throw Error("hybrid model: the ranks read different path samples from " + setup_.database.string() +
+                " (another run wrote into it meanwhile?); run again");
 }
 
 std::unique_ptr<ConstitutiveModel> HybridModel::from_config(const ConfigNode& m, const ModelContext& context) {
@@ -79,6 +84,7 @@ std::unique_ptr<ConstitutiveModel> HybridModel::from_config(const ConfigNode& m,
   setup.description["max_distance"] = max_distance;
   setup.description["write_back"] = write_back;
   setup.description["live"] = live->describe();
+  setup.description["live"].erase("timing");  // describe() reports the run's at the end
   return std::make_unique<HybridModel>(std::move(setup), std::move(live), max_distance, write_back, context.threads);
 }
 
@@ -142,6 +148,26 @@ void HybridModel::write_back() {
   const auto start = std::chrono::steady_clock::now();
   const std::string started = utc_now();
   const auto rows = static_cast<Eigen::Index>(trial_points_.size());
+  // The condensed tangent of each written point from its committed history, on the rank
+  // that holds it (row: ok flag, D); E, S and the iterations are already on every rank.
+  const GaussPointPartition& partition = live_->partition();
+  constexpr std::size_t row = 1 + 49;
+  std::vector<double> owned;
+  for (const std::size_t k : trial_points_) {
+    if (!partition.owns(k)) continue;
+    std::array<double, row> r{};
+    try {
+      const Matrix7 D = dem::to_matrix7(dem::condensed_tangent(live_->definition(), live_->committed(partition.local_index(k))));
+      if (!D.allFinite()) throw Error("non-finite condensed tangent");
+      r[0] = 1.0;
+      Eigen::Map<Matrix7>{r.data() + 1} = D;
+    } catch (const Error&) {
+      // A singular free-particle stiffness (rattlers): this job is stored without tangents
+      // (the lookup then corrects its rows with K^e, as for any job without them).
+    }
+    owned.insert(owned.end(), r.begin(), r.end());
+  }
+  const std::vector<double> tangent_rows = gather_listed_points(partition, trial_points_, owned, row);
   database::PathData path;
   path.E.resize(rows, 7);
   path.S.resize(rows, 7);
@@ -155,12 +181,10 @@ void HybridModel::write_back() {
     s.S = trial_stress_[k].values;
     path.E.row(r) = s.E.transpose();
     path.S.row(r) = s.S.transpose();
-    try {
-      s.D = dem::to_matrix7(dem::condensed_tangent(live_->definition(), live_->committed(k)));
-      if (!s.D.allFinite()) throw Error("non-finite condensed tangent");
-    } catch (const Error&) {
-      // A singular free-particle stiffness (rattlers): this job is stored without tangents
-      // (the lookup then corrects its rows with K^e, as for any job without them).
+    const double* t = tangent_rows.data() + static_cast<std::size_t>(r) * row;
+    if (t[0] != 0.0) {
+      s.D = Eigen::Map<const Matrix7>(t + 1);
+    } else {
       tangents = false;
     }
     gauss_point.push_back(static_cast<double>(k));
@@ -191,7 +215,9 @@ void HybridModel::write_back() {
                                      {"solver", dem::to_json(live_->definition().options)}});
   job.timings.started = started;
   job.path = std::move(path);
-  {
+  // One writer (rank 0) under MPI: the job is the one a one-rank run writes (same rows in
+  // the same order, so the same key), and the database sees one process per run.
+  if (partition.rank == 0) {
     database::Database store(setup_.database, database::Database::Mode::write, {.wait_for_lock = true});
     job.timings.finished = utc_now();
     job.timings.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -243,6 +269,9 @@ nlohmann::json HybridModel::describe() const {
   out["samples_written"] = samples_written_;
   out["jobs_written"] = jobs_written_;
   out["live_points"] = live_points();
+  const nlohmann::json live = live_->describe();
+  out["timing"] = live["timing"];
+  if (live.contains("distributed")) out["distributed"] = live["distributed"];
   return out;
 }
 

@@ -22,6 +22,11 @@
 //  - The RVE at E = 0 (one relaxation at start) is added to the samples: the solver's first
 //    residual is evaluated there, and the path samples start one increment away.
 //  - live_rve_calls(): RVE relaxations run (every live point at every iteration, + 1).
+//  - Under mpirun (docs/fem_driver.md §17.2) every rank queries the surrogate for every
+//    point and so takes the same live decisions; the live points' RVEs are relaxed by the
+//    ranks that hold them (the dem model's round-robin partition: a history never moves)
+//    and their answers all-gathered; at a write-back the condensed tangents are gathered
+//    and rank 0 alone writes the job, every rank adding the samples to its surrogate.
 #include <memory>
 #include <vector>
 
@@ -44,6 +49,7 @@ class HybridModel final : public ConstitutiveModel {
   bool symmetric_tangent() const override { return live_->symmetric_tangent(); }
   void commit() override;
   void rollback() override;
+  void gather_state() override { live_->gather_state(); }
   std::size_t live_rve_calls() const override { return live_->live_rve_calls(); }
   std::span<const double> distance_to_data() const override { return committed_distance_; }
   double max_distance_to_data() const override { return max_distance_seen_; }

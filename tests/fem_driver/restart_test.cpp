@@ -7,12 +7,16 @@
 //  - a restart with a changed config is refused with one line; a crashed run's leftovers
 //    (staging folder, temporary checkpoint) do not stop the restart;
 //  - `mpirun -n 2` gives the one-rank results, and a checkpoint written by two ranks
-//    restarts on one.
+//    restarts on one;
+//  - the hybrid lookup on 2 ranks gives the one-rank results, live_rve_calls and
+//    write-back jobs (same keys), the database stays valid, and a second run on 2 ranks
+//    makes as few live calls as on one.
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <thread>
 
@@ -25,11 +29,14 @@
 #include "core/config.hpp"
 #include "core/error.hpp"
 #include "core/hdf5_file.hpp"
+#include "database/database.hpp"
 #include "fem_driver/dem_rve_model.hpp"
 #include "fem_driver/gauss_point_partition.hpp"
 #include "live_support.hpp"
 #include "rve_generator/generator.hpp"
 #include "rve_generator/rve_file.hpp"
+#include "rve_sampler/campaign.hpp"
+#include "rve_sampler/campaign_runner.hpp"
 
 namespace polargrain::fem {
 namespace {
@@ -157,6 +164,7 @@ json comparable(json summary) {
   for (const char* key : {"wall_seconds", "model_seconds", "time_split", "restart", "checkpoints", "ranks"})
     summary.erase(key);
   summary["material"].erase("distributed");
+  summary["material"].erase("timing");
   return summary;
 }
 
@@ -396,6 +404,9 @@ TEST(DistributedGaussPoints, RoundRobinPartitionHoldsEveryPointOnce) {
           EXPECT_EQ(owner[p.global(j)], -1) << count << " " << ranks;
           owner[p.global(j)] = rank;
           EXPECT_EQ(static_cast<int>(p.global(j) % static_cast<std::size_t>(ranks)), rank);
+          EXPECT_EQ(p.owner(p.global(j)), rank);
+          EXPECT_TRUE(p.owns(p.global(j)));
+          EXPECT_EQ(p.local_index(p.global(j)), j);
         }
       }
       EXPECT_EQ(total, count) << ranks;
@@ -405,6 +416,14 @@ TEST(DistributedGaussPoints, RoundRobinPartitionHoldsEveryPointOnce) {
   const std::vector<double> values = {1, 2, 3, 4};
   EXPECT_EQ(gather_points(one, values, 2, false), values);
   EXPECT_THROW(gather_points(one, values, 3, false), Error);
+  // A listed subset on one rank: the values of the listed points, in list order.
+  const GaussPointPartition five{.rank = 0, .ranks = 1, .count = 5};
+  const std::vector<std::size_t> listed = {4, 1};
+  EXPECT_EQ(gather_listed_points(five, listed, values, 2), values);
+  EXPECT_THROW(gather_listed_points(five, listed, values, 1), Error);  // 4 values for 2 points x 1
+  const std::vector<std::size_t> outside = {5};
+  EXPECT_THROW(gather_listed_points(five, outside, std::vector<double>{1.0}, 1), Error);
+  EXPECT_TRUE(same_on_every_rank(five, 3.0));
 }
 
 TEST(DistributedGaussPoints, TwoRanksGiveTheOneRankResultsAndTheirCheckpointRestartsOnOne) {
@@ -437,5 +456,123 @@ TEST(DistributedGaussPoints, TwoRanksGiveTheOneRankResultsAndTheirCheckpointRest
 #endif
 }
 
+
+/// The command prefix of a 2-rank run. Root in CI containers: OpenMPI refuses without the
+/// two variables (set for this command only); OpenMPI leaks at exit, which LeakSanitizer
+/// would report in the ASan build.
+std::string mpirun_two() {
+#ifdef POLARGRAIN_MPIEXEC
+  return "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 ASAN_OPTIONS=detect_leaks=0 '" +
+         std::string(POLARGRAIN_MPIEXEC) + "' -n 2 --oversubscribe ";
+#else
+  return "";
+#endif
+}
+
+/// A database filled by the sampler (library) on the 5 x 5 cohesive RVE: the relaxed
+/// moduli and 12 radial paths of amplitude 1e-5 (linear range), 2 increments each (as in
+/// surrogate_test.cpp).
+fs::path linear_sampler_database() {
+  static const fs::path dir = [] {
+    const fs::path d = fresh("sampler") / "db";
+    const json campaign = {
+        {"name", "linear_5x5"},
+        {"database", d.string()},
+        {"rves", {{{"generator", (fs::path(POLARGRAIN_SOURCE_DIR) / "configs/rve/cubic_5x5.json").string()}}}},
+        {"jobs",
+         {{{"type", "perturbation"}, {"boundary", "relaxed"}, {"delta", 1e-6}},
+          {{"type", "paths"}, {"boundary", "relaxed"}, {"n_directions", 12}, {"amplitude", 1e-5}, {"increments", 2}}}},
+        {"threads", 1}};
+    const fs::path file = d.parent_path() / "campaign.json";
+    std::ofstream(file) << campaign.dump(2);
+    const auto summary = sampler::run_campaign(sampler::load_campaign(load_config(file)),
+                                               sampler::RunOptions{.threads = 1, .progress = false});
+    if (summary.paths.failed != 0 || summary.perturbation.failed != 0) throw Error("the test campaign failed");
+    return d;
+  }();
+  return dir;
+}
+
+/// The hybrid lookup on the plate with a hole (the 5 x 5 RVE's cell is 0.5 m: plate 10 m,
+/// 24 elements = 96 Gauss points), P ~ 10x the sampled amplitude near the hole in 2 steps:
+/// some points leave the data in each step. `db` is the run's own database copy.
+json hybrid_config(const fs::path& db) {
+  json c = json::parse(R"({
+    "material": {"model": "database", "rve": {}, "lookup": "hybrid", "max_distance": 2e-6,
+                 "quasi_static": {"tolerance": 1e-9}},
+    "mesh": {"generator": "plate_with_hole", "half_width": 10.0, "hole_radius": 1.0, "n_radial": 6,
+             "n_circumferential": 4, "allow_coarse_hole": true},
+    "boundary_conditions": {"left": {"u1": 0, "theta3": 0}, "bottom": {"u2": 0, "theta3": 0}},
+    "loading": {"traction": {"right": [4e4, 0]}, "steps": 2},
+    "solver": {"threads": 1},
+    "output": {"dir": "out", "vtu": false}
+  })");
+  c["material"]["database"] = db.string();
+  c["material"]["rve"]["generator"] = (fs::path(POLARGRAIN_SOURCE_DIR) / "configs/rve/cubic_5x5.json").string();
+  return c;
+}
+
+/// Keys of the write-back jobs in `db`, sorted.
+std::vector<std::string> hybrid_job_keys(const fs::path& db) {
+  const database::Database store(db, database::Database::Mode::read_only);
+  const auto report = store.verify();
+  for (const auto& p : report.problems) ADD_FAILURE() << db << ": " << p;
+  std::vector<std::string> keys;
+  for (const auto& j : store.list_jobs())
+    if (j.definition.value("origin", std::string()) == "fem_hybrid") keys.push_back(j.key);
+  std::sort(keys.begin(), keys.end());
+  return keys;
+}
+
+TEST(DistributedGaussPoints, HybridOnTwoRanksEqualsOneRankAndItsRerunIsAsCheap) {
+#ifndef POLARGRAIN_MPIEXEC
+  GTEST_SKIP() << "built without MPI";
+#else
+  const fs::path dir = fresh("hybrid_mpi");
+  for (const char* sub : {"one", "two", "one_again", "two_again"}) fs::create_directories(dir / sub);
+  fs::copy(linear_sampler_database(), dir / "db_one", fs::copy_options::recursive);
+  fs::copy(linear_sampler_database(), dir / "db_two", fs::copy_options::recursive);
+  write_config(dir / "one", hybrid_config(dir / "db_one"));
+  write_config(dir / "one_again", hybrid_config(dir / "db_one"));
+  write_config(dir / "two", hybrid_config(dir / "db_two"));
+  write_config(dir / "two_again", hybrid_config(dir / "db_two"));
+
+  const Cli one = run(dir / "one", "c.json");
+  ASSERT_EQ(one.status, 0) << one.err;
+  const Cli two = run(dir / "two", "c.json", mpirun_two());
+  ASSERT_EQ(two.status, 0) << two.err << two.out;
+  const json s1 = json::parse(std::ifstream(dir / "one/out/summary.json"));
+  const json s2 = json::parse(std::ifstream(dir / "two/out/summary.json"));
+  EXPECT_EQ(s2["ranks"], 2);
+  EXPECT_EQ(s2["material"]["distributed"]["ranks"], 2);
+  // The global count, and some points live in both steps (else the test means nothing).
+  const std::size_t calls = s1["live_rve_calls"];
+  std::printf("hybrid: live_rve_calls 1 rank %zu, 2 ranks %zu; samples written %zu; 2 ranks' exchange %.3g s\n", calls,
+              s2["live_rve_calls"].get<std::size_t>(), s1["material"]["samples_written"].get<std::size_t>(),
+              s2["material"]["distributed"]["exchange_seconds_rank_0"].get<double>());
+  EXPECT_GT(calls, 1u + 2u * 8u) << s1.dump();
+  EXPECT_EQ(s2["live_rve_calls"], s1["live_rve_calls"]);
+  EXPECT_EQ(s2["material"]["samples_written"], s1["material"]["samples_written"]);
+  EXPECT_EQ(s2["material"]["live_points"], s1["material"]["live_points"]);
+  EXPECT_EQ(s2["material"]["jobs_written"], 2);
+  expect_same_outputs(dir / "one/out", dir / "two/out", 1e-12);
+  // One writer: the same write-back jobs (their keys hash the rows) in both databases.
+  const auto keys = hybrid_job_keys(dir / "db_one");
+  EXPECT_EQ(keys.size(), 2u);
+  EXPECT_EQ(hybrid_job_keys(dir / "db_two"), keys);
+
+  // The rerun of the same problem finds every response: only the reference relaxation.
+  const Cli one_again = run(dir / "one_again", "c.json");
+  ASSERT_EQ(one_again.status, 0) << one_again.err;
+  const Cli two_again = run(dir / "two_again", "c.json", mpirun_two());
+  ASSERT_EQ(two_again.status, 0) << two_again.err << two_again.out;
+  const json r1 = json::parse(std::ifstream(dir / "one_again/out/summary.json"));
+  const json r2 = json::parse(std::ifstream(dir / "two_again/out/summary.json"));
+  EXPECT_EQ(r1["live_rve_calls"], 1);
+  EXPECT_EQ(r2["live_rve_calls"], r1["live_rve_calls"]);
+  expect_same_outputs(dir / "one_again/out", dir / "two_again/out", 1e-12);
+  EXPECT_EQ(hybrid_job_keys(dir / "db_two"), keys);
+#endif
+}
 }  // namespace
 }  // namespace polargrain::fem
