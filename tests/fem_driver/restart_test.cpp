@@ -9,8 +9,8 @@
 //  - `mpirun -n 2` gives the one-rank results, and a checkpoint written by two ranks
 //    restarts on one;
 //  - the hybrid lookup on 2 ranks gives the one-rank results, live_rve_calls and
-//    write-back jobs (same keys), the database stays valid, and a second run on 2 ranks
-//    makes as few live calls as on one.
+//    write-back jobs (same keys), the database stays valid, a second run on 2 ranks
+//    makes as few live calls as on one, and its 2-rank checkpoint restarts on one.
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <sys/wait.h>
@@ -572,6 +572,21 @@ TEST(DistributedGaussPoints, HybridOnTwoRanksEqualsOneRankAndItsRerunIsAsCheap) 
   EXPECT_EQ(r2["live_rve_calls"], r1["live_rve_calls"]);
   expect_same_outputs(dir / "one_again/out", dir / "two_again/out", 1e-12);
   EXPECT_EQ(hybrid_job_keys(dir / "db_two"), keys);
+
+  // A checkpoint of 2 ranks (live flags + the RVE histories gathered on rank 0) restarts
+  // on one: the one-rank run's results, live calls and write-backs.
+  fs::create_directories(dir / "split");
+  fs::copy(linear_sampler_database(), dir / "db_split", fs::copy_options::recursive);
+  write_config(dir / "split", hybrid_config(dir / "db_split"));
+  const Cli stopped = run(dir / "split", "c.json --stop-after-step 1", mpirun_two());
+  ASSERT_EQ(stopped.status, 0) << stopped.err << stopped.out;
+  const Cli resumed = run(dir / "split", "c.json --restart out");
+  ASSERT_EQ(resumed.status, 0) << resumed.err;
+  expect_same_outputs(dir / "one/out", dir / "split/out", 1e-12);
+  const json r = json::parse(std::ifstream(dir / "split/out/summary.json"));
+  EXPECT_EQ(r["live_rve_calls"], s1["live_rve_calls"]);
+  EXPECT_EQ(r["material"]["live_points"], s1["material"]["live_points"]);
+  EXPECT_EQ(hybrid_job_keys(dir / "db_split"), keys);
 #endif
 }
 }  // namespace
