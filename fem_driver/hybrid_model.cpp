@@ -157,7 +157,8 @@ void HybridModel::write_back() {
     if (!partition.owns(k)) continue;
     std::array<double, row> r{};
     try {
-      const Matrix7 D = dem::to_matrix7(dem::condensed_tangent(live_->definition(), live_->committed(partition.local_index(k))));
+      const dem::RveHistory& history = live_->committed(partition.local_index(k));
+      const Matrix7 D = dem::to_matrix7(dem::condensed_tangent(live_->definition(), history));
       if (!D.allFinite()) throw Error("non-finite condensed tangent");
       r[0] = 1.0;
       Eigen::Map<Matrix7>{r.data() + 1} = D;
