@@ -4,6 +4,8 @@ add_library(polargrain_fem_driver
   checkpoint.cpp
   dem_rve_model.cpp
   compare.cpp
+  compare_vs_load.cpp
+  difference_map.cpp
   database_model.cpp
   dof_map.cpp
   fem_config.cpp

@@ -14,6 +14,8 @@
 #include "core/error.hpp"
 #include "core/log.hpp"
 #include "core/run_record.hpp"
+#include "fem_driver/compare_vs_load.hpp"
+#include "fem_driver/difference_map.hpp"
 #include "fem_driver/fem_config.hpp"
 #include "fem_driver/json_file.hpp"
 #include "fem_driver/quad4.hpp"
@@ -27,9 +29,22 @@ namespace {
 // hybrid also compare.hybrid's (max_distance, write_back, quasi_static).
 constexpr std::array<std::string_view, 5> derived_labels = {"dem", "database_full", "database_isotropic",
                                                             "database_surrogate", "database_hybrid"};
-// Default of compare.outside_distance: a Gauss point farther than this from the path data
-// (scaled strain, docs/fem_driver.md §17) counts as outside it.
+// Default of compare.outside_distance when compare.hybrid.max_distance is not given either:
+// a Gauss point farther than this from the path data (scaled strain, docs/fem_driver.md §17)
+// counts as outside it.
 constexpr double default_outside_distance = 1e-4;
+
+// compare.outside_distance, else the hybrid's threshold compare.hybrid.max_distance (where the
+// hybrid runs a live RVE, so "outside" means the same for the surrogate and the hybrid), else
+// the default; and which of them it is (report.json's outside_distance_source).
+std::pair<double, std::string> outside_threshold(const ConfigNode& compare) {
+  if (compare.has("outside_distance"))
+    return {compare.number_or("outside_distance", default_outside_distance, NonNegative), "compare.outside_distance"};
+  if (compare.has("hybrid") && compare.raw("hybrid").is_object() && compare.raw("hybrid").contains("max_distance") &&
+      compare.raw("hybrid")["max_distance"].is_number())
+    return {compare.raw("hybrid")["max_distance"].get<double>(), "compare.hybrid.max_distance"};
+  return {default_outside_distance, "default"};
+}
 
 // compare.rve: {database, rve, boundary, campaign} for the lookups, and `file` (an RVE file)
 // for the live mode when given (else the live mode gets the database keys too).
@@ -69,7 +84,8 @@ bool valid_label(const std::string& label) {
          });
 }
 
-// Gauss-point values of the nodal dofs (u1, u2, theta3), by the element shape functions.
+}  // namespace
+
 std::vector<Eigen::Vector3d> dofs_at_gauss_points(const Mesh& mesh, const Eigen::VectorXd& d) {
   std::vector<Eigen::Vector3d> out;
   out.reserve(mesh.element_count() * gauss_points_per_element);
@@ -83,6 +99,8 @@ std::vector<Eigen::Vector3d> dofs_at_gauss_points(const Mesh& mesh, const Eigen:
     }
   return out;
 }
+
+namespace {
 
 struct NormAccumulator {
   double difference_squared = 0.0, reference_squared = 0.0, max_difference = 0.0, max_reference = 0.0;
@@ -141,6 +159,7 @@ void write_report_md(const std::filesystem::path& path, const nlohmann::json& re
       out << " | " << number(d[field]["L2"], "{:.3e}") << " | " << number(d[field]["max"], "{:.3e}");
     out << " | " << number(d["Kc"]["difference"], "{:+.5f}") << " |\n";
   }
+  out << per_step_markdown(report);
 }
 
 }  // namespace
@@ -198,33 +217,42 @@ std::vector<ModeConfig> comparison_modes(const ConfigDocument& doc, std::string*
   return modes;
 }
 
+nlohmann::json step_field_differences(const Mesh& mesh, std::span<const double> weights, const StepFields& a,
+                                      const StepFields& r) {
+  if (a.gauss_stress.size() != weights.size() || r.gauss_stress.size() != weights.size() ||
+      a.d.size() != r.d.size())
+    throw Error("compare: the modes' meshes differ");
+  const auto da = dofs_at_gauss_points(mesh, a.d);
+  const auto dr = dofs_at_gauss_points(mesh, r.d);
+  NormAccumulator u, theta, sigma, mu;
+  for (std::size_t g = 0; g < weights.size(); ++g) {
+    const double w = weights[g];
+    u.add(w, (da[g].head<2>() - dr[g].head<2>()).norm(), dr[g].head<2>().norm());
+    theta.add(w, std::abs(da[g][2] - dr[g][2]), std::abs(dr[g][2]));
+    const Vector7& sa = a.gauss_stress[g];
+    const Vector7& sr = r.gauss_stress[g];
+    sigma.add(w, (in_plane_stress(sa) - in_plane_stress(sr)).norm(), in_plane_stress(sr).norm());
+    mu.add(w, (sa.tail<2>() - sr.tail<2>()).norm(), sr.tail<2>().norm());
+  }
+  return {{"u", u.json()}, {"theta", theta.json()}, {"sigma", sigma.json()}, {"mu", mu.json()}};
+}
+
 nlohmann::json field_differences(const RunResult& a, const RunResult& r) {
   if (a.mesh.element_count() != r.mesh.element_count() || a.gauss_weights.size() != r.gauss_weights.size())
     throw Error("compare: the modes' meshes differ");
-  const auto da = dofs_at_gauss_points(a.mesh, a.last.d);
-  const auto dr = dofs_at_gauss_points(r.mesh, r.last.d);
-  NormAccumulator u, theta, sigma, mu;
-  for (std::size_t g = 0; g < r.gauss_weights.size(); ++g) {
-    const double w = r.gauss_weights[g];
-    u.add(w, (da[g].head<2>() - dr[g].head<2>()).norm(), dr[g].head<2>().norm());
-    theta.add(w, std::abs(da[g][2] - dr[g][2]), std::abs(dr[g][2]));
-    const Vector7& sa = a.last.gauss_stress[g];
-    const Vector7& sr = r.last.gauss_stress[g];
-    const auto in_plane = [](const Vector7& s) {
-      return Eigen::Vector4d(s[component::gamma11], s[component::gamma22], s[component::gamma12],
-                             s[component::gamma21]);
-    };
-    sigma.add(w, (in_plane(sa) - in_plane(sr)).norm(), in_plane(sr).norm());
-    mu.add(w, (sa.tail<2>() - sr.tail<2>()).norm(), sr.tail<2>().norm());
-  }
-  nlohmann::json out = {{"u", u.json()}, {"theta", theta.json()}, {"sigma", sigma.json()}, {"mu", mu.json()}};
-  const nlohmann::json& ka = a.summary["Kc"];
-  const nlohmann::json& kr = r.summary["Kc"];
-  out["Kc"] = ka.is_number() && kr.is_number()
-                  ? nlohmann::json{{"difference", ka.get<double>() - kr.get<double>()},
-                                   {"relative", (ka.get<double>() - kr.get<double>()) / kr.get<double>()}}
-                  : nlohmann::json{{"difference", nullptr}, {"relative", nullptr}};
+  nlohmann::json out = step_field_differences(r.mesh, r.gauss_weights, a.last, r.last);
+  out["Kc"] = kc_difference(a.summary["Kc"], r.summary["Kc"]);
   return out;
+}
+
+nlohmann::json kc_difference(const nlohmann::json& Kc, const nlohmann::json& Kc_reference) {
+  if (!Kc.is_number() || !Kc_reference.is_number()) return {{"difference", nullptr}, {"relative", nullptr}};
+  const double a = Kc.get<double>(), r = Kc_reference.get<double>();
+  return {{"difference", a - r}, {"relative", (a - r) / r}};
+}
+
+Eigen::Vector4d in_plane_stress(const Vector7& S) {
+  return Eigen::Vector4d(S[component::gamma11], S[component::gamma22], S[component::gamma12], S[component::gamma21]);
 }
 
 nlohmann::json run_comparison(const ConfigDocument& doc) {
@@ -232,7 +260,7 @@ nlohmann::json run_comparison(const ConfigDocument& doc) {
   std::string reference;
   const std::vector<ModeConfig> modes = comparison_modes(doc, &reference);
   const std::filesystem::path dir = doc.root().child("output").string("dir");
-  const double outside = doc.root().child("compare").number_or("outside_distance", default_outside_distance, NonNegative);
+  const auto [outside, outside_source] = outside_threshold(doc.root().child("compare"));
   std::filesystem::create_directories(dir);
 
   std::map<std::string, RunResult> results;
@@ -243,7 +271,9 @@ nlohmann::json run_comparison(const ConfigDocument& doc) {
   std::vector<std::string> failed;
   for (const ModeConfig& mode : modes) {
     log::info("compare: mode {} ...", mode.label);
-    RunResult result = run_problem(mode.document);
+    RunControl control;
+    control.keep_steps = true;  // the per-step rows and maps need every step's fields
+    RunResult result = run_problem(mode.document, control);
     const nlohmann::json& s = result.summary;
     report["order"].push_back(mode.label);
     report["modes"][mode.label] = {{"Kc", s["Kc"]},
@@ -263,12 +293,10 @@ nlohmann::json run_comparison(const ConfigDocument& doc) {
       entry["iterations_per_step"].push_back(step["iterations"]);
     entry["live_rve_calls"] = s.value("live_rve_calls", nlohmann::json(0));
     entry["max_distance_to_data"] = s.value("max_distance_to_data", nlohmann::json(0.0));
-    const std::vector<double>& distance = result.last.gauss_distance_to_data;
-    entry["fraction_outside_data"] =
-        distance.empty() ? nlohmann::json()
-                         : nlohmann::json(static_cast<double>(std::count_if(distance.begin(), distance.end(),
-                                                                            [&](double d) { return d > outside; })) /
-                                          static_cast<double>(distance.size()));
+    const nlohmann::json fraction =
+        fraction_outside_data(result.last.gauss_distance_to_data, result.gauss_weights, outside);
+    entry["fraction_outside_data"] = fraction.is_null() ? nlohmann::json() : fraction["count"];
+    entry["fraction_outside_data_area"] = fraction.is_null() ? nlohmann::json() : fraction["area"];
     if (!result.converged()) {
       report["modes"][mode.label]["failure"] = s["failure"];
       failed.push_back(mode.label);
@@ -289,6 +317,33 @@ nlohmann::json run_comparison(const ConfigDocument& doc) {
       "max = max|a-r|/max|r|; u = (u1,u2), theta = theta3, sigma = (sigma11,sigma22,sigma12,sigma21), "
       "mu = (mu31,mu32); Kc.difference = Kc - Kc_reference";
   report["outside_distance"] = outside;
+  report["outside_distance_source"] = outside_source;
+
+  // Against load (compare_vs_load.hpp): at the load factors every mode reached.
+  std::vector<const RunResult*> runs;
+  for (const ModeConfig& mode : modes) runs.push_back(&results.at(mode.label));
+  const std::vector<double> load_factors = common_load_factors(runs);
+  report["load_factors_compared"] = load_factors;
+  std::set<double> not_compared;
+  for (const RunResult* run : runs)
+    for (const StepFields& f : run->steps)
+      if (std::none_of(load_factors.begin(), load_factors.end(),
+                       [&](double s) { return std::abs(s - f.load_factor) <= load_factor_match_tolerance; }))
+        not_compared.insert(f.load_factor);
+  report["load_factors_not_compared"] = std::vector<double>(not_compared.begin(), not_compared.end());
+  report["per_step"] = nlohmann::json::object();
+  for (const ModeConfig& mode : modes)
+    report["per_step"][mode.label] = per_step_rows(results.at(mode.label), ref, load_factors, outside);
+  if (!load_factors.empty()) {
+    report["difference_maps"] = nlohmann::json::object();
+    for (const ModeConfig& mode : modes) {
+      if (mode.label == reference) continue;
+      const std::filesystem::path pvd =
+          write_difference_maps(dir / "report", mode.label, results.at(mode.label), ref, load_factors, outside);
+      report["difference_maps"][mode.label] = std::filesystem::relative(pvd, dir).string();
+    }
+  }
+  write_compare_csv(dir / "compare_vs_load.csv", report);
   report["converged"] = failed.empty();
   report["run_record"] = run_record(doc.resolved());
   report["wall_seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

@@ -15,7 +15,9 @@
 // / "database_isotropic" = the lookups (lookup full / isotropic); an object gives its own
 // label and material. The top-level config has no `material` (each mode brings its own).
 // Every mode's config is validated before the first one runs.
+#include <Eigen/Core>
 #include <nlohmann/json.hpp>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -40,6 +42,22 @@ std::vector<ModeConfig> comparison_modes(const ConfigDocument& doc, std::string*
 /// difference (a - r, and relative to r). sigma33 is left out: it is 0 for a lookup of the
 /// full D and for DEM (2D discs), lambda (gamma11 + gamma22) for the isotropic laws.
 nlohmann::json field_differences(const RunResult& a, const RunResult& reference);
+
+/// The u, theta, sigma, mu part of field_differences for one step's fields of a mode and of
+/// the reference on one mesh (weights: w det J per Gauss point). field_differences is this
+/// at the last steps plus Kc, so a per-step row at the final load equals it exactly.
+nlohmann::json step_field_differences(const Mesh& mesh, std::span<const double> weights, const StepFields& a,
+                                      const StepFields& reference);
+
+/// {"difference": Kc - Kc_ref, "relative": (Kc - Kc_ref) / Kc_ref}; nulls when either is not a number.
+nlohmann::json kc_difference(const nlohmann::json& Kc, const nlohmann::json& Kc_reference);
+
+/// (sigma11, sigma22, sigma12, sigma21) of S: the in-plane stress the comparison measures.
+Eigen::Vector4d in_plane_stress(const Vector7& S);
+
+/// Gauss-point values (u1, u2, theta3) of the nodal dofs d, by the element shape functions
+/// (Gauss point g of element e at 4 e + g).
+std::vector<Eigen::Vector3d> dofs_at_gauss_points(const Mesh& mesh, const Eigen::VectorXd& d);
 
 /// Runs every mode, writes report.json and report.md into output.dir and returns
 /// report.json's content. Throws polargrain::Error (after writing the report) when a mode

@@ -164,7 +164,7 @@ struct RestartPlan {
 void solve_and_write(const FemConfig& config, const Mesh& mesh, const LoadCase& loads, ConstitutiveModel& model,
                      const SolverOptions& options, const ProbeList& probes, const nlohmann::json& record,
                      std::chrono::steady_clock::time_point start, const std::filesystem::path& dir,
-                     RestartPlan& plan, RunResult& result);
+                     RestartPlan& plan, bool keep_steps, RunResult& result);
 
 /// The material length of the model, when it has one (the hole-resolution check).
 std::optional<double> material_length(const nlohmann::json& description) {
@@ -224,13 +224,15 @@ RunResult run_problem(const ConfigDocument& doc, const RunControl& control) {
   // a failed run never destroys or half-overwrites an earlier one.
   // Only rank 0 writes (the other ranks of an MPI run hold part of the Gauss points).
   if (!plan.writer) {
-    solve_and_write(config, mesh, loads, *model, options, probes, record, start, {}, plan, result);
+    solve_and_write(config, mesh, loads, *model, options, probes, record, start, {}, plan, control.keep_steps,
+                    result);
     if (hole_check) result.summary["mesh_check"] = hole_check->to_json();
     return result;
   }
   OutputStaging staging(config.output.dir, record);
   try {
-    solve_and_write(config, mesh, loads, *model, options, probes, record, start, staging.dir(), plan, result);
+    solve_and_write(config, mesh, loads, *model, options, probes, record, start, staging.dir(), plan,
+                    control.keep_steps, result);
     if (hole_check) result.summary["mesh_check"] = hole_check->to_json();
     if (result.summary.contains("stopped_after_step")) return result;  // the staging folder goes; the checkpoint stays
     write_json_file(staging.dir() / "summary.json", result.summary);
@@ -259,9 +261,9 @@ namespace {
 void solve_and_write(const FemConfig& config, const Mesh& mesh, const LoadCase& loads, ConstitutiveModel& model,
                      const SolverOptions& options, const ProbeList& probes, const nlohmann::json& record,
                      std::chrono::steady_clock::time_point start, const std::filesystem::path& dir,
-                     RestartPlan& plan, RunResult& result) {
+                     RestartPlan& plan, bool keep_steps, RunResult& result) {
   StaticSolver solver(mesh, loads, model, options);
-  StepOutputs outputs(config, mesh, solver, model, record, dir, plan.active());
+  StepOutputs outputs(config, mesh, solver, model, record, dir, plan.active() || keep_steps);
   std::vector<StepReport> reports;  // every step of the run, also those before a restart
   nlohmann::json& summary = result.summary;
   if (plan.from) {
@@ -330,6 +332,16 @@ void solve_and_write(const FemConfig& config, const Mesh& mesh, const LoadCase& 
     if (summary["Kc"].is_number())
       log::info("Kc = {:.5f} (max over Gauss points {:.5f})", summary["Kc"].get<double>(),
                 summary["Kc_max_gauss_point"].get<double>());
+  }
+  if (keep_steps) {
+    // The same probes on every converged step (a probe scales P with the step's load factor).
+    const auto positions = solver.assembler().gauss_point_positions();
+    result.steps = outputs.history();
+    for (const StepFields& f : result.steps) {
+      nlohmann::json keys = nlohmann::json::object();
+      evaluate_probes(probes, ProbeInput{mesh, f, positions}, keys);
+      result.step_probes.push_back(std::move(keys));
+    }
   }
   if (config.mesh.generator == "plate_with_hole") {
     summary["first_ring_thickness"] = first_ring_thickness(config.mesh.plate_with_hole);

@@ -18,6 +18,11 @@ struct RunResult {
   Mesh mesh;
   StepFields last;                   ///< empty (step 0) when no step converged
   std::vector<double> gauss_weights; ///< w det J of every Gauss point [m^2]
+  /// With RunControl::keep_steps (fem_driver compare): every converged step's fields, in
+  /// order, and beside each the probes evaluated on it (the keys evaluate_probes puts into
+  /// summary.json: Kc, P, probes, ...; the last entry's are summary.json's own). Empty otherwise.
+  std::vector<StepFields> steps;
+  std::vector<nlohmann::json> step_probes;
   bool converged() const { return summary.value("converged", false); }
 };
 
@@ -28,6 +33,9 @@ struct RunControl {
   /// `--stop-after-step N`: write a checkpoint after step N and stop there (no outputs are
   /// committed: the checkpoint holds them); 0 = run to the last step.
   int stop_after_step = 0;
+  /// Keep every step's fields and probes in RunResult::steps (a comparison against load;
+  /// costs the fields of every step in memory).
+  bool keep_steps = false;
 };
 
 /// Runs the configured problem and writes its outputs. A step that does not converge is
