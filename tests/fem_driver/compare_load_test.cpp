@@ -166,49 +166,54 @@ TEST(CompareAgainstLoad, LinearModesAgreeAtEveryStepAndKcDoesNotDependOnTheLoad)
   fs::remove_all(dir);
 }
 
-TEST(CompareAgainstLoad, LiveDemAndTheIdentifiedModuliPartWaysAsBondsBreak) {
-  // configs/fem/hole_damage.json (weak-bond 5 x 5 RVE, 5 MPa in 5 steps) on a coarser mesh,
-  // live DEM against the identified D of the same RVE (a perturbation job only: no paths).
+TEST(CompareAgainstLoad, OnTheWeakBondRveTheSurrogatePartsWaysFromLiveDemAsTheLoadGrows) {
+  // configs/fem/hole_damage.json (weak-bond 5 x 5 RVE, 5 MPa in 5 steps) on a coarser mesh:
+  // live DEM, the identified D and the surrogate over the shipped campaign's path samples
+  // (24 directions to 2e-3; bonds break in them from about 1.8e-3 on).
   const fs::path dir = testing::scratch_directory("polargrain_compare_damage");
   fs::remove_all(dir);
-  fs::create_directories(dir);
-  const nlohmann::json campaign = {
-      {"name", "perturbation_cubic_5x5_weak"},
-      {"database", (dir / "db").string()},
-      {"rves", {{{"generator", (source_dir / "configs/rve/cubic_5x5_weak.json").string()}}}},
-      {"jobs", {{{"type", "perturbation"}, {"boundary", "relaxed"}, {"delta", 1e-6}}}},
-      {"quasi_static", {{"tolerance", 1e-8}, {"max_iterations", 200}}},
-      {"threads", 1}};
-  std::ofstream(dir / "campaign.json") << campaign.dump(2);
-  sampler::run_campaign(sampler::load_campaign(load_config(dir / "campaign.json")),
+  const std::vector<std::string> campaign_set = {"database=" + (dir / "db").string(), "threads=1"};
+  sampler::run_campaign(sampler::load_campaign(load_config(source_dir / "configs/campaigns/paths_cubic_5x5_weak.json",
+                                                           campaign_set)),
                         sampler::RunOptions{.threads = 1, .progress = false});
   const std::vector<std::string> set = {"compare.rve.database=" + (dir / "db").string(),
-                                        "compare.modes=[\"dem\",\"database_full\"]",
+                                        "compare.modes=[\"dem\",\"database_full\",\"database_surrogate\"]",
                                         "output.dir=" + (dir / "cmp").string(),
                                         "mesh.n_radial=6",
                                         "mesh.n_circumferential=4"};
   const nlohmann::json report = run_comparison(load_config(source_dir / "configs/fem/hole_damage.json", set));
-  const auto& rows = report["per_step"]["database_full"];
-  ASSERT_GE(rows.size(), 2u);
-  const auto& first = rows.front();
-  const auto& last = rows.back();
-  std::printf("damage: sigma L2 %.3e at s = %.2f, %.3e at s = %.2f; Kc dem %.4f -> %.4f, full %.4f\n",
+  ASSERT_TRUE(report["converged"].get<bool>());
+  EXPECT_EQ(report["outside_distance_source"], "compare.outside_distance");
+  const auto& full = report["per_step"]["database_full"];
+  const auto& surrogate = report["per_step"]["database_surrogate"];
+  ASSERT_EQ(surrogate.size(), 5u);
+  const auto& first = surrogate.front();
+  const auto& last = surrogate.back();
+  std::printf("surrogate vs dem: sigma L2 %.3e at s = %.2f, %.3e at s = %.2f; Kc %.5f -> %.5f (dem %.5f); "
+              "outside %.3f -> %.3f\n",
               first["sigma"]["L2"].get<double>(), first["load_factor"].get<double>(), last["sigma"]["L2"].get<double>(),
-              last["load_factor"].get<double>(), first["Kc_reference"].get<double>(),
-              last["Kc_reference"].get<double>(), last["Kc"].get<double>());
-  // At the first load (1 MPa) the bonds hold: dem is the identified D to the identification's
-  // accuracy. At the last, bonds near the hole have broken: the fields differ by far more.
-  EXPECT_LT(first["sigma"]["L2"].get<double>(), 1e-4);
-  EXPECT_GT(last["sigma"]["L2"].get<double>(), 10.0 * first["sigma"]["L2"].get<double>());
-  EXPECT_GT(last["sigma"]["max"].get<double>(), 10.0 * first["sigma"]["max"].get<double>());
-  // The lookup is linear (Kc constant); live DEM's Kc moves with the load once bonds break.
-  EXPECT_NEAR(last["Kc"].get<double>(), first["Kc"].get<double>(), 1e-10 * first["Kc"].get<double>());
-  EXPECT_NEAR(first["Kc_reference"].get<double>(), first["Kc"].get<double>(), 1e-4 * first["Kc"].get<double>());
-  EXPECT_GT(std::abs(last["Kc_difference"].get<double>()), 10.0 * std::abs(first["Kc_difference"].get<double>()));
-  // Live DEM iterates more per step as bonds break than the linear lookup (1 per step).
-  for (const auto& row : rows) EXPECT_EQ(row["iterations"].get<int>(), 1);
-  EXPECT_GT(report["per_step"]["dem"].back()["iterations"].get<int>(),
-            report["per_step"]["dem"].front()["iterations"].get<int>());
+              last["load_factor"].get<double>(), first["Kc"].get<double>(), last["Kc"].get<double>(),
+              last["Kc_reference"].get<double>(), first["fraction_outside_data"]["count"].get<double>(),
+              last["fraction_outside_data"]["count"].get<double>());
+  // At 1 MPa the strains are within the linear part of the samples: the surrogate is the
+  // (linear) live response to round-off. At 5 MPa its neighbours include samples past bond
+  // breakage (and far, > 2e-4): the fields part ways by orders of magnitude more.
+  EXPECT_LT(first["sigma"]["L2"].get<double>(), 1e-10);
+  EXPECT_GT(last["sigma"]["L2"].get<double>(), 1e-4);
+  EXPECT_GT(last["mu"]["L2"].get<double>(), 1e3 * first["mu"]["L2"].get<double>());
+  EXPECT_GT(std::abs(last["Kc_difference"].get<double>()), 1e3 * std::abs(first["Kc_difference"].get<double>()));
+  EXPECT_LT(first["fraction_outside_data"]["area"].get<double>(), last["fraction_outside_data"]["area"].get<double>());
+  // Live DEM stays in its elastic range in every converged step up to 5 MPa (no bond of a
+  // committed RVE breaks): it equals the identified D of the same RVE at every load.
+  for (const auto& row : full) {
+    EXPECT_LE(row["sigma"]["L2"].get<double>(), 1e-10) << "at " << row["load_factor"];
+    EXPECT_LE(std::abs(row["Kc_relative"].get<double>()), 1e-10) << "at " << row["load_factor"];
+  }
+  const nlohmann::json summary = nlohmann::json::parse(std::ifstream(dir / "cmp/dem/summary.json"));
+  for (std::size_t k = 0; k < 5; ++k) {
+    EXPECT_EQ(report["per_step"]["dem"][k]["iterations"], summary["step_reports"][k]["iterations"]);
+    EXPECT_GE(report["per_step"]["dem"][k]["iterations"].get<int>(), 1);
+  }
   fs::remove_all(dir);
 }
 
