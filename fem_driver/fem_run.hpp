@@ -20,7 +20,8 @@ struct RunResult {
   std::vector<double> gauss_weights; ///< w det J of every Gauss point [m^2]
   /// With RunControl::keep_steps (fem_driver compare): every converged step's fields, in
   /// order, and beside each the probes evaluated on it (the keys evaluate_probes puts into
-  /// summary.json: Kc, P, probes, ...; the last entry's are summary.json's own). Empty otherwise.
+  /// summary.json: Kc, P, probes, ...; for a converged run the last entry's equal
+  /// summary.json's). Empty otherwise.
   std::vector<StepFields> steps;
   std::vector<nlohmann::json> step_probes;
   bool converged() const { return summary.value("converged", false); }
