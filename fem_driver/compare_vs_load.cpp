@@ -23,7 +23,7 @@ const nlohmann::json& step_report(const RunResult& run, int step) {
   throw Error(fmt::format("compare: step {} has no converged step report", step));
 }
 
-nlohmann::json kc_of(const RunResult& run, std::size_t index) {
+nlohmann::json step_kc(const RunResult& run, std::size_t index) {
   if (index >= run.step_probes.size()) return nullptr;
   return run.step_probes[index].value("Kc", nlohmann::json());
 }
@@ -86,7 +86,7 @@ nlohmann::json per_step_rows(const RunResult& a, const RunResult& r, std::span<c
     const StepFields& fa = a.steps[*ia];
     const StepFields& fr = r.steps[*ir];
     nlohmann::json row = step_field_differences(r.mesh, r.gauss_weights, fa, fr);
-    const nlohmann::json Kc = kc_of(a, *ia), Kc_reference = kc_of(r, *ir);
+    const nlohmann::json Kc = step_kc(a, *ia), Kc_reference = step_kc(r, *ir);
     const nlohmann::json dK = kc_difference(Kc, Kc_reference);
     row["load_factor"] = fa.load_factor;
     row["step"] = fa.step;

@@ -166,6 +166,24 @@ TEST(CompareAgainstLoad, LinearModesAgreeAtEveryStepAndKcDoesNotDependOnTheLoad)
   fs::remove_all(dir);
 }
 
+TEST(CompareAgainstLoad, TheOutsideThresholdDefaultsToTheHybridsThenTo1e4) {
+  const fs::path dir = testing::scratch_directory("polargrain_compare_threshold");
+  fs::remove_all(dir);
+  const std::string one_mode = R"("modes": [{"label": "a", "material": {"model": "micropolar_elastic", "E": 5.57e9,
+                                  "nu": 0.235, "N": 0.362, "l": 0.0359}}])";
+  const auto threshold = [&](const std::string& extra) {
+    const nlohmann::json r = run_comparison(parse_config(problem(dir / "out", 1, "{" + one_mode + extra + "}"),
+                                                         (dir / "cmp.json").string()));
+    return std::make_pair(r["outside_distance"].get<double>(), r["outside_distance_source"].get<std::string>());
+  };
+  EXPECT_EQ(threshold(""), std::make_pair(1e-4, std::string("default")));
+  EXPECT_EQ(threshold(R"(, "hybrid": {"max_distance": 3e-4})"),
+            std::make_pair(3e-4, std::string("compare.hybrid.max_distance")));
+  EXPECT_EQ(threshold(R"(, "hybrid": {"max_distance": 3e-4}, "outside_distance": 5e-5)"),
+            std::make_pair(5e-5, std::string("compare.outside_distance")));
+  fs::remove_all(dir);
+}
+
 TEST(CompareAgainstLoad, OnTheWeakBondRveTheSurrogatePartsWaysFromLiveDemAsTheLoadGrows) {
   // configs/fem/hole_damage.json (weak-bond 5 x 5 RVE, 5 MPa in 5 steps) on a coarser mesh:
   // live DEM, the identified D and the surrogate over the shipped campaign's path samples
