@@ -64,6 +64,7 @@ PathSurrogate::PathSurrogate(std::vector<SurrogateSample> samples, SurrogateOpti
     throw Error("path surrogate: the length scale must be positive");
   if (options_.neighbours < 1 || options_.neighbours > max_neighbours) throw Error("path surrogate: neighbours must be in [1, 64]");
   if (!(options_.power > 0.0)) throw Error("path surrogate: the weight power must be positive");
+  if (options_.leaf_size < 1) throw Error("path surrogate: the leaf size must be at least 1");
   if (samples_.empty()) throw Error("path surrogate: no samples");
   rebuild();
 }
@@ -87,7 +88,7 @@ void PathSurrogate::rebuild() {
       throw Error("path surrogate: a sample has non-finite values");
     index->points.push_back(scaled(s.E));
   }
-  index->tree = std::make_unique<Index::Tree>(6, *index, nanoflann::KDTreeSingleIndexAdaptorParams(10));
+  index->tree = std::make_unique<Index::Tree>(6, *index, nanoflann::KDTreeSingleIndexAdaptorParams(options_.leaf_size));
   index->tree->buildIndex();
   index_ = std::move(index);
 }

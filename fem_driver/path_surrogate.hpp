@@ -39,6 +39,7 @@ struct SurrogateOptions {
   std::size_t neighbours = 8;  ///< k in [1, max_neighbours] (fewer when fewer samples are stored)
   double power = 2.0;          ///< p of the Shepard weights
   double length_scale = 0.0;   ///< L [m] (> 0)
+  std::size_t leaf_size = 10;  ///< samples per k-d tree leaf (>= 1): speed only, the answer is the same
 };
 
 struct SurrogateAnswer {
