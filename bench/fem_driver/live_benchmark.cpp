@@ -5,10 +5,13 @@
 // RVE of configs/rve/cubic_5x5.json and the 400-grain RVE of configs/rve/random_400.json.
 // The strains are those of the converged hole problem under P = 1e6 Pa (elastic range),
 // reached from the reference state: exactly the work of the first iteration of a step.
-// Counters: per_point_us (wall time / Gauss points), bytes_per_point (committed + trial
-// histories), rve_newton (largest Newton count of a point).
+// Counters: per_point_us (wall time of one iteration / Gauss points, us), per_point_cpu_us
+// (process CPU time, all threads, of one iteration / Gauss points, us), bytes_per_point
+// (committed + trial histories), rve_newton (largest Newton count of a point).
 #include <benchmark/benchmark.h>
 
+#include <chrono>
+#include <ctime>
 #include <filesystem>
 #include <map>
 #include <memory>
@@ -29,6 +32,13 @@ namespace {
 
 using namespace polargrain;
 using namespace polargrain::fem;
+
+/// CPU time of the process (every thread) [s].
+double process_cpu_seconds() {
+  timespec t{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
 
 std::filesystem::path rve_file(const std::string& name) {
   static std::map<std::string, std::filesystem::path> files;
@@ -79,6 +89,8 @@ void BM_LiveIteration(benchmark::State& state) {
   std::vector<GeneralizedStress> stresses(n_gauss);
   std::vector<PointStatus> status(n_gauss);
   int newton = 0;
+  const auto wall_start = std::chrono::steady_clock::now();
+  const double cpu_start = process_cpu_seconds();
   for (auto _ : state) {
     assembler.strains(d, strains);
     model->update(strains, stresses, status);
@@ -87,15 +99,19 @@ void BM_LiveIteration(benchmark::State& state) {
     const Eigen::VectorXd dd = solver.solve(r);
     benchmark::DoNotOptimize(dd.data());
   }
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+  const double cpu = process_cpu_seconds() - cpu_start;
   for (const auto& s : status) {
     if (!s.converged) state.SkipWithError("an RVE did not converge");
     newton = std::max(newton, s.iterations);
   }
   state.counters["gauss_points"] = static_cast<double>(n_gauss);
   state.counters["threads"] = static_cast<double>(state.range(2));
-  state.counters["per_point_us"] =
-      benchmark::Counter(static_cast<double>(n_gauss) * 1e-6, benchmark::Counter::kIsIterationInvariantRate |
-                                                                   benchmark::Counter::kInvert);
+  // Plain numbers in us (a kIsRate | kInvert counter printed its value with an "s" unit:
+  // "per_point_us=100.2s" for 100 us).
+  const double per_point = 1e6 / (static_cast<double>(state.iterations()) * static_cast<double>(n_gauss));
+  state.counters["per_point_us"] = wall * per_point;
+  state.counters["per_point_cpu_us"] = cpu * per_point;
   state.counters["bytes_per_point"] = static_cast<double>(model->bytes_per_point());
   state.counters["rve_newton"] = newton;
 }

@@ -11,10 +11,12 @@
 // and, for paths, two query sets of the FEM's kind: "near" = a stored sample plus a scaled
 // perturbation of 1e-6 (a Gauss point on a sampled path), "off" = a random direction at a
 // random amplitude in [0, 1.5 x 2e-3] (between the rays, near the origin, beyond the data).
-// Counters: CPU time per query (the Time columns, us), instructions per query (user space,
-// perf_event_open; absent where the kernel refuses it), mean distance_to_data.
+// Counters: CPU time per query (the CPU column, us), instructions per query (user space,
+// perf_event_open; absent where the kernel exposes no hardware counters, as on the project's
+// VM: there bench/fem_driver/surrogate_instructions.sh counts them with callgrind), mean
+// distance_to_data.
 //
-//   build/bin/fem_surrogate_benchmark --benchmark_min_time=0.2
+//   build/bin/fem_surrogate_benchmark --benchmark_filter='surrogate_query/' --benchmark_min_time=0.2
 #include <benchmark/benchmark.h>
 #include <linux/perf_event.h>
 #include <sys/ioctl.h>
@@ -167,6 +169,7 @@ void surrogate_query(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations());
 }
 
+// "surrogate_query/" runs only these (the surrogate_query_1000/ cases are for callgrind).
 void query_sets(benchmark::internal::Benchmark* b) {
   b->ArgNames({"N", "k", "uniform", "off", "leaf"});
   for (const std::int64_t n : {480, 4800, 48000, 480000}) {
@@ -186,6 +189,11 @@ void leaf_sizes(benchmark::internal::Benchmark* b) {
 }
 void surrogate_leaf_size(benchmark::State& state) { surrogate_query(state); }
 BENCHMARK(surrogate_leaf_size)->Apply(leaf_sizes)->Unit(benchmark::kMicrosecond);
+
+// Exactly 1000 queries per case, for counting instructions under callgrind (this machine's
+// kernel exposes no hardware counters): bench/fem_driver/surrogate_instructions.sh.
+void surrogate_query_1000(benchmark::State& state) { surrogate_query(state); }
+BENCHMARK(surrogate_query_1000)->Apply(query_sets)->Apply(leaf_sizes)->Iterations(1000)->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 

@@ -10,7 +10,9 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <numeric>
 #include <random>
+#include <thread>
 
 #include "core/error.hpp"
 #include "core/isotropic_law.hpp"
@@ -153,6 +155,172 @@ TEST(PathSurrogate, LinearSamplesGiveTheLinearLawEverywhere) {
     EXPECT_LT((a.S - D * E).norm(), 1e-12 * (D * E).norm()) << q;
     EXPECT_LT((a.tangent - D).norm(), 1e-12 * D.norm());
     EXPECT_GT(a.distance, 0.0);
+  }
+}
+
+// ---- the optimised search against a plain brute-force k-NN ---------------------------
+
+/// Everything a query answers, computed plainly from the header's formulas: all N scaled
+/// distances, a stable sort, Franke-Nielson weights with R the (k+1)-th distance.
+struct Reference {
+  std::vector<std::size_t> ids;  ///< the k + 1 nearest, nearest first
+  std::vector<double> distances;
+  Vector7 S = Vector7::Zero();
+  Matrix7 tangent = Matrix7::Zero();
+};
+
+Reference brute_force(const std::vector<SurrogateSample>& samples, const Vector7& E, std::size_t k, double p,
+                      double L) {
+  const auto x = [L](const Vector7& e) {
+    return std::array<double, 6>{e[k::gamma11], e[k::gamma22], e[k::gamma12], e[k::gamma21], L * e[k::kappa31],
+                                 L * e[k::kappa32]};
+  };
+  const auto q = x(E);
+  std::vector<double> d(samples.size());
+  for (std::size_t i = 0; i < samples.size(); ++i) {
+    const auto xi = x(samples[i].E);
+    double sum = 0.0;
+    for (std::size_t c = 0; c < 6; ++c) sum += (q[c] - xi[c]) * (q[c] - xi[c]);
+    d[i] = std::sqrt(sum);
+  }
+  std::vector<std::size_t> order(samples.size());
+  std::iota(order.begin(), order.end(), std::size_t{0});
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return d[a] < d[b]; });
+  Reference r;
+  r.ids.assign(order.begin(), order.begin() + static_cast<std::ptrdiff_t>(k + 1));
+  for (const std::size_t i : r.ids) r.distances.push_back(d[i]);
+  const double R = r.distances[k];
+  std::vector<double> w(k);
+  double sum = 0.0;
+  for (std::size_t i = 0; i < k; ++i) sum += (w[i] = std::pow((R - r.distances[i]) / (R * r.distances[i]), p));
+  for (std::size_t i = 0; i < k; ++i) {
+    const SurrogateSample& s = samples[r.ids[i]];
+    r.S += w[i] / sum * (s.S + s.D * (E - s.E));
+    r.tangent += w[i] / sum * s.D;
+  }
+  return r;
+}
+
+/// Samples on n_rays rays of the scaled space (10 increments to 2e-3, what the sampler
+/// stores: many samples at similar distances from a query near E = 0), nonlinear S and D.
+std::vector<SurrogateSample> ray_samples(unsigned seed, std::size_t n_rays, double R) {
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> g;
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  std::vector<SurrogateSample> out;
+  for (std::size_t r = 0; r < n_rays; ++r) {
+    Vector7 direction = strain(g(rng), g(rng), g(rng), g(rng), g(rng) / R, g(rng) / R);
+    direction /= std::hypot(direction.head<5>().norm(), R * direction.tail<2>().norm());
+    for (int j = 1; j <= 10; ++j) {
+      SurrogateSample s;
+      s.E = direction * (2e-4 * j);
+      for (int c = 0; c < 7; ++c) s.S[c] = 1e6 * u(rng);
+      for (int i = 0; i < 7; ++i)
+        for (int c = 0; c < 7; ++c) s.D(i, c) = 1e9 * u(rng);
+      out.push_back(s);
+    }
+  }
+  return out;
+}
+
+void expect_matches_brute_force(const PathSurrogate& s, const std::vector<SurrogateSample>& samples,
+                                const std::vector<Vector7>& queries) {
+  const std::size_t k = s.options().neighbours;
+  for (std::size_t q = 0; q < queries.size(); ++q) {
+    const Reference r = brute_force(samples, queries[q], k, s.options().power, s.options().length_scale);
+    std::array<std::size_t, max_neighbours + 1> ids{};
+    std::array<double, max_neighbours + 1> d{};
+    ASSERT_EQ(s.nearest(queries[q], k + 1, ids, d), k + 1);
+    for (std::size_t i = 0; i <= k; ++i) {
+      EXPECT_EQ(ids[i], r.ids[i]) << "query " << q << " neighbour " << i;
+      EXPECT_NEAR(d[i], r.distances[i], 1e-14 * r.distances[i]) << "query " << q << " neighbour " << i;
+    }
+    const SurrogateAnswer a = s.query(queries[q]);
+    EXPECT_EQ(a.distance, d[0]);
+    EXPECT_LE((a.S - r.S).norm(), 1e-14 * r.S.norm()) << q;
+    EXPECT_LE((a.tangent - r.tangent).norm(), 1e-14 * r.tangent.norm()) << q;
+  }
+}
+
+TEST(PathSurrogate, SearchEqualsBruteForceOnRandomSamples) {
+  const double R = 0.05;
+  const auto samples = random_samples(nullptr, 11, 3000, R);
+  std::mt19937 rng(12);
+  std::uniform_real_distribution<double> u(-1.5, 1.5);  // inside and outside the sampled box
+  std::vector<Vector7> queries(300);
+  for (auto& E : queries) E = strain(u(rng), u(rng), u(rng), u(rng), u(rng) / R, u(rng) / R) * 1e-3;
+  for (const std::size_t leaf : {1, 10, 64}) {
+    const PathSurrogate s(samples, SurrogateOptions{.neighbours = 8, .power = 2.0, .length_scale = R, .leaf_size = leaf});
+    expect_matches_brute_force(s, samples, queries);
+  }
+}
+
+TEST(PathSurrogate, SearchEqualsBruteForceOnRaysAndAfterAdd) {
+  // Samples on rays, queries near the samples, between the rays, near E = 0 and beyond the
+  // data; the second half of the samples added later (the hybrid's write-back): the ids are
+  // positions in the samples as given, whatever order the tree stores them in.
+  const double R = 0.05;
+  const auto samples = ray_samples(21, 300, R);
+  std::mt19937 rng(22);
+  std::uniform_real_distribution<double> u(-1.0, 1.0), t(0.0, 3e-3);
+  std::uniform_int_distribution<std::size_t> pick(0, samples.size() - 1);
+  std::vector<Vector7> queries;
+  for (int q = 0; q < 200; ++q) {
+    queries.push_back(samples[pick(rng)].E + strain(u(rng), u(rng), u(rng), u(rng), u(rng) / R, u(rng) / R) * 1e-6);
+    Vector7 direction = strain(u(rng), u(rng), u(rng), u(rng), u(rng) / R, u(rng) / R);
+    direction /= std::hypot(direction.head<5>().norm(), R * direction.tail<2>().norm());
+    queries.push_back(direction * t(rng));
+  }
+  const std::vector<SurrogateSample> first(samples.begin(), samples.begin() + 1500), second(samples.begin() + 1500, samples.end());
+  PathSurrogate s(first, SurrogateOptions{.neighbours = 8, .power = 2.0, .length_scale = R});
+  expect_matches_brute_force(s, first, queries);
+  s.add(second);
+  ASSERT_EQ(s.size(), samples.size());
+  expect_matches_brute_force(s, samples, queries);
+  // k = 1 and k = 16 too.
+  for (const std::size_t k : {1, 16}) {
+    const PathSurrogate sk(samples, SurrogateOptions{.neighbours = k, .power = 2.0, .length_scale = R});
+    expect_matches_brute_force(sk, samples, std::vector<Vector7>(queries.begin(), queries.begin() + 100));
+  }
+}
+
+TEST(PathSurrogate, ConcurrentQueriesGiveTheSerialBits) {
+  // The model queries from OpenMP threads: a const query shares nothing writable. Four
+  // std::threads over the same queries, and SurrogateModel::update on 2 OpenMP threads,
+  // against one thread, bit for bit.
+  const double R = 0.05;
+  const auto samples = ray_samples(31, 400, R);
+  auto s = std::make_shared<const PathSurrogate>(samples, SurrogateOptions{.neighbours = 8, .power = 2.0, .length_scale = R});
+  std::mt19937 rng(32);
+  std::uniform_real_distribution<double> u(-2e-3, 2e-3);
+  std::vector<GeneralizedStrain> strains(2000);
+  for (auto& e : strains) e.values = strain(u(rng), u(rng), u(rng), u(rng), u(rng) / R, u(rng) / R);
+  std::vector<SurrogateAnswer> serial(strains.size());
+  for (std::size_t i = 0; i < strains.size(); ++i) serial[i] = s->query(strains[i].values);
+  std::vector<std::vector<SurrogateAnswer>> parallel(4, std::vector<SurrogateAnswer>(strains.size()));
+  std::vector<std::thread> threads;
+  for (std::size_t t = 0; t < 4; ++t)
+    threads.emplace_back([&, t] {
+      for (std::size_t i = 0; i < strains.size(); ++i) parallel[t][i] = s->query(strains[(i + 500 * t) % strains.size()].values);
+    });
+  for (auto& th : threads) th.join();
+  for (std::size_t t = 0; t < 4; ++t)
+    for (std::size_t i = 0; i < strains.size(); ++i) {
+      const SurrogateAnswer& want = serial[(i + 500 * t) % strains.size()];
+      ASSERT_EQ(parallel[t][i].S, want.S);
+      ASSERT_EQ(parallel[t][i].tangent, want.tangent);
+      ASSERT_EQ(parallel[t][i].distance, want.distance);
+    }
+  std::vector<std::vector<GeneralizedStress>> stresses(2, std::vector<GeneralizedStress>(strains.size()));
+  std::vector<std::vector<Matrix7>> tangents(2, std::vector<Matrix7>(strains.size()));
+  std::vector<PointStatus> status(strains.size());
+  for (int threads_used = 1; threads_used <= 2; ++threads_used) {
+    SurrogateModel model(s, Matrix7::Identity(), strains.size(), nlohmann::json::object(), threads_used);
+    model.update(strains, stresses[threads_used - 1], status, tangents[threads_used - 1]);
+  }
+  for (std::size_t i = 0; i < strains.size(); ++i) {
+    ASSERT_EQ(stresses[0][i].values, stresses[1][i].values);
+    ASSERT_EQ(tangents[0][i], tangents[1][i]);
   }
 }
 
