@@ -20,8 +20,8 @@
 //   PathSurrogate s(samples, {.neighbours = 8, .power = 2, .length_scale = R});
 //   SurrogateAnswer a = s.query(E);   // const, thread-safe (no state, no allocation)
 //
-// The index (§17.1): nanoflann's k-d tree, flattened with tight leaf boxes, the samples
-// stored in leaf order; an exact k-nearest search (the neighbours of a brute-force search).
+// The index (§17.1): nanoflann's k-d tree over the scaled points (leaves of leaf_size), an
+// exact k-nearest search (the neighbours of a brute-force search: surrogate_test.cpp).
 #include <cstddef>
 #include <array>
 #include <memory>
@@ -71,9 +71,9 @@ class PathSurrogate {
 
   SurrogateAnswer query(const Vector7& E) const;
   /// The min(count, size()) samples nearest to E (count <= max_neighbours + 1), nearest
-  /// first, ties in the tree's visiting order: their positions in the samples as given
-  /// (construction order, then add order) into ids and their scaled distances into
-  /// distances; returns how many. The search query() makes (count = k + 1).
+  /// first, ties in the tree's visiting order: their positions in the samples (construction
+  /// order, then add order) into ids and their scaled distances into distances; returns
+  /// how many. The search query() makes (count = k + 1).
   std::size_t nearest(const Vector7& E, std::size_t count, std::span<std::size_t> ids, std::span<double> distances) const;
   /// Adds samples and rebuilds the tree (the hybrid model's write-back).
   void add(const std::vector<SurrogateSample>& samples);
