@@ -64,6 +64,7 @@ PathSurrogate::PathSurrogate(std::vector<SurrogateSample> samples, SurrogateOpti
     throw Error("path surrogate: the length scale must be positive");
   if (options_.neighbours < 1 || options_.neighbours > max_neighbours) throw Error("path surrogate: neighbours must be in [1, 64]");
   if (!(options_.power > 0.0)) throw Error("path surrogate: the weight power must be positive");
+  if (options_.leaf_size < 1) throw Error("path surrogate: the leaf size must be at least 1");
   if (samples_.empty()) throw Error("path surrogate: no samples");
   rebuild();
 }
@@ -87,7 +88,7 @@ void PathSurrogate::rebuild() {
       throw Error("path surrogate: a sample has non-finite values");
     index->points.push_back(scaled(s.E));
   }
-  index->tree = std::make_unique<Index::Tree>(6, *index, nanoflann::KDTreeSingleIndexAdaptorParams(10));
+  index->tree = std::make_unique<Index::Tree>(6, *index, nanoflann::KDTreeSingleIndexAdaptorParams(options_.leaf_size));
   index->tree->buildIndex();
   index_ = std::move(index);
 }
@@ -98,10 +99,24 @@ void PathSurrogate::add(const std::vector<SurrogateSample>& samples) {
   rebuild();
 }
 
+std::size_t PathSurrogate::nearest(const Vector7& E, std::size_t count, std::span<std::size_t> ids,
+                                   std::span<double> distances) const {
+  if (count > max_neighbours + 1) throw Error("path surrogate: at most max_neighbours + 1 nearest samples");
+  const std::size_t want = std::min(count, samples_.size());
+  if (want == 0) return 0;
+  if (ids.size() < want || distances.size() < want) throw Error("path surrogate: nearest: the output spans are too short");
+  const std::array<double, 6> x = scaled(E);
+  const std::size_t found = index_->tree->knnSearch(x.data(), want, ids.data(), distances.data());
+  for (std::size_t i = 0; i < found; ++i) distances[i] = std::sqrt(distances[i]);  // squared from nanoflann
+  return found;
+}
+
 SurrogateAnswer PathSurrogate::query(const Vector7& E) const {
   const std::array<double, 6> x = scaled(E);
   // k + 1 neighbours: the (k+1)-th distance R makes the weights continuous (below).
   const std::size_t want = std::min(options_.neighbours + 1, samples_.size());
+  // Everything on the stack: no allocation, no shared writable state (queries come from
+  // the model's OpenMP threads).
   std::array<std::size_t, max_neighbours + 1> ids{};
   std::array<double, max_neighbours + 1> distances{}, w{};
   std::size_t found = index_->tree->knnSearch(x.data(), want, ids.data(), distances.data());
