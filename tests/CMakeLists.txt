@@ -6,7 +6,12 @@ function(polargrain_add_test name)
   target_link_libraries(${name} PRIVATE ${ARG_LIBRARIES} GTest::gtest_main polargrain_warnings)
   target_compile_definitions(${name} PRIVATE POLARGRAIN_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
                                              POLARGRAIN_BINARY_DIR="${CMAKE_BINARY_DIR}")
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+  # ctest runs two test processes at once on the 2 cores: spinning OpenMP workers (libgomp's
+  # default wait policy) and OpenBLAS's threads then wait for a descheduled partner and cost
+  # up to 10x the wall time (bench/RESULTS.md, "Compare against load"). Tests check results,
+  # not speed: passive waits, and one BLAS thread beside our own OpenMP threads.
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
+                       PROPERTIES TIMEOUT 600 ENVIRONMENT "OMP_WAIT_POLICY=passive;OPENBLAS_NUM_THREADS=1")
 endfunction()
 
 polargrain_add_component_folders(${CMAKE_CURRENT_SOURCE_DIR})
