@@ -28,5 +28,5 @@ add_dependencies(fem_live_tests fem_driver)  # surrogate_test.cpp runs two fem_d
 
 # `fem_driver compare` against load (its own binary: live DEM on the weak-bond RVE, Python readers).
 polargrain_add_test(fem_compare_load_tests
-  SOURCES compare_load_test.cpp
+  SOURCES compare_load_test.cpp damage_displacement_test.cpp
   LIBRARIES polargrain::fem_driver polargrain::rve_generator)
