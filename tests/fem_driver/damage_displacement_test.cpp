@@ -1,10 +1,11 @@
 // Live DEM past the first bond break (issue 13, docs/fem_driver.md §17): the hole plate of
 // configs/fem/hole_damage_displacement.json (weak-bond 5 x 5 RVE, the right edge's u1
-// prescribed and scaled by the load factor) on a coarse 24-element mesh, u1 = 6e-4 m in 4
-// steps. Under traction control live DEM cannot pass the peak (no equilibrium beyond it);
+// prescribed and scaled by the load factor) on a coarse 24-element mesh, u1 = 6.4e-4 m in 32
+// and in 64 steps, the first break in the last step. Under traction control live DEM cannot pass the peak (no equilibrium beyond it);
 // under displacement control it converges past the first break, and there it parts ways
 // with the identified D of the same RVE, which it equals exactly before the break.
 #include <gtest/gtest.h>
+#include <spdlog/fmt/fmt.h>
 
 #include <cstdio>
 #include <filesystem>
@@ -22,6 +23,20 @@ namespace damage_displacement_test {  // named, not anonymous: a unity build joi
 namespace fs = std::filesystem;
 const fs::path source_dir = POLARGRAIN_SOURCE_DIR;
 
+// One comparison of dem and the full D on the 24-element mesh, u1 = 6.4e-4 m in `steps`
+// equal steps; returns report.json.
+nlohmann::json compare_to(const fs::path& dir, int steps) {
+  const std::vector<std::string> set = {"compare.rve.database=" + (dir / "db").string(),
+                                        R"(compare.modes=["dem","database_full"])",
+                                        "output.dir=" + (dir / fmt::format("cmp{}", steps)).string(),
+                                        "output.hdf5=false",
+                                        "mesh.n_radial=6",
+                                        "mesh.n_circumferential=4",
+                                        "boundary_conditions.right.u1=6.4e-4",
+                                        fmt::format("loading.steps={}", steps)};
+  return run_comparison(load_config(source_dir / "configs/fem/hole_damage_displacement.json", set));
+}
+
 TEST(LiveDemPastTheFirstBreak, EqualsTheElasticDBeforeAndPartsWaysAfterUnderDisplacementControl) {
   const fs::path dir = testing::scratch_directory("polargrain_damage_displacement");
   fs::remove_all(dir);
@@ -32,41 +47,45 @@ TEST(LiveDemPastTheFirstBreak, EqualsTheElasticDBeforeAndPartsWaysAfterUnderDisp
   sampler::run_campaign(sampler::load_campaign(load_config(source_dir / "configs/campaigns/paths_cubic_5x5_weak.json",
                                                            campaign_set)),
                         sampler::RunOptions{.threads = 1, .progress = false});
-  const std::vector<std::string> set = {"compare.rve.database=" + (dir / "db").string(),
-                                        R"(compare.modes=["dem","database_full"])",
-                                        "output.dir=" + (dir / "cmp").string(),
-                                        "output.hdf5=false",
-                                        "mesh.n_radial=6",
-                                        "mesh.n_circumferential=4",
-                                        "boundary_conditions.right.u1=6e-4",
-                                        "loading.steps=4"};
-  const nlohmann::json report =
-      run_comparison(load_config(source_dir / "configs/fem/hole_damage_displacement.json", set));
-  // Live DEM converged at every step, the last one past the first break.
-  ASSERT_TRUE(report["converged"].get<bool>());
-  const auto& full = report["per_step"]["database_full"];
-  ASSERT_EQ(full.size(), 4u);
-  for (const auto& row : full)
-    std::printf("s = %.2f: sigma L2 (full vs dem) %.3e, u L2 %.3e, |sigma_dem| L2 %.4e, dem iterations %d\n",
-                row["load_factor"].get<double>(), row["sigma"]["L2"].get<double>(), row["u"]["L2"].get<double>(),
-                row["sigma"]["reference_L2"].get<double>(), row["reference_iterations"].get<int>());
-  // Before the break (u1 <= 4.5e-4: every bond intact) live DEM is the identified D to
-  // round-off, one (or two) global iterations per step (K^e is exact there).
-  for (std::size_t k = 0; k < 3; ++k) {
-    EXPECT_LE(full[k]["sigma"]["L2"].get<double>(), 1e-10) << "at " << full[k]["load_factor"];
-    EXPECT_LE(full[k]["u"]["L2"].get<double>(), 1e-10) << "at " << full[k]["load_factor"];
-    EXPECT_LE(full[k]["reference_iterations"].get<int>(), 2);
+  // Increments of 2e-5 and 1e-5 m: small enough that the first break does not depend on
+  // them (it falls in (6.35e-4, 6.4e-4] with 5e-6 too; with increments of 1.6e-4 bonds break
+  // earlier, at 6e-4: the RVE relaxation starts its interior discs at their committed
+  // positions and a bond broken at an iterate stays broken, docs/fem_driver.md §17).
+  const nlohmann::json coarse = compare_to(dir, 32), fine = compare_to(dir, 64);
+  for (const nlohmann::json* report : {&coarse, &fine}) {
+    // Live DEM converged at every step, the last one past the first break.
+    ASSERT_TRUE((*report)["converged"].get<bool>());
+    const auto& full = (*report)["per_step"]["database_full"];
+    const std::size_t n = full.size();
+    ASSERT_TRUE(n == 32u || n == 64u);
+    // Before the break (every bond intact) live DEM is the identified D to round-off, one
+    // global iteration per step (K^e is exact there).
+    for (std::size_t k = 0; k + 1 < n; ++k) {
+      EXPECT_LE(full[k]["sigma"]["L2"].get<double>(), 1e-10) << "at " << full[k]["load_factor"];
+      EXPECT_LE(full[k]["u"]["L2"].get<double>(), 1e-10) << "at " << full[k]["load_factor"];
+      EXPECT_EQ(full[k]["reference_iterations"].get<int>(), 1) << "at " << full[k]["load_factor"];
+    }
+    // In the last step bonds near the hole break: the fields differ at order one (0.92 in
+    // sigma, 0.40 in u), the live model needs many initial-stiffness iterations, and its
+    // stress falls although the edge is pulled further (elastic: it would grow by n/(n-1)).
+    const auto& last = full[n - 1];
+    const auto& before = full[n - 2];
+    std::printf("%zu steps: sigma L2 (full vs dem) %.3e before the break, %.4f after; u L2 %.4f; dem |sigma| L2 "
+                "%.4e -> %.4e; %d iterations\n",
+                n, before["sigma"]["L2"].get<double>(), last["sigma"]["L2"].get<double>(),
+                last["u"]["L2"].get<double>(), before["sigma"]["reference_L2"].get<double>(),
+                last["sigma"]["reference_L2"].get<double>(), last["reference_iterations"].get<int>());
+    EXPECT_GT(last["sigma"]["L2"].get<double>(), 0.5);
+    EXPECT_GT(last["u"]["L2"].get<double>(), 0.2);
+    EXPECT_GT(last["reference_iterations"].get<int>(), 10);
+    EXPECT_LT(last["sigma"]["reference_L2"].get<double>(), before["sigma"]["reference_L2"].get<double>());
   }
-  // After it (u1 = 6e-4) bonds near the hole have broken: the fields differ at order one, the
-  // live model needed many initial-stiffness iterations, and its stress grew less than the
-  // load (the elastic ratio from step 3 to 4 would be exactly 4/3): softening.
-  const auto& last = full[3];
-  EXPECT_GT(last["sigma"]["L2"].get<double>(), 0.1);
-  EXPECT_GT(last["u"]["L2"].get<double>(), 0.05);
-  EXPECT_GT(last["reference_iterations"].get<int>(), 10);
-  const double growth = last["sigma"]["reference_L2"].get<double>() / full[2]["sigma"]["reference_L2"].get<double>();
-  EXPECT_LT(growth, 0.9 * 4.0 / 3.0);
-  const nlohmann::json summary = nlohmann::json::parse(std::ifstream(dir / "cmp/dem/summary.json"));
+  // The state past the break does not depend on the increment (to 1 % in sigma and u).
+  const auto& a = coarse["per_step"]["database_full"].back();
+  const auto& b = fine["per_step"]["database_full"].back();
+  EXPECT_NEAR(a["sigma"]["L2"].get<double>(), b["sigma"]["L2"].get<double>(), 0.01);
+  EXPECT_NEAR(a["u"]["L2"].get<double>(), b["u"]["L2"].get<double>(), 0.01);
+  const nlohmann::json summary = nlohmann::json::parse(std::ifstream(dir / "cmp64/dem/summary.json"));
   EXPECT_TRUE(summary["converged"].get<bool>());
   EXPECT_TRUE(summary["Kc"].is_null());  // no traction on `right`: no Kc probe (docs §4)
   fs::remove_all(dir);
