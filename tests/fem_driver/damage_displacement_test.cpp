@@ -48,7 +48,7 @@ TEST(LiveDemPastTheFirstBreak, EqualsTheElasticDBeforeAndPartsWaysAfterUnderDisp
                                                            campaign_set)),
                         sampler::RunOptions{.threads = 1, .progress = false});
   // Increments of 2e-5 and 1e-5 m: small enough that the first break does not depend on
-  // them (it falls in (6.35e-4, 6.4e-4] with 5e-6 too; with increments of 1.6e-4 bonds break
+  // them (it falls in (6.35e-4, 6.4e-4] with 5e-6 too; with increments of 1.5e-4 bonds break
   // earlier, at 6e-4: the RVE relaxation starts its interior discs at their committed
   // positions and a bond broken at an iterate stays broken, docs/fem_driver.md §17).
   const nlohmann::json coarse = compare_to(dir, 32), fine = compare_to(dir, 64);
