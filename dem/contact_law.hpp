@@ -55,6 +55,13 @@ struct PairResponse {
   std::array<double, 9> tangent{}; ///< dQ/dq, row-major 3x3 (consistent; may be non-symmetric)
 };
 
+/// Contact force of one active pair ON a (N n + T t) and its branch vector d n (a to b): what
+/// the mean stress needs, a fifth of a PairResponse (stress read-outs every few steps).
+struct PairForce {
+  double force_x, force_y;    ///< [N/m]
+  double branch_x, branch_y;  ///< [m]
+};
+
 struct ForceOutput {
   /// Forces [N/m] and moments [N] ON the particles, accumulated (+=); sized to the particles.
   std::span<double> force_x, force_y, moment;
@@ -73,6 +80,9 @@ struct ForceOutput {
   std::size_t active = 0;           ///< pairs transmitting force
   std::size_t touching = 0;         ///< pairs with overlap > 0 (throughput statistics)
   double sum_force_magnitude = 0.0; ///< sum over active pairs of |N n + T t| [N/m]
+  /// When not empty (contacts.size() entries): written for the active pairs only (the
+  /// others keep whatever they held), without the tangent a PairResponse carries.
+  std::span<PairForce> pair_forces{};
 };
 
 class ContactLaw {

@@ -28,7 +28,7 @@ class ContactLawModel : public ContactLaw {
  public:
   void compute(const ForceInput& in, const ContactList& contacts, std::span<ContactState> trial,
                ForceOutput& out) const final {
-    const bool full = out.pairs != nullptr || out.want_energy;
+    const bool full = out.pairs != nullptr || out.want_energy || !out.pair_forces.empty();
     const bool small = in.kinematics == Kinematics::small_displacement;
     const bool periodic = in.box != nullptr && !small;
     const bool velocity = Law::uses_velocity && static_cast<const Law&>(*this).needs_velocity() &&
@@ -217,7 +217,7 @@ class ContactLawModel : public ContactLaw {
 
       ContactOutput q;
       double tangent[9];
-      law.evaluate(ci, s, q, Full ? tangent : nullptr);
+      law.evaluate(ci, s, q, Full && out.pairs != nullptr ? tangent : nullptr);
       store(next[k], s);
       if (ci.reference_gap + ci.distance_change < 0.0) ++stats.touching;
       if (!s.active) {
@@ -250,6 +250,7 @@ class ContactLawModel : public ContactLaw {
           for (int i = 0; i < 9; ++i) p.tangent[i] = tangent[i];
         }
         if (out.want_energy) stats.energy += law.energy(ci, s, q);
+        if (!out.pair_forces.empty()) out.pair_forces[k] = {force_x, force_y, d * nx, d * ny};
       }
     }
     if (k_begin < k_end) flush();

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <string>
 
 #include "core/error.hpp"
@@ -80,12 +81,14 @@ double mean_radius(const Particles& p) {
 }
 
 /// Evaluates the law on the assembly as it stands (no increments), for read-outs that must
-/// not touch the committed contact state: returns the trial states, fills the per-pair
-/// responses and the elastic energy when asked.
-std::vector<ContactState> forces_at_rest(const ContactLaw& law, const Assembly& assembly,
-                                         std::vector<PairResponse>* pairs, double* energy) {
+/// not touch the committed contact state: returns the trial states, fills the active pairs'
+/// forces and the elastic energy when asked.
+/// The trial states are not copied from the committed ones first: compute() writes every
+/// pair's trial state (a serial copy of all states would be a tenth of the read-out).
+std::unique_ptr<ContactState[]> forces_at_rest(const ContactLaw& law, const Assembly& assembly,
+                                               std::span<PairForce> pair_forces, double* energy) {
   const Particles& p = assembly.particles;
-  std::vector<ContactState> trial = assembly.contacts.state;
+  auto trial = std::make_unique_for_overwrite<ContactState[]>(assembly.contacts.size());
   std::vector<double> fx(p.size()), fy(p.size()), m(p.size()), zero(p.size(), 0.0);
   ForceInput in;
   in.kinematics = Kinematics::large_displacement;
@@ -96,13 +99,14 @@ std::vector<ContactState> forces_at_rest(const ContactLaw& law, const Assembly& 
   in.radius = p.radius;
   in.mass = p.mass;
   in.box = assembly.box ? &*assembly.box : nullptr;
-  ForceOutput out{.force_x = fx, .force_y = fy, .moment = m, .pairs = pairs};
+  ForceOutput out{.force_x = fx, .force_y = fy, .moment = m};
+  out.pair_forces = pair_forces;
   // Threaded like the time steps (the packing generator reads the stress every 50 steps).
   PairLoadBuffers buffers;
   buffers.prepare(assembly.contacts, p.size());
   out.buffers = &buffers;
   out.want_energy = energy != nullptr;
-  law.compute(in, assembly.contacts, trial, out);
+  law.compute(in, assembly.contacts, std::span<ContactState>(trial.get(), assembly.contacts.size()), out);
   if (energy != nullptr) *energy = out.energy;
   return trial;
 }
@@ -138,7 +142,10 @@ ExplicitReport ExplicitSolver::advance(Assembly& assembly, std::size_t steps) {
   ExplicitReport report;
   const auto rebuild = [&] {
     if (box != nullptr)
-      for (std::size_t i = 0; i < n; ++i) box->wrap(p.x[i], p.y[i]);
+      for_each_block(block_count(n), [&](std::size_t block) {
+        const auto [begin, end] = block_range(block, n);
+        for (std::size_t i = begin; i < end; ++i) box->wrap(p.x[i], p.y[i]);
+      });
     detect_contacts(p.x, p.y, p.radius, box, settings, assembly.contacts);
     buffers_.prepare(assembly.contacts, n);
     ++report.rebuilds;
@@ -150,9 +157,10 @@ ExplicitReport ExplicitSolver::advance(Assembly& assembly, std::size_t steps) {
   else  // the caller may have changed the list since the last call
     buffers_.prepare(assembly.contacts, n);
 
-  // Time step and (possibly scaled) inverse inertia.
+  // Time step and (possibly scaled) inverse inertia; the row sums only for the scaling.
   std::vector<double> translation, rotation;
-  stiffness_row_sums(*law_, assembly.contacts, p.x, p.y, p.radius, box, translation, rotation);
+  if (options_.density_scaling)
+    stiffness_row_sums(*law_, assembly.contacts, p.x, p.y, p.radius, box, translation, rotation);
   double dt = options_.time_step;
   if (options_.density_scaling) {
     if (dt == 0.0) dt = 1.0;
@@ -180,10 +188,14 @@ ExplicitReport ExplicitSolver::advance(Assembly& assembly, std::size_t steps) {
   ForceInput in;
   in.kinematics = Kinematics::large_displacement;
   in.box = box;
-  const auto evaluate = [&](double scale, bool energy, bool statistics, bool defer_gather) {
-    std::fill(p.force_x.begin(), p.force_x.end(), 0.0);
-    std::fill(p.force_y.begin(), p.force_y.end(), 0.0);
-    std::fill(p.moment.begin(), p.moment.end(), 0.0);
+  // zeroed: the loads are already zero (the integration loop clears them after use, in
+  // parallel, instead of a serial fill here).
+  const auto evaluate = [&](double scale, bool energy, bool statistics, bool defer_gather, bool zeroed) {
+    if (!zeroed) {
+      std::fill(p.force_x.begin(), p.force_x.end(), 0.0);
+      std::fill(p.force_y.begin(), p.force_y.end(), 0.0);
+      std::fill(p.moment.begin(), p.moment.end(), 0.0);
+    }
     in.x = p.x;
     in.y = p.y;
     in.increment_x = p.velocity_x;
@@ -232,7 +244,7 @@ ExplicitReport ExplicitSolver::advance(Assembly& assembly, std::size_t steps) {
     // the increment is the last position update v_{n-1/2} dt.
     // The unbalanced ratio (a sqrt per contact and per particle) only at the last step.
     const bool statistics = step + 1 == steps;
-    last = evaluate(step == 0 ? 0.0 : dt, options_.record_energy, statistics, true);
+    last = evaluate(step == 0 ? 0.0 : dt, options_.record_energy, statistics, true, step > 0);
     touching_total += last.touching;
     // Particles in the fixed blocks (parallel_blocks.hpp): sums per block, then in block
     // order, so that the bits do not depend on the thread count.
@@ -243,6 +255,7 @@ ExplicitReport ExplicitSolver::advance(Assembly& assembly, std::size_t steps) {
       BlockSums sums;
       for (std::size_t i = begin; i < end; ++i) {
         if (p.driven[i]) {
+          p.force_x[i] = p.force_y[i] = p.moment[i] = 0.0;  // for the next step's accumulation
           p.x[i] += dt * p.velocity_x[i];
           p.y[i] += dt * p.velocity_y[i];
           p.rotation[i] += dt * p.angular_velocity[i];
@@ -250,6 +263,7 @@ ExplicitReport ExplicitSolver::advance(Assembly& assembly, std::size_t steps) {
           continue;
         }
         const double fx = p.force_x[i], fy = p.force_y[i], m = p.moment[i];
+        p.force_x[i] = p.force_y[i] = p.moment[i] = 0.0;  // for the next step's accumulation
         if (options_.record_energy) {  // velocity at the full step, v_n = v_{n-1/2} + a_n dt/2
           const double vx = p.velocity_x[i] + 0.5 * dt * fx * inverse_mass_[i];
           const double vy = p.velocity_y[i] + 0.5 * dt * fy * inverse_mass_[i];
@@ -292,7 +306,7 @@ ExplicitReport ExplicitSolver::advance(Assembly& assembly, std::size_t steps) {
   }
   if (steps > 0) {  // commit the states to the final positions
     if (assembly.contacts.needs_rebuild(p.x, p.y, p.radius, box)) rebuild();
-    evaluate(dt, false, false, false);
+    evaluate(dt, false, false, false, false);
   }
   double kinetic = 0.0;
   for (std::size_t i = 0; i < n; ++i)
@@ -327,8 +341,9 @@ ExplicitReport ExplicitSolver::relax(Assembly& assembly) {
 AssemblyStress ExplicitSolver::stress(const Assembly& assembly) const {
   const Particles& p = assembly.particles;
   const PeriodicBox* box = assembly.box ? &*assembly.box : nullptr;
-  std::vector<PairResponse> pairs;
-  const std::vector<ContactState> trial = forces_at_rest(*law_, assembly, &pairs, nullptr);
+  const std::size_t pair_count = assembly.contacts.size();
+  const auto forces = std::make_unique_for_overwrite<PairForce[]>(pair_count);  // read where active only
+  const auto trial = forces_at_rest(*law_, assembly, std::span<PairForce>(forces.get(), pair_count), nullptr);
   AssemblyStress result;
   if (box != nullptr) {
     result.area = box->area();
@@ -342,12 +357,13 @@ AssemblyStress ExplicitSolver::stress(const Assembly& assembly) const {
     }
     result.area = (hx - lx) * (hy - ly);
   }
-  for (std::size_t k = 0; k < pairs.size(); ++k) {
+  // In pair order (the sum of round 1, whose PairResponse gave f = N n + T t and d n with
+  // the same operations, hence the same bits).
+  for (std::size_t k = 0; k < pair_count; ++k) {
     if (!trial[k].active) continue;
-    const PairResponse& r = pairs[k];
-    const Eigen::Vector2d n(r.normal_x, r.normal_y), t(-r.normal_y, r.normal_x);
-    const Eigen::Vector2d f = r.q.normal_force * n + r.q.shear_force * t;  // on a from b
-    result.sigma += f * (r.distance * n).transpose();
+    const PairForce& r = forces[k];
+    const Eigen::Vector2d f(r.force_x, r.force_y), branch(r.branch_x, r.branch_y);  // f on a from b
+    result.sigma += f * branch.transpose();
   }
   if (result.area > 0.0) result.sigma /= result.area;
   result.pressure = -0.5 * result.sigma.trace();
@@ -356,7 +372,7 @@ AssemblyStress ExplicitSolver::stress(const Assembly& assembly) const {
 
 double ExplicitSolver::elastic_energy(const Assembly& assembly) const {
   double energy = 0.0;
-  forces_at_rest(*law_, assembly, nullptr, &energy);
+  forces_at_rest(*law_, assembly, {}, &energy);
   return energy;
 }
 
