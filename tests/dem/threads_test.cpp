@@ -1,10 +1,12 @@
 // The threaded explicit kernel gives the same bits for any number of threads
 // (docs/dem.md §16): 1 vs 2 threads after many steps on a dense random packing and
-// on a periodic box of cohesive bonds, and the buffered gather against the serial scatter
-// of one force evaluation.
+// on a periodic box of cohesive bonds, the buffered gather against the serial scatter
+// of one force evaluation, and the threaded neighbour-list rebuild (against brute force).
 #include <gtest/gtest.h>
 #include <omp.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstring>
 #include <random>
 #include <vector>
@@ -208,6 +210,107 @@ TEST(Threads, BufferedGatherHasTheBitsOfTheSerialScatter) {
     initial_x += fx0[i];
   }
   EXPECT_NEAR(total_x, initial_x, 1e-9 * serial.sum_force_magnitude);
+}
+
+/// Brute-force candidate pairs (i < j within range_factor (R_i + R_j) + skin, minimum image).
+std::vector<std::pair<std::uint32_t, std::uint32_t>> brute_force_pairs(const Particles& p, const PeriodicBox& box,
+                                                                       double range_factor, double skin) {
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> pairs;
+  for (std::uint32_t i = 0; i < p.size(); ++i)
+    for (std::uint32_t j = i + 1; j < p.size(); ++j) {
+      double dx = p.x[j] - p.x[i], dy = p.y[j] - p.y[i];
+      dx -= box.length_x() * std::round(dx / box.length_x());
+      dy -= box.length_y() * std::round(dy / box.length_y());
+      const double reach = range_factor * (p.radius[i] + p.radius[j]) + skin;
+      if (dx * dx + dy * dy < reach * reach) pairs.emplace_back(i, j);
+    }
+  return pairs;
+}
+
+// The threaded rebuild (per-block pair search, sort and state carry-over): the same list and
+// states on 1 and 2 threads, the brute-force pairs plus the far bonds, over several rebuilds
+// of a moving packing whose old list carries states and bonds.
+TEST(Threads, NeighbourListRebuildHasTheSameListOnOneAndTwoThreads) {
+  Assembly a = random_packing(60, 17);  // 3600 discs, 15 blocks
+  const DetectionSettings settings{.range_factor = 1.0, .skin = 1e-4};
+  ContactList one, two;
+  for (int rebuild = 0; rebuild < 4; ++rebuild) {
+    {
+      Threads scope(1);
+      detect_contacts(a.particles.x, a.particles.y, a.particles.radius, &*a.box, settings, one);
+    }
+    {
+      Threads scope(2);
+      detect_contacts(a.particles.x, a.particles.y, a.particles.radius, &*a.box, settings, two);
+    }
+    Assembly x = a, y = a;
+    x.contacts = one;
+    y.contacts = two;
+    expect_same_bits(x, y);
+    // Independent: every brute-force pair is in the list, and the rest are bonds kept.
+    const auto expected = brute_force_pairs(a.particles, *a.box, settings.range_factor, settings.skin);
+    std::size_t found = 0, bonds_only = 0;
+    for (std::size_t k = 0; k < one.size(); ++k) {
+      const std::pair<std::uint32_t, std::uint32_t> pair{one.first[k], one.second[k]};
+      const bool in_range = std::binary_search(expected.begin(), expected.end(), pair);
+      found += in_range ? 1 : 0;
+      bonds_only += !in_range && one.state[k].bonded ? 1 : 0;
+      const bool sorted = k == 0 || std::pair{one.first[k - 1], one.second[k - 1]} < pair;
+      EXPECT_TRUE(sorted) << "not sorted at " << k;
+    }
+    EXPECT_EQ(found, expected.size());
+    EXPECT_EQ(found + bonds_only, one.size());
+    if (rebuild > 0) {
+      EXPECT_GT(bonds_only, 0u);
+    }
+    // Histories to carry over: every third pair bonded with a shear spring, then the discs
+    // move by up to a few radii (bonded pairs drift out of range and must persist).
+    for (ContactList* list : {&one, &two})
+      for (std::size_t k = 0; k < list->size(); k += 3) {
+        list->state[k].bonded = 1;
+        list->state[k].shear = 1e-7 * static_cast<double>(k % 17);
+      }
+    std::mt19937 rng(static_cast<std::uint32_t>(rebuild));
+    std::uniform_real_distribution<double> u(-1.0, 1.0);
+    for (std::size_t i = 0; i < a.particles.size(); ++i) {
+      a.particles.x[i] += 2e-3 * u(rng) * (i % 5 == 0 ? 3.0 : 0.2);
+      a.particles.y[i] += 2e-3 * u(rng) * (i % 7 == 0 ? 3.0 : 0.2);
+    }
+  }
+}
+
+// A list from elsewhere, not in key order: its states and bonds still carry over.
+TEST(Threads, RebuildFromAnUnsortedListCarriesItsStates) {
+  Assembly a = random_packing(20, 5);
+  ContactList list;
+  detect_contacts(a.particles.x, a.particles.y, a.particles.radius, &*a.box, {.range_factor = 1.0, .skin = 1e-4}, list);
+  ASSERT_GT(list.size(), 10u);
+  ContactList reversed = list;
+  for (std::size_t k = 0; k < list.size(); ++k) {
+    const std::size_t r = list.size() - 1 - k;
+    reversed.first[k] = list.first[r];
+    reversed.second[k] = list.second[r];
+    reversed.state[k] = list.state[r];
+    reversed.state[k].shear = static_cast<double>(r + 1);
+  }
+  reversed.state[0].bonded = 1;  // the last pair of the sorted list
+  a.particles.x[list.first.back()] += 0.5 * a.box->length_x();  // far from its partner now
+  detect_contacts(a.particles.x, a.particles.y, a.particles.radius, &*a.box, {.range_factor = 1.0, .skin = 1e-4},
+                  reversed);
+  std::size_t carried = 0;
+  bool bond_kept = false;
+  for (std::size_t k = 0; k < reversed.size(); ++k) {
+    const auto it = std::lower_bound(list.first.begin(), list.first.end(), reversed.first[k]);
+    for (auto j = static_cast<std::size_t>(it - list.first.begin()); j < list.size() && list.first[j] == reversed.first[k]; ++j)
+      if (list.second[j] == reversed.second[k]) {
+        EXPECT_EQ(reversed.state[k].shear, static_cast<double>(j + 1));
+        ++carried;
+      }
+    if (reversed.first[k] == list.first.back() && reversed.second[k] == list.second.back())
+      bond_kept = reversed.state[k].bonded != 0;
+  }
+  EXPECT_TRUE(bond_kept);
+  EXPECT_GT(carried, list.size() / 2);
 }
 
 TEST(Threads, UnsortedListIsNotIndexed) {

@@ -5,3 +5,6 @@ polargrain_add_test(rve_generator_tests
   LIBRARIES polargrain::rve_generator polargrain::dem)
 # The end-to-end test runs the CLI.
 add_dependencies(rve_generator_tests rve_generator)
+# The generator on 1 and 2 OpenMP threads (sets the thread count itself).
+polargrain_add_test(rve_generator_threads_tests SOURCES threads_test.cpp
+  LIBRARIES polargrain::rve_generator polargrain::dem OpenMP::OpenMP_CXX)
