@@ -83,13 +83,19 @@ double mean_radius(const Particles& p) {
 /// Evaluates the law on the assembly as it stands (no increments), for read-outs that must
 /// not touch the committed contact state: returns the trial states, fills the active pairs'
 /// forces and the elastic energy when asked.
-/// The trial states are not copied from the committed ones first: compute() writes every
-/// pair's trial state (a serial copy of all states would be a tenth of the read-out).
-std::unique_ptr<ContactState[]> forces_at_rest(const ContactLaw& law, const Assembly& assembly,
-                                               std::span<PairForce> pair_forces, double* energy) {
+/// The trial states (in w.trial) are not copied from the committed ones first: compute()
+/// writes every pair's trial state (a serial copy of all states would be a tenth of the
+/// read-out); w.forces is written for the active pairs when `forces`.
+void forces_at_rest(const ContactLaw& law, const Assembly& assembly, ExplicitSolver::Readout& w, bool forces,
+                    double* energy) {
   const Particles& p = assembly.particles;
-  auto trial = std::make_unique_for_overwrite<ContactState[]>(assembly.contacts.size());
-  std::vector<double> fx(p.size()), fy(p.size()), m(p.size()), zero(p.size(), 0.0);
+  w.trial.resize(assembly.contacts.size());
+  if (forces) w.forces.resize(assembly.contacts.size());
+  w.force_x.assign(p.size(), 0.0);
+  w.force_y.assign(p.size(), 0.0);
+  w.moment.assign(p.size(), 0.0);
+  w.zero.resize(p.size(), 0.0);  // never written
+  std::span<const double> zero = w.zero;
   ForceInput in;
   in.kinematics = Kinematics::large_displacement;
   in.x = p.x;
@@ -99,16 +105,14 @@ std::unique_ptr<ContactState[]> forces_at_rest(const ContactLaw& law, const Asse
   in.radius = p.radius;
   in.mass = p.mass;
   in.box = assembly.box ? &*assembly.box : nullptr;
-  ForceOutput out{.force_x = fx, .force_y = fy, .moment = m};
-  out.pair_forces = pair_forces;
+  ForceOutput out{.force_x = w.force_x, .force_y = w.force_y, .moment = w.moment};
+  if (forces) out.pair_forces = w.forces;
   // Threaded like the time steps (the packing generator reads the stress every 50 steps).
-  PairLoadBuffers buffers;
-  buffers.prepare(assembly.contacts, p.size());
-  out.buffers = &buffers;
+  w.buffers.prepare(assembly.contacts, p.size());
+  out.buffers = &w.buffers;
   out.want_energy = energy != nullptr;
-  law.compute(in, assembly.contacts, std::span<ContactState>(trial.get(), assembly.contacts.size()), out);
+  law.compute(in, assembly.contacts, w.trial, out);
   if (energy != nullptr) *energy = out.energy;
-  return trial;
 }
 
 }  // namespace
@@ -342,8 +346,9 @@ AssemblyStress ExplicitSolver::stress(const Assembly& assembly) const {
   const Particles& p = assembly.particles;
   const PeriodicBox* box = assembly.box ? &*assembly.box : nullptr;
   const std::size_t pair_count = assembly.contacts.size();
-  const auto forces = std::make_unique_for_overwrite<PairForce[]>(pair_count);  // read where active only
-  const auto trial = forces_at_rest(*law_, assembly, std::span<PairForce>(forces.get(), pair_count), nullptr);
+  forces_at_rest(*law_, assembly, readout_, true, nullptr);
+  const std::vector<ContactState>& trial = readout_.trial;
+  const std::vector<PairForce>& forces = readout_.forces;  // read where active only
   AssemblyStress result;
   if (box != nullptr) {
     result.area = box->area();
@@ -372,7 +377,7 @@ AssemblyStress ExplicitSolver::stress(const Assembly& assembly) const {
 
 double ExplicitSolver::elastic_energy(const Assembly& assembly) const {
   double energy = 0.0;
-  forces_at_rest(*law_, assembly, {}, &energy);
+  forces_at_rest(*law_, assembly, readout_, false, &energy);
   return energy;
 }
 

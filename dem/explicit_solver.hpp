@@ -87,6 +87,19 @@ class ExplicitSolver {
   ExplicitReport relax(RveState& rve);
 
   const ExplicitOptions& options() const { return options_; }
+  /// Continues with another law (same options), keeping the workspaces: the packing
+  /// generator changes the friction every 50 steps. `law` must outlive its use here.
+  void use_law(const ContactLaw& law) { law_ = &law; }
+
+  /// Work space of the read-outs (stress, elastic_energy), kept across calls so that they
+  /// allocate and page-fault nothing in steady state; it makes these const calls unsafe to
+  /// run concurrently on one solver (solvers are per thread).
+  struct Readout {
+    PairLoadBuffers buffers;
+    std::vector<ContactState> trial;
+    std::vector<PairForce> forces;
+    std::vector<double> force_x, force_y, moment, zero;
+  };
 
  private:
   const ContactLaw* law_;
@@ -95,6 +108,7 @@ class ExplicitSolver {
   std::vector<double> inverse_mass_, inverse_inertia_;
   std::vector<double> zero_;
   PairLoadBuffers buffers_;  ///< threaded force evaluation, prepared for assembly.contacts
+  mutable Readout readout_;
 };
 
 }  // namespace polargrain::dem

@@ -161,13 +161,16 @@ struct Compaction {
   }
   double pressure() const { return solver->stress(assembly).pressure; }
   /// The compaction law (ks = kn/2) with this friction and rolling stiffness; contact states
-  /// carry over.
+  /// carry over, and so do the solver's work spaces (the friction changes every chunk).
   void set_law(double friction, double kr = 0.0) {
     const double kn = settings.compaction.kn;
     auto next = dem::make_contact_law(
         {{"law", "linear_frictional"}, {"kn", kn}, {"ks", 0.5 * kn}, {"friction", friction}, {"kr", kr}},
         settings.where + ".compaction");
-    solver = std::make_unique<ExplicitSolver>(*next, options);
+    if (solver)
+      solver->use_law(*next);
+    else
+      solver = std::make_unique<ExplicitSolver>(*next, options);
     law = std::move(next);
   }
   /// All radii to `next` x their final value, masses with them.
