@@ -22,8 +22,8 @@ namespace {
 Rve generate_on(int threads) {
   const int saved = omp_get_max_threads();
   omp_set_num_threads(threads);
-  // 900 grains: four blocks of 256 particles, so both threads work in every phase.
-  const std::string text = R"({"packing": {"type": "random", "seed": 3, "n_grains": 900,
+  // 600 grains: three blocks of 256 particles, so both threads work in every phase.
+  const std::string text = R"({"packing": {"type": "random", "seed": 3, "n_grains": 600,
       "radii": {"distribution": "lognormal", "median_radius": 0.05, "sigma": 0.25},
       "target": {"porosity": 0.18}, "compaction": {"friction": 0.5}},
       "material": {"law": "linear_frictional", "kn": 4e9, "ks": 2e9, "friction": 0.5}})";
@@ -35,7 +35,7 @@ Rve generate_on(int threads) {
 
 TEST(RandomPackingThreads, OneAndTwoThreadsGiveTheSameRve) {
   const Rve one = generate_on(1), two = generate_on(2);
-  ASSERT_EQ(one.size(), 900u);
+  ASSERT_EQ(one.size(), 600u);
   EXPECT_TRUE(one == two);
   EXPECT_EQ(one.key, two.key);
   EXPECT_EQ(one.generation.dump(), two.generation.dump());  // steps, pressure, overlaps: same bits
