@@ -3,8 +3,13 @@
 #include <Eigen/CholmodSupport>
 #include <Eigen/UmfPackSupport>
 
+#include <omp.h>
+
+#include <chrono>
 #include <cmath>
+#include <cstring>
 #include <spdlog/fmt/fmt.h>
+#include <vector>
 
 #include "core/error.hpp"
 #include "core/log.hpp"
@@ -15,10 +20,35 @@ const char* solver_name(LinearSolverKind kind) {
   return kind == LinearSolverKind::cholmod ? "cholmod" : "umfpack";
 }
 
-/// Eigen's supernodal LLT with CHOLMOD's rcond (min/max of diag(L), squared) of its factor.
-class SupernodalLlt : public Eigen::CholmodSupernodalLLT<SparseMatrix, Eigen::Lower> {
+const char* ordering_name(CholmodOrdering ordering) {
+  switch (ordering) {
+    case CholmodOrdering::amd: return "amd";
+    case CholmodOrdering::nested_dissection: return "nested_dissection";
+    case CholmodOrdering::cholmod: return "cholmod";
+  }
+  return "?";
+}
+
+/// Eigen's supernodal LLT with CHOLMOD's rcond (min/max of diag(L), squared) of its factor
+/// and an analysis with our own permutation. The upper triangle is handed to CHOLMOD (K is
+/// stored whole): for a permuted supernodal factor CHOLMOD transposes an upper A once, a
+/// lower one twice (cholmod_factorize_p), 14 M entries each at 1e6 dofs.
+class SupernodalLlt : public Eigen::CholmodSupernodalLLT<SparseMatrix, Eigen::Upper> {
  public:
   double rcond() { return m_cholmodFactor != nullptr ? cholmod_rcond(m_cholmodFactor, &cholmod()) : 0.0; }
+  /// cholmod_analyze_p with `permutation` only (nmethods = 1, CHOLMOD_GIVEN).
+  void analyze_with_permutation(const SparseMatrix& K, std::vector<int>& permutation) {
+    if (m_cholmodFactor != nullptr) cholmod_free_factor(&m_cholmodFactor, &cholmod());
+    cholmod_sparse A = Eigen::viewAsCholmod(K.selfadjointView<Eigen::Upper>());
+    cholmod().nmethods = 1;
+    cholmod().method[0].ordering = CHOLMOD_GIVEN;
+    m_cholmodFactor = cholmod_analyze_p(&A, permutation.data(), nullptr, 0, &cholmod());
+    m_isInitialized = true;
+    m_info = m_cholmodFactor != nullptr ? Eigen::Success : Eigen::NumericalIssue;
+    m_analysisIsOk = m_cholmodFactor != nullptr;
+    m_factorizationIsOk = false;
+  }
+  const cholmod_factor* factor_object() const { return m_cholmodFactor; }
 };
 
 struct LinearSolver::Impl {
@@ -53,6 +83,109 @@ double max_abs_entry(const SparseMatrix& K) {
   return m;
 }
 
+/// CHOLMOD 3 (SuiteSparse 5) opens its own OpenMP teams of a fixed 4 threads
+/// (CHOLMOD_OMP_NUM_THREADS, a compile-time constant) for its copy/zero/scatter loops,
+/// whatever OMP_NUM_THREADS says: on 2 cores that oversubscribes them, and the spinning
+/// workers slowed the 1e6-dof factor by 35 % in CPU (and 2.5x in wall on a loaded machine).
+/// With OpenMP's dynamic adjustment on, libgomp caps each team at
+/// min(cores, OMP_NUM_THREADS) - load average (at least 1). The setting is an ICV of the
+/// calling thread only, so it is switched on around the CHOLMOD calls and restored after.
+class DynamicOpenMpTeams {
+ public:
+  DynamicOpenMpTeams() : previous_(omp_get_dynamic()) { omp_set_dynamic(1); }
+  ~DynamicOpenMpTeams() { omp_set_dynamic(previous_); }
+  DynamicOpenMpTeams(const DynamicOpenMpTeams&) = delete;
+  DynamicOpenMpTeams& operator=(const DynamicOpenMpTeams&) = delete;
+
+ private:
+  int previous_;
+};
+
+double seconds_since(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+/// The node graph of K: consecutive columns with the same row pattern (the free dofs of one
+/// node; the assembly pattern couples every dof of a node to every dof of its neighbours)
+/// form one vertex. Returns the first column of each group (plus K.cols() at the end).
+std::vector<int> column_groups(const SparseMatrix& K) {
+  const int* start = K.outerIndexPtr();
+  const int* row = K.innerIndexPtr();
+  std::vector<int> first{0};
+  for (int j = 1; j < K.cols(); ++j) {
+    const int length = start[j + 1] - start[j];
+    const bool same = length == start[j] - start[j - 1] &&
+                      std::memcmp(row + start[j], row + start[j - 1], sizeof(int) * static_cast<std::size_t>(length)) == 0;
+    if (!same) first.push_back(j);
+  }
+  first.push_back(static_cast<int>(K.cols()));
+  return first;
+}
+
+/// Fill-reducing permutation of the dofs from an ordering of the node graph (AMD or
+/// CHOLMOD's nested dissection, which is METIS bisection plus constrained AMD): each node's
+/// columns stay together, in the node order. Same quality as ordering the dof graph (AMD
+/// finds the same order: it merges indistinguishable columns itself), at 1/9 of the graph.
+std::vector<int> node_graph_permutation(const SparseMatrix& K, CholmodOrdering ordering, cholmod_common& common) {
+  const std::vector<int> first = column_groups(K);
+  const int nodes = static_cast<int>(first.size()) - 1;
+  std::vector<int> group_of(static_cast<std::size_t>(K.cols()));
+  for (int g = 0; g < nodes; ++g)
+    for (int j = first[g]; j < first[g + 1]; ++j) group_of[j] = g;
+  // Lower triangle (with the diagonal) of the node graph, pattern only: rows are sorted,
+  // so equal groups of a column come in runs.
+  std::vector<int> graph_start{0};
+  std::vector<int> graph_row;
+  graph_row.reserve(static_cast<std::size_t>(K.nonZeros()) / 9 + static_cast<std::size_t>(nodes));
+  for (int g = 0; g < nodes; ++g) {
+    int last = -1;
+    for (SparseMatrix::InnerIterator it(K, first[g]); it; ++it) {
+      const int h = group_of[it.row()];
+      if (h >= g && h != last) graph_row.push_back(h);
+      last = h;
+    }
+    graph_start.push_back(static_cast<int>(graph_row.size()));
+  }
+  cholmod_sparse graph{};
+  graph.nrow = graph.ncol = static_cast<std::size_t>(nodes);
+  graph.nzmax = graph_row.size();
+  graph.p = graph_start.data();
+  graph.i = graph_row.data();
+  graph.stype = -1;
+  graph.itype = CHOLMOD_INT;
+  graph.xtype = CHOLMOD_PATTERN;
+  graph.dtype = CHOLMOD_DOUBLE;
+  graph.sorted = 1;
+  graph.packed = 1;
+  std::vector<int> node_order(static_cast<std::size_t>(nodes));
+  bool ok = false;
+  if (ordering == CholmodOrdering::amd) {
+    ok = cholmod_amd(&graph, nullptr, 0, node_order.data(), &common) != 0;
+  } else {
+    std::vector<int> component_parent(static_cast<std::size_t>(nodes)), component_member(static_cast<std::size_t>(nodes));
+    ok = cholmod_nested_dissection(&graph, nullptr, 0, node_order.data(), component_parent.data(),
+                                   component_member.data(), &common) >= 0;
+  }
+  if (!ok) throw Error(fmt::format("linear solver (cholmod): the {} ordering of the node graph failed (CHOLMOD status {})",
+                                   ordering_name(ordering), common.status));
+  std::vector<int> permutation;
+  permutation.reserve(static_cast<std::size_t>(K.cols()));
+  for (const int g : node_order)
+    for (int j = first[g]; j < first[g + 1]; ++j) permutation.push_back(j);
+  return permutation;
+}
+
+std::string ordering_used(int cholmod_ordering, CholmodOrdering requested) {
+  switch (cholmod_ordering) {
+    case CHOLMOD_NATURAL: return "natural";
+    case CHOLMOD_GIVEN: return fmt::format("given: node-graph {}", ordering_name(requested));
+    case CHOLMOD_AMD: return "amd";
+    case CHOLMOD_METIS: return "metis";
+    case CHOLMOD_NESDIS: return "nesdis";
+    default: return fmt::format("cholmod ordering {}", cholmod_ordering);
+  }
+}
+
 [[noreturn]] void explain_failed_factorization(const SparseMatrix& K, LinearSolverKind kind) {
   const double largest = max_abs_entry(K);
   if (largest > overflow_limit)
@@ -66,7 +199,8 @@ double max_abs_entry(const SparseMatrix& K) {
 
 }  // namespace
 
-LinearSolver::LinearSolver(LinearSolverKind kind) : kind_(kind), impl_(std::make_unique<Impl>()) {
+LinearSolver::LinearSolver(LinearSolverKind kind, CholmodOrdering ordering)
+    : kind_(kind), ordering_(ordering), impl_(std::make_unique<Impl>()) {
   cholmod_common& common = impl_->cholmod.cholmod();
   common.print = 0;  // nothing printed by CHOLMOD itself ...
   common.error_handler = cholmod_message_to_log;  // ... every message to the log
@@ -75,10 +209,45 @@ LinearSolver::~LinearSolver() = default;
 LinearSolver::LinearSolver(LinearSolver&&) noexcept = default;
 LinearSolver& LinearSolver::operator=(LinearSolver&&) noexcept = default;
 
+bool LinearSolver::same_pattern(const SparseMatrix& K) const {
+  return impl_->analysed_size == K.rows() && impl_->analysed_nonzeros == K.nonZeros();
+}
+
+void LinearSolver::analyze(const SparseMatrix& K) {
+  if (K.rows() == 0) throw Error("linear solver: no free degrees of freedom");
+  factored_ = false;
+  const auto start = std::chrono::steady_clock::now();
+  if (kind_ == LinearSolverKind::cholmod) {
+    const DynamicOpenMpTeams teams;
+    if (ordering_ == CholmodOrdering::cholmod) {
+      impl_->cholmod.analyzePattern(K);
+    } else {
+      std::vector<int> permutation = node_graph_permutation(K, ordering_, impl_->cholmod.cholmod());
+      impl_->cholmod.analyze_with_permutation(K, permutation);
+    }
+    if (impl_->cholmod.info() != Eigen::Success)
+      throw Error(fmt::format("linear solver (cholmod): the symbolic analysis failed (CHOLMOD status {})",
+                              impl_->cholmod.cholmod().status));
+    const cholmod_common& common = impl_->cholmod.cholmod();
+    const cholmod_factor* L = impl_->cholmod.factor_object();
+    statistics_ = FactorStatistics{};
+    statistics_.ordering = ordering_used(L->ordering, ordering_);
+    statistics_.matrix_nonzeros = common.anz;
+    statistics_.factor_nonzeros = common.lnz;
+    statistics_.factor_entries = static_cast<double>(L->xsize);
+    statistics_.flops = common.fl;
+    statistics_.supernodes = static_cast<long>(L->nsuper);
+  } else {
+    impl_->umfpack_matrix = K;
+    impl_->umfpack.analyzePattern(impl_->umfpack_matrix);
+  }
+  statistics_.analyze_seconds = seconds_since(start);
+  impl_->analysed_size = K.rows();
+  impl_->analysed_nonzeros = K.nonZeros();
+}
+
 void LinearSolver::factor(const SparseMatrix& K) {
   if (K.rows() == 0) throw Error("linear solver: no free degrees of freedom");
-  // The symbolic analysis depends on the pattern only; redo it when the pattern changes.
-  const bool same_pattern = impl_->analysed_size == K.rows() && impl_->analysed_nonzeros == K.nonZeros();
   factored_ = false;
   for (int j = 0; j < K.outerSize(); ++j)
     for (SparseMatrix::InnerIterator it(K, j); it; ++it)
@@ -86,9 +255,15 @@ void LinearSolver::factor(const SparseMatrix& K) {
         throw Error(fmt::format("linear solver ({}): the stiffness has non-finite entries (row {}, column {}: {}); "
                                 "overflowing moduli or a degenerate element?",
                                 solver_name(kind_), it.row(), it.col(), it.value()));
+  // The symbolic analysis depends on the pattern only; redo it when the pattern changes.
+  if (!same_pattern(K)) analyze(K);
+  const auto start = std::chrono::steady_clock::now();
   if (kind_ == LinearSolverKind::cholmod) {
-    if (!same_pattern) impl_->cholmod.analyzePattern(K);
-    impl_->cholmod.factorize(K);
+    {
+      const DynamicOpenMpTeams teams;
+      impl_->cholmod.factorize(K);
+    }
+    statistics_.factor_seconds = seconds_since(start);
     if (impl_->cholmod.info() != Eigen::Success) explain_failed_factorization(K, kind_);
     // A singular K (rigid motion left) does not always stop the factorization: whether the
     // pivot of the null direction comes out <= 0 or as round-off > 0 depends on the BLAS's
@@ -100,12 +275,9 @@ void LinearSolver::factor(const SparseMatrix& K) {
     }
   } else {
     impl_->umfpack_matrix = K;
-    if (!same_pattern) impl_->umfpack.analyzePattern(impl_->umfpack_matrix);
     impl_->umfpack.factorize(impl_->umfpack_matrix);
     if (impl_->umfpack.info() != Eigen::Success) explain_failed_factorization(K, kind_);
   }
-  impl_->analysed_size = K.rows();
-  impl_->analysed_nonzeros = K.nonZeros();
   factored_ = true;
   ++factorizations_;
 }
@@ -113,8 +285,13 @@ void LinearSolver::factor(const SparseMatrix& K) {
 Eigen::VectorXd LinearSolver::solve(const Eigen::VectorXd& rhs) const {
   if (!factored_) throw Error("linear solver: solve called before factor");
   ++solves_;
-  Eigen::VectorXd x = kind_ == LinearSolverKind::cholmod ? Eigen::VectorXd(impl_->cholmod.solve(rhs))
-                                                         : Eigen::VectorXd(impl_->umfpack.solve(rhs));
+  Eigen::VectorXd x;
+  if (kind_ == LinearSolverKind::cholmod) {
+    const DynamicOpenMpTeams teams;
+    x = impl_->cholmod.solve(rhs);
+  } else {
+    x = impl_->umfpack.solve(rhs);
+  }
   if (!x.allFinite()) throw Error(std::string("linear solver (") + solver_name(kind_) + "): solution is not finite");
   return x;
 }
