@@ -5,9 +5,12 @@
 // (assemble + factor + solve) at up to 1.0e6 dofs. Threads: the assembly loops take
 // OMP_NUM_THREADS (bit-identical results for any count), CHOLMOD's BLAS its own
 // (OPENBLAS_NUM_THREADS with OpenBLAS). bench/fem_driver/blas_compare.sh runs the factor
-// with the reference BLAS and with OpenBLAS. See bench/RESULTS.md.
+// with the reference BLAS and with OpenBLAS; bench/fem_driver/fem_1e6.sh the split
+// (assembly, analyze, factor, solve) of each ordering at 1e6 dofs with the 10 s verdict.
+// See bench/RESULTS.md.
 #include <benchmark/benchmark.h>
 #include <sys/resource.h>
+#include <time.h>
 
 #include "core/log.hpp"
 #include "fem_driver/assembly.hpp"
@@ -23,6 +26,18 @@ using namespace polargrain;
 using namespace polargrain::fem;
 
 const EringenConstants table1{1.99985e9, 1.916e9, 6.783e8, 1.163e7};
+
+/// Process CPU seconds (all threads): the figure that means something on a shared machine.
+double process_cpu_seconds() {
+  timespec t{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
+double wall_seconds() {
+  timespec t{};
+  clock_gettime(CLOCK_MONOTONIC, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
 
 double peak_rss_mb() {
   rusage usage{};
@@ -87,14 +102,19 @@ void BM_InternalForce(benchmark::State& state) {
   state.SetComplexityN(s.dofs.dof_count());
 }
 
+/// Analysis + factor with the default ordering (node-graph AMD) and CHOLMOD's figures.
 void BM_CholmodFactor(benchmark::State& state) {
   const Setup s(static_cast<int>(state.range(0)));
   const SparseMatrix K = s.assembler.stiffness(s.tangents);
+  FactorStatistics stats;
   for (auto _ : state) {
     LinearSolver solver(LinearSolverKind::cholmod);
     solver.factor(K);
+    stats = solver.statistics();
     benchmark::DoNotOptimize(&solver);
   }
+  state.counters["flops"] = stats.flops;
+  state.counters["factor_nonzeros"] = stats.factor_nonzeros;
   s.counters(state);
   state.SetComplexityN(s.dofs.dof_count());
 }
@@ -127,6 +147,55 @@ void BM_AssembleFactorSolve(benchmark::State& state) {
   }
   state.counters["max_abs_dof"] = tip;  // the same answer with either BLAS
   state.counters["threads"] = s.assembler.threads();
+  s.counters(state);
+}
+
+/// One assemble + analyze + factor + solve with ordering range(1) (0 amd, 1
+/// nested_dissection, 2 cholmod), each phase timed on its own (wall and process CPU), with
+/// CHOLMOD's flop count and factor size: the table of bench/RESULTS.md "CHOLMOD at 1e6 dofs".
+void BM_LinearSolveSplit(benchmark::State& state) {
+  const Setup s(static_cast<int>(state.range(0)));
+  const auto ordering = static_cast<CholmodOrdering>(state.range(1));
+  const Eigen::VectorXd rhs = s.dofs.free_part(s.assembler.external_force(s.mesh, s.loads));
+  double wall[4] = {}, cpu[4] = {};
+  FactorStatistics stats;
+  double tip = 0.0;
+  for (auto _ : state) {
+    double w = wall_seconds(), c = process_cpu_seconds();
+    const auto lap = [&](int phase) {
+      const double w1 = wall_seconds(), c1 = process_cpu_seconds();
+      wall[phase] = w1 - w;
+      cpu[phase] = c1 - c;
+      w = w1;
+      c = c1;
+    };
+    const SparseMatrix K = s.assembler.stiffness(s.tangents);
+    lap(0);
+    LinearSolver solver(LinearSolverKind::cholmod, ordering);
+    solver.analyze(K);
+    lap(1);
+    solver.factor(K);
+    lap(2);
+    const Eigen::VectorXd x = solver.solve(rhs);
+    lap(3);
+    stats = solver.statistics();
+    tip = x.cwiseAbs().maxCoeff();
+    benchmark::DoNotOptimize(x.data());
+  }
+  const char* names[4] = {"assembly", "analyze", "factor", "solve"};
+  for (int i = 0; i < 4; ++i) {
+    state.counters[std::string(names[i]) + "_wall_s"] = wall[i];
+    state.counters[std::string(names[i]) + "_cpu_s"] = cpu[i];
+  }
+  state.counters["flops"] = stats.flops;
+  state.counters["factor_nonzeros"] = stats.factor_nonzeros;
+  state.counters["factor_entries"] = stats.factor_entries;
+  state.counters["matrix_nonzeros"] = stats.matrix_nonzeros;
+  state.counters["supernodes"] = static_cast<double>(stats.supernodes);
+  state.counters["factor_GFLOPs_per_cpu_s"] = stats.flops / cpu[2] / 1e9;
+  state.counters["max_abs_dof"] = tip;
+  state.counters["gauss_points"] = s.assembler.gauss_point_count();
+  state.SetLabel(stats.ordering);
   s.counters(state);
 }
 
@@ -165,6 +234,13 @@ BENCHMARK(BM_InternalForce) POLARGRAIN_SIZES;
 BENCHMARK(BM_CholmodFactor) POLARGRAIN_SIZES;
 BENCHMARK(BM_CholmodSolve) POLARGRAIN_SIZES;
 BENCHMARK(BM_AssembleFactorSolve)->Arg(128)->Arg(408)->Arg(577)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime();
+BENCHMARK(BM_LinearSolveSplit)
+    ->ArgsProduct({{64, 128, 256, 408, 577}, {0, 1, 2}})
+    ->ArgNames({"n", "ordering"})
+    ->Iterations(1)
+    ->Unit(benchmark::kMillisecond)
+    ->MeasureProcessCPUTime()
+    ->UseRealTime();
 BENCHMARK(BM_HoleLargePlateWithin1Percent)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_HolePaperPlateConfig)->Unit(benchmark::kMillisecond);
 
