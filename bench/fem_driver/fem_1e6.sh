@@ -44,6 +44,7 @@ for r in runs:
 if verdict:
     wall, cpu, dofs, rss = verdict
     print(f"peak RSS {rss:.0f} MB = {rss * 1e6 / dofs / 1e3:.2f} kB per dof ({dofs:.0f} dofs)")
-    print(f"verdict: assemble+factor+solve {wall:.2f} s wall, {cpu:.2f} s CPU (default ordering): "
-          f"goal 10 s {'met' if wall < 10 else 'NOT met'}")
+    goal = "goal 10 s " + ("met" if wall < 10 else "NOT met") if dofs > 1e6 else "goal is for 1e6 dofs (N=577)"
+    print(f"verdict: assemble+factor+solve of {dofs:.0f} dofs {wall:.2f} s wall, {cpu:.2f} s CPU "
+          f"(default ordering): {goal}")
 PY
