@@ -11,6 +11,7 @@
 #include "core/error.hpp"
 #include "fem_driver/compare.hpp"
 #include "fem_driver/compare_vs_load.hpp"
+#include "fem_driver/field_output.hpp"
 #include "fem_driver/quad4.hpp"
 
 namespace polargrain::fem {
@@ -92,17 +93,8 @@ void write_difference_vtu(const std::filesystem::path& path, const Mesh& mesh, s
       return static_cast<double>(std::count_if(d.begin(), d.end(), [&](double x) { return x > outside_threshold; }));
     });
   }
-  out << "      </CellData>\n      <Points>\n"
-         "        <DataArray type=\"Float64\" NumberOfComponents=\"3\" format=\"ascii\">\n";
-  for (const auto& x : mesh.nodes) out << x.x() << ' ' << x.y() << " 0\n";
-  out << "        </DataArray>\n      </Points>\n      <Cells>\n"
-         "        <DataArray type=\"Int64\" Name=\"connectivity\" format=\"ascii\">\n";
-  for (const auto& el : mesh.elements) out << el[0] << ' ' << el[1] << ' ' << el[2] << ' ' << el[3] << '\n';
-  out << "        </DataArray>\n        <DataArray type=\"Int64\" Name=\"offsets\" format=\"ascii\">\n";
-  for (std::size_t e = 0; e < m; ++e) out << 4 * (e + 1) << (e % 16 == 15 ? '\n' : ' ');
-  out << "\n        </DataArray>\n        <DataArray type=\"UInt8\" Name=\"types\" format=\"ascii\">\n";
-  for (std::size_t e = 0; e < m; ++e) out << "9" << (e % 32 == 31 ? '\n' : ' ');  // VTK_QUAD
-  out << "\n        </DataArray>\n      </Cells>\n    </Piece>\n  </UnstructuredGrid>\n</VTKFile>\n";
+  out << "      </CellData>\n";
+  write_vtu_points_cells_and_end(out, mesh);
   if (!out) throw Error(path.string() + ": write failed");
 }
 

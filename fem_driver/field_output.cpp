@@ -80,6 +80,12 @@ void write_vtu(const std::filesystem::path& path, const Mesh& mesh, const StepFi
     });
     out << "      </CellData>\n";
   }
+  write_vtu_points_cells_and_end(out, mesh);
+  if (!out) throw Error(path.string() + ": write failed");
+}
+
+void write_vtu_points_cells_and_end(std::ostream& out, const Mesh& mesh) {
+  const std::size_t m = mesh.element_count();
   out << "      <Points>\n"
          "        <DataArray type=\"Float64\" NumberOfComponents=\"3\" format=\"ascii\">\n";
   for (const auto& x : mesh.nodes) out << x.x() << ' ' << x.y() << " 0\n";
@@ -91,7 +97,6 @@ void write_vtu(const std::filesystem::path& path, const Mesh& mesh, const StepFi
   out << "\n        </DataArray>\n        <DataArray type=\"UInt8\" Name=\"types\" format=\"ascii\">\n";
   for (std::size_t e = 0; e < m; ++e) out << "9" << (e % 32 == 31 ? '\n' : ' ');  // VTK_QUAD
   out << "\n        </DataArray>\n      </Cells>\n    </Piece>\n  </UnstructuredGrid>\n</VTKFile>\n";
-  if (!out) throw Error(path.string() + ": write failed");
 }
 
 void write_pvd(const std::filesystem::path& path,

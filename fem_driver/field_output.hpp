@@ -2,6 +2,7 @@
 // Nodal and Gauss-point fields of one converged step, and the derived quantities that are
 // written to VTU (ParaView) and HDF5.
 #include <filesystem>
+#include <ostream>
 #include <vector>
 
 #include "core/generalized_vectors.hpp"
@@ -30,6 +31,10 @@ double von_mises_of_symmetric_part(const Vector7& S);
 /// von_mises_symmetric and the strains gamma11 ... kappa32; cell data distance_to_data (one
 /// component per Gauss point) and its maximum distance_to_data_max when the fields have it.
 void write_vtu(const std::filesystem::path& path, const Mesh& mesh, const StepFields& fields);
+
+/// The end every VTU of ours shares, after its data arrays: the points, the VTK_QUAD cells
+/// (connectivity, offsets, types) and the closing tags.
+void write_vtu_points_cells_and_end(std::ostream& out, const Mesh& mesh);
 
 /// Writes a ParaView collection of (load factor, file) entries; files relative to the .pvd.
 void write_pvd(const std::filesystem::path& path,
