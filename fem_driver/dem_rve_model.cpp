@@ -173,15 +173,7 @@ void DemRveModel::update(std::span<const GeneralizedStrain> strains, std::span<G
 #pragma omp parallel for schedule(dynamic, 16) num_threads(threads_)
   for (std::ptrdiff_t i = 0; i < count; ++i) {
     const auto k = static_cast<std::size_t>(i), g = partition_.global(k);
-    if (!distributed) {
-      solve_point(k, strains[g], stresses[g], status[g], want_tangents ? &tangents[g] : nullptr);
-      continue;
-    }
-    GeneralizedStress stress;
-    PointStatus point_status;
-    Matrix7 tangent;
-    solve_point(k, strains[g], stress, point_status, want_tangents ? &tangent : nullptr);
-    pack_result(exchanged.data() + k * row, stress, point_status, want_tangents ? &tangent : nullptr);
+    solve_point_into(k, g, strains, stresses, status, tangents, distributed ? exchanged.data() + k * row : nullptr);
   }
   solve_cpu_seconds_ += static_cast<double>(std::clock() - cpu_start) / CLOCKS_PER_SEC;
   if (distributed) {
@@ -194,6 +186,21 @@ void DemRveModel::update(std::span<const GeneralizedStrain> strains, std::span<G
   has_trial_ = true;
   trial_is_subset_ = false;
   rve_solves_ += n;
+}
+
+void DemRveModel::solve_point_into(std::size_t k, std::size_t g, std::span<const GeneralizedStrain> strains,
+                                   std::span<GeneralizedStress> stresses, std::span<PointStatus> status,
+                                   std::span<Matrix7> tangents, double* packed) {
+  const bool want_tangents = !tangents.empty();
+  if (packed == nullptr) {
+    solve_point(k, strains[g], stresses[g], status[g], want_tangents ? &tangents[g] : nullptr);
+    return;
+  }
+  GeneralizedStress stress;
+  PointStatus point_status;
+  Matrix7 tangent;
+  solve_point(k, strains[g], stress, point_status, want_tangents ? &tangent : nullptr);
+  pack_result(packed, stress, point_status, want_tangents ? &tangent : nullptr);
 }
 
 void DemRveModel::solve_point(std::size_t k, const GeneralizedStrain& strain, GeneralizedStress& stress,
@@ -236,16 +243,8 @@ void DemRveModel::update_points(std::span<const std::size_t> points, std::span<c
 #pragma omp parallel for schedule(dynamic, 4) num_threads(threads_)
   for (std::ptrdiff_t i = 0; i < count; ++i) {
     const std::size_t g = mine[static_cast<std::size_t>(i)], k = partition_.local_index(g);
-    if (!distributed) {
-      solve_point(k, strains[g], stresses[g], status[g], want_tangents ? &tangents[g] : nullptr);
-      continue;
-    }
-    GeneralizedStress stress;
-    PointStatus point_status;
-    Matrix7 tangent;
-    solve_point(k, strains[g], stress, point_status, want_tangents ? &tangent : nullptr);
-    pack_result(exchanged.data() + static_cast<std::size_t>(i) * row, stress, point_status,
-                want_tangents ? &tangent : nullptr);
+    solve_point_into(k, g, strains, stresses, status, tangents,
+                     distributed ? exchanged.data() + static_cast<std::size_t>(i) * row : nullptr);
   }
   solve_cpu_seconds_ += static_cast<double>(std::clock() - cpu_start) / CLOCKS_PER_SEC;
   if (distributed) {

@@ -97,6 +97,11 @@ class DemRveModel final : public ConstitutiveModel {
   std::size_t rve_solves_ = 0;  ///< RVE relaxations run (summary.json's live_rve_calls)
   void solve_point(std::size_t k, const GeneralizedStrain& strain, GeneralizedStress& stress, PointStatus& status,
                    Matrix7* tangent);
+  /// Local point k (global g): its answer into stresses/status/tangents[g], or packed into
+  /// `packed` (a result row for the all-gather) when the points are distributed.
+  void solve_point_into(std::size_t k, std::size_t g, std::span<const GeneralizedStrain> strains,
+                        std::span<GeneralizedStress> stresses, std::span<PointStatus> status,
+                        std::span<Matrix7> tangents, double* packed);
   nlohmann::json source_ = nlohmann::json::object();
 };
 
