@@ -30,27 +30,22 @@ std::vector<Table1Reading> identify_table1_readings(const rve::Rve& rve, const s
       maps.push_back(sampler::parse_curvature_map(m.as_string(), root.path_of("curvature_maps")));
   }
   std::vector<Table1Reading> out;
-  for (sampler::CurvatureMap map : maps)
-    for (dem::CoupleStressForm form : forms)
-      for (sampler::Boundary b : boundaries) {
-        if (map == sampler::CurvatureMap::rotation_only && form != forms.front()) continue;  // form is moot
-        options.boundary = b;
-        options.couple_stress_form = form;
-        options.curvature_map = map;
-        const sampler::Identification id = sampler::identify(rve, options);
-        Table1Reading r;
-        r.boundary = sampler::to_string(b);
-        r.couple_stress_form = options.to_json().value("couple_stress_form", std::string("?"));
-        r.curvature_map = sampler::to_string(map);
-        r.converged = id.converged;
-        r.reason = id.reason;
-        r.isotropic = id.isotropic.eringen;
-        r.engineering = id.isotropic.engineering;
-        r.G = id.isotropic.G;
-        r.l_over_R = id.isotropic.l_over_R;
-        r.fit_residual = id.isotropic.residual;
-        out.push_back(r);
-      }
+  for (const sampler::IdentificationOptions& variant :
+       sampler::identification_variants(options, maps, forms, boundaries)) {
+    const sampler::Identification id = sampler::identify(rve, variant);
+    Table1Reading r;
+    r.boundary = sampler::to_string(variant.boundary);
+    r.couple_stress_form = variant.to_json().value("couple_stress_form", std::string("?"));
+    r.curvature_map = sampler::to_string(variant.curvature_map);
+    r.converged = id.converged;
+    r.reason = id.reason;
+    r.isotropic = id.isotropic.eringen;
+    r.engineering = id.isotropic.engineering;
+    r.G = id.isotropic.G;
+    r.l_over_R = id.isotropic.l_over_R;
+    r.fit_residual = id.isotropic.residual;
+    out.push_back(r);
+  }
   return out;
 }
 

@@ -178,6 +178,24 @@ Identification identify(const dem::RveState& state, const dem::ContactLaw& law, 
   return id;
 }
 
+std::vector<IdentificationOptions> identification_variants(const IdentificationOptions& base,
+                                                           std::span<const CurvatureMap> maps,
+                                                           std::span<const dem::CoupleStressForm> forms,
+                                                           std::span<const Boundary> boundaries) {
+  std::vector<IdentificationOptions> out;
+  for (const CurvatureMap map : maps)
+    for (const dem::CoupleStressForm form : forms)
+      for (const Boundary b : boundaries) {
+        if (map == CurvatureMap::rotation_only && form != forms.front()) continue;  // form is moot
+        IdentificationOptions o = base;
+        o.boundary = b;
+        o.couple_stress_form = form;
+        o.curvature_map = map;
+        out.push_back(o);
+      }
+  return out;
+}
+
 Identification identify(const rve::Rve& rve, const IdentificationOptions& options) {
   const auto law = dem::make_contact_law(rve.material, "RVE " + rve.key + ": material");
   dem::Particles particles;

@@ -16,7 +16,9 @@
 // A solve that does not converge makes the identification `converged = false` with the
 // reason; D and the fits are then not meaningful and to_json() stores no moduli.
 #include <nlohmann/json.hpp>
+#include <span>
 #include <string>
+#include <vector>
 
 #include "core/generalized_vectors.hpp"
 #include "dem/contact_law.hpp"
@@ -74,6 +76,14 @@ struct Identification {
   std::string reason;        ///< why not converged; empty when converged
   nlohmann::json to_json() const;
 };
+
+/// `base` once per curvature map x couple-stress form x boundary (in that nesting order),
+/// the form taken once (the first) under rotation_only, where the couple stress is always its
+/// conjugate: the identification variants the Table 1 readings and the size study compare.
+std::vector<IdentificationOptions> identification_variants(const IdentificationOptions& base,
+                                                           std::span<const CurvatureMap> maps,
+                                                           std::span<const dem::CoupleStressForm> forms,
+                                                           std::span<const Boundary> boundaries);
 
 /// From an RVE value: builds the dem state (driven flags from rve.boundary, or all driven
 /// for affine) and the law from rve.material.

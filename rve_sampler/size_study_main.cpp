@@ -140,19 +140,15 @@ int main(int argc, char** argv) {
     root.require_all_read();
 
     nlohmann::json rows = nlohmann::json::array();
+    const std::vector<sampler::IdentificationOptions> identifications =
+        sampler::identification_variants(options, maps, forms, boundaries);
     for (const Variant& v : variants)
-      for (sampler::CurvatureMap map : maps)
-      for (dem::CoupleStressForm form : forms)
-        for (sampler::Boundary b : boundaries) {
-          if (map == sampler::CurvatureMap::rotation_only && form != forms.front()) continue;  // form is moot
-          options.boundary = b;
-          options.couple_stress_form = form;
-          options.curvature_map = map;
-          const auto start = std::chrono::steady_clock::now();
-          const sampler::Identification id = sampler::identify(v.rve, options);
-          rows.push_back(row(v, id, seconds_since(start)));
-          log::info("{} {}: {}", v.label, sampler::to_string(b), id.converged ? "done" : id.reason);
-        }
+      for (const sampler::IdentificationOptions& o : identifications) {
+        const auto start = std::chrono::steady_clock::now();
+        const sampler::Identification id = sampler::identify(v.rve, o);
+        rows.push_back(row(v, id, seconds_since(start)));
+        log::info("{} {}: {}", v.label, sampler::to_string(o.boundary), id.converged ? "done" : id.reason);
+      }
     print_table(rows);
     nlohmann::json out = {{"rows", rows}, {"options", options.to_json()}, {"run", run_record(document.resolved())}};
     out["options"].erase("boundary");

@@ -227,5 +227,29 @@ TEST(Identification, BadOptionsAreRefused) {
   EXPECT_THROW(identify(paper_rve(), o), Error);
 }
 
+// The variants of the Table 1 readings and the size study: every map x form x boundary in
+// that nesting, the form only once under rotation_only (2 x 2 x 2 - 2 = 6), the rest of the
+// options kept.
+TEST(Identification, VariantsTakeTheFormOnceUnderRotationOnly) {
+  IdentificationOptions base;
+  base.delta = 3e-7;
+  const std::vector<CurvatureMap> maps = {CurvatureMap::second_order, CurvatureMap::rotation_only};
+  const std::vector<dem::CoupleStressForm> forms = {dem::CoupleStressForm::consistent, dem::CoupleStressForm::paper_eq9};
+  const std::vector<Boundary> boundaries = {Boundary::relaxed, Boundary::affine};
+  const std::vector<IdentificationOptions> v = identification_variants(base, maps, forms, boundaries);
+  ASSERT_EQ(v.size(), 6u);
+  const auto is = [](const IdentificationOptions& o, CurvatureMap m, dem::CoupleStressForm f, Boundary b) {
+    return o.curvature_map == m && o.couple_stress_form == f && o.boundary == b;
+  };
+  using F = dem::CoupleStressForm;
+  EXPECT_TRUE(is(v[0], CurvatureMap::second_order, F::consistent, Boundary::relaxed));
+  EXPECT_TRUE(is(v[1], CurvatureMap::second_order, F::consistent, Boundary::affine));
+  EXPECT_TRUE(is(v[2], CurvatureMap::second_order, F::paper_eq9, Boundary::relaxed));
+  EXPECT_TRUE(is(v[3], CurvatureMap::second_order, F::paper_eq9, Boundary::affine));
+  EXPECT_TRUE(is(v[4], CurvatureMap::rotation_only, F::consistent, Boundary::relaxed));
+  EXPECT_TRUE(is(v[5], CurvatureMap::rotation_only, F::consistent, Boundary::affine));
+  for (const IdentificationOptions& o : v) EXPECT_EQ(o.delta, 3e-7);
+}
+
 }  // namespace
 }  // namespace polargrain::sampler
