@@ -4,14 +4,19 @@
 // tests control D exactly.
 #include <unistd.h>
 
-#include <filesystem>
 #include <array>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
 #include <string>
 
 #include "core/config.hpp"
+#include "core/error.hpp"
 #include "core/micropolar_constants.hpp"
 #include "database/database.hpp"
 #include "rve_generator/generator.hpp"
+#include "rve_sampler/campaign.hpp"
+#include "rve_sampler/campaign_runner.hpp"
 
 namespace polargrain::fem::testing {
 
@@ -72,6 +77,26 @@ inline void store_linear_path_samples(const std::filesystem::path& dir, const st
     }
   job.path = path;
   db.store_job(job);
+}
+
+
+/// Fills the database at `dir` by the sampler (library) on the 5 x 5 cohesive RVE: the
+/// relaxed moduli and 12 radial paths of amplitude 1e-5 (linear range), 2 increments each.
+/// The campaign file is written beside `dir`. Throws when a job fails.
+inline void run_linear_sampler_campaign(const std::filesystem::path& dir) {
+  const nlohmann::json campaign = {
+      {"name", "linear_5x5"},
+      {"database", dir.string()},
+      {"rves", {{{"generator", (std::filesystem::path(POLARGRAIN_SOURCE_DIR) / "configs/rve/cubic_5x5.json").string()}}}},
+      {"jobs",
+       {{{"type", "perturbation"}, {"boundary", "relaxed"}, {"delta", 1e-6}},
+        {{"type", "paths"}, {"boundary", "relaxed"}, {"n_directions", 12}, {"amplitude", 1e-5}, {"increments", 2}}}},
+      {"threads", 1}};
+  const std::filesystem::path file = dir.parent_path() / "campaign.json";
+  std::ofstream(file) << campaign.dump(2);
+  const auto summary = sampler::run_campaign(sampler::load_campaign(load_config(file)),
+                                             sampler::RunOptions{.threads = 1, .progress = false});
+  if (summary.paths.failed != 0 || summary.perturbation.failed != 0) throw Error("the test campaign failed");
 }
 
 }  // namespace polargrain::fem::testing

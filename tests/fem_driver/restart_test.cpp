@@ -30,6 +30,7 @@
 #include "core/error.hpp"
 #include "core/hdf5_file.hpp"
 #include "database/database.hpp"
+#include "database_fixture.hpp"
 #include "fem_driver/dem_rve_model.hpp"
 #include "fem_driver/gauss_point_partition.hpp"
 #include "live_support.hpp"
@@ -475,19 +476,7 @@ std::string mpirun_two() {
 fs::path linear_sampler_database() {
   static const fs::path dir = [] {
     const fs::path d = fresh("sampler") / "db";
-    const json campaign = {
-        {"name", "linear_5x5"},
-        {"database", d.string()},
-        {"rves", {{{"generator", (fs::path(POLARGRAIN_SOURCE_DIR) / "configs/rve/cubic_5x5.json").string()}}}},
-        {"jobs",
-         {{{"type", "perturbation"}, {"boundary", "relaxed"}, {"delta", 1e-6}},
-          {{"type", "paths"}, {"boundary", "relaxed"}, {"n_directions", 12}, {"amplitude", 1e-5}, {"increments", 2}}}},
-        {"threads", 1}};
-    const fs::path file = d.parent_path() / "campaign.json";
-    std::ofstream(file) << campaign.dump(2);
-    const auto summary = sampler::run_campaign(sampler::load_campaign(load_config(file)),
-                                               sampler::RunOptions{.threads = 1, .progress = false});
-    if (summary.paths.failed != 0 || summary.perturbation.failed != 0) throw Error("the test campaign failed");
+    testing::run_linear_sampler_campaign(d);
     return d;
   }();
   return dir;

@@ -344,19 +344,7 @@ fs::path linear_sampler_database() {
     const fs::path d = testing::scratch_directory("polargrain_surrogate_db") / "db";
     fs::remove_all(d.parent_path());
     fs::create_directories(d.parent_path());
-    const nlohmann::json campaign = {
-        {"name", "linear_5x5"},
-        {"database", d.string()},
-        {"rves", {{{"generator", (source_dir / "configs/rve/cubic_5x5.json").string()}}}},
-        {"jobs",
-         {{{"type", "perturbation"}, {"boundary", "relaxed"}, {"delta", 1e-6}},
-          {{"type", "paths"}, {"boundary", "relaxed"}, {"n_directions", 12}, {"amplitude", 1e-5}, {"increments", 2}}}},
-        {"threads", 1}};
-    const fs::path file = d.parent_path() / "campaign.json";
-    std::ofstream(file) << campaign.dump(2);
-    const auto summary = sampler::run_campaign(sampler::load_campaign(load_config(file)),
-                                               sampler::RunOptions{.threads = 1, .progress = false});
-    if (summary.paths.failed != 0 || summary.perturbation.failed != 0) throw Error("the test campaign failed");
+    testing::run_linear_sampler_campaign(d);
     return d;
   }();
   return dir;
