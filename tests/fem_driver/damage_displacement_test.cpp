@@ -14,6 +14,7 @@
 #include "core/config.hpp"
 #include "database_fixture.hpp"
 #include "fem_driver/compare.hpp"
+#include "fem_driver/fem_config.hpp"
 #include "rve_sampler/campaign.hpp"
 #include "rve_sampler/campaign_runner.hpp"
 
@@ -35,6 +36,19 @@ nlohmann::json compare_to(const fs::path& dir, int steps) {
                                         "boundary_conditions.right.u1=6.4e-4",
                                         fmt::format("loading.steps={}", steps)};
   return run_comparison(load_config(source_dir / "configs/fem/hole_damage_displacement.json", set));
+}
+
+// configs/fem/hole_damage_dem.json is hole_damage.json's live mode alone (for `fem_driver
+// CONFIG` and mpirun, bench/RESULTS.md): the same problem, and the material its compare block
+// derives for "dem". It must parse as a fem_driver config and stay in step with the other.
+TEST(LiveDemPastTheFirstBreak, TheLiveModeConfigIsHoleDamagesDemMode) {
+  const auto read = [](const char* name) { return nlohmann::json::parse(std::ifstream(source_dir / "configs/fem" / name)); };
+  const nlohmann::json live = read("hole_damage_dem.json"), compare = read("hole_damage.json");
+  for (const char* key : {"mesh", "boundary_conditions", "loading", "solver"}) EXPECT_EQ(live[key], compare[key]) << key;
+  nlohmann::json material = compare["compare"]["rve"];
+  material["model"] = "dem";
+  EXPECT_EQ(live["material"], material);
+  EXPECT_NO_THROW(parse_fem_config(load_config(source_dir / "configs/fem/hole_damage_dem.json")));
 }
 
 TEST(LiveDemPastTheFirstBreak, EqualsTheElasticDBeforeAndPartsWaysAfterUnderDisplacementControl) {
