@@ -24,6 +24,16 @@ namespace damage_displacement_test {  // named, not anonymous: a unity build joi
 namespace fs = std::filesystem;
 const fs::path source_dir = POLARGRAIN_SOURCE_DIR;
 
+// The shipped weak-bond campaign's perturbation job alone: the RVE and its identified D.
+void build_weak_bond_database(const fs::path& database) {
+  const std::vector<std::string> campaign_set = {
+      "database=" + database.string(), "threads=1",
+      R"(jobs=[{"type": "perturbation", "boundary": "relaxed", "delta": 1e-6}])"};
+  sampler::run_campaign(sampler::load_campaign(load_config(source_dir / "configs/campaigns/paths_cubic_5x5_weak.json",
+                                                           campaign_set)),
+                        sampler::RunOptions{.threads = 1, .progress = false});
+}
+
 // One comparison of dem and the full D on the 24-element mesh, u1 = 6.4e-4 m in `steps`
 // equal steps; returns report.json.
 nlohmann::json compare_to(const fs::path& dir, int steps) {
@@ -48,19 +58,21 @@ TEST(LiveDemPastTheFirstBreak, TheLiveModeConfigIsHoleDamagesDemMode) {
   nlohmann::json material = compare["compare"]["rve"];
   material["model"] = "dem";
   EXPECT_EQ(live["material"], material);
-  EXPECT_NO_THROW(parse_fem_config(load_config(source_dir / "configs/fem/hole_damage_dem.json")));
+  // It parses against a database the shipped campaign builds (its perturbation job alone:
+  // the dem model reads the RVE and its identified D from it), as `fem_driver` would after
+  // `rve_sampler configs/campaigns/paths_cubic_5x5_weak.json`.
+  const fs::path dir = testing::scratch_directory("polargrain_damage_dem_config");
+  fs::remove_all(dir);
+  build_weak_bond_database(dir / "db");
+  const std::vector<std::string> set = {"material.database=" + (dir / "db").string()};
+  EXPECT_NO_THROW(parse_fem_config(load_config(source_dir / "configs/fem/hole_damage_dem.json", set)));
 }
 
 TEST(LiveDemPastTheFirstBreak, EqualsTheElasticDBeforeAndPartsWaysAfterUnderDisplacementControl) {
   const fs::path dir = testing::scratch_directory("polargrain_damage_displacement");
   fs::remove_all(dir);
-  // The full lookup needs only the identified D: the shipped campaign's perturbation job.
-  const std::vector<std::string> campaign_set = {
-      "database=" + (dir / "db").string(), "threads=1",
-      R"(jobs=[{"type": "perturbation", "boundary": "relaxed", "delta": 1e-6}])"};
-  sampler::run_campaign(sampler::load_campaign(load_config(source_dir / "configs/campaigns/paths_cubic_5x5_weak.json",
-                                                           campaign_set)),
-                        sampler::RunOptions{.threads = 1, .progress = false});
+  // The full lookup needs only the identified D.
+  build_weak_bond_database(dir / "db");
   // Increments of 2e-5 and 1e-5 m: small enough that the first break does not depend on
   // them (it falls in (6.35e-4, 6.4e-4] with 5e-6 too; with increments of 1.5e-4 bonds break
   // earlier, at 6e-4: the RVE relaxation starts its interior discs at their committed
