@@ -1,3 +1,6 @@
+# dsyrk/dpotrf of the two-domain factor's dense Schur complement (the BLAS/LAPACK CHOLMOD uses).
+find_package(LAPACK REQUIRED)
+
 add_library(polargrain_fem_driver
   assembly.cpp
   boundary_conditions.cpp
@@ -18,6 +21,8 @@ add_library(polargrain_fem_driver
   hole_closed_form.cpp
   hole_resolution.cpp
   linear_solver.cpp
+  node_graph.cpp
+  two_domain_cholesky.cpp
   memory_estimate.cpp
   mesh.cpp
   mesh_generators.cpp
@@ -43,7 +48,7 @@ add_library(polargrain::fem_driver ALIAS polargrain_fem_driver)
 target_include_directories(polargrain_fem_driver PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(polargrain_fem_driver
   PUBLIC polargrain::core polargrain::dem polargrain::rve_generator polargrain::database polargrain::rve_sampler Eigen3::Eigen nanoflann::nanoflann SuiteSparse::CHOLMOD SuiteSparse::UMFPACK
-  PRIVATE polargrain_warnings OpenMP::OpenMP_CXX)
+  PRIVATE polargrain_warnings OpenMP::OpenMP_CXX LAPACK::LAPACK)
 
 # Distributed Gauss points of the live model under mpirun (docs/fem_driver.md §15).
 if(MPI_CXX_FOUND)

@@ -113,6 +113,9 @@ FemConfig parse_fem_config(const ConfigDocument& doc) {
   }
   if (auto s = root.optional_child("solver")) {
     c.linear_solver = s->choice_or("linear", c.linear_solver, linear_solver_names);
+    constexpr std::array<std::string_view, 3> domains = {"auto", "one", "two"};
+    const std::string d = s->choice_or("cholmod_domains", "auto", domains);
+    c.solver.cholmod_domains = d == "one" ? CholmodDomains::one : d == "two" ? CholmodDomains::two : CholmodDomains::automatic;
     c.solver.tolerance = s->number_or("tolerance", c.solver.tolerance, Positive);
     c.solver.max_iterations = positive_int(*s, "max_iterations", c.solver.max_iterations);
     c.solver.max_cuts = static_cast<int>(s->integer_or("max_cuts", c.solver.max_cuts, NumberRange{.at_least = 0, .at_most = 40}));

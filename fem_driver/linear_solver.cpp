@@ -7,17 +7,27 @@
 
 #include <chrono>
 #include <cmath>
-#include <cstring>
 #include <spdlog/fmt/fmt.h>
 #include <vector>
 
 #include "core/error.hpp"
 #include "core/log.hpp"
+#include "fem_driver/node_graph.hpp"
+#include "fem_driver/two_domain_cholesky.hpp"
 
 namespace polargrain::fem {
 
 const char* solver_name(LinearSolverKind kind) {
   return kind == LinearSolverKind::cholmod ? "cholmod" : "umfpack";
+}
+
+const char* domains_name(CholmodDomains domains) {
+  switch (domains) {
+    case CholmodDomains::automatic: return "auto";
+    case CholmodDomains::one: return "one";
+    case CholmodDomains::two: return "two";
+  }
+  return "?";
 }
 
 const char* ordering_name(CholmodOrdering ordering) {
@@ -53,6 +63,8 @@ class SupernodalLlt : public Eigen::CholmodSupernodalLLT<SparseMatrix, Eigen::Up
 
 struct LinearSolver::Impl {
   SupernodalLlt cholmod;
+  TwoDomainCholesky two_domain;
+  bool two_domains = false;  ///< the last analysis chose the two-domain factor
   Eigen::UmfPackLU<SparseMatrix> umfpack;
   /// Eigen's UmfPackLU keeps pointers into the factored matrix (umfpack_di_solve reads it
   /// for iterative refinement), so the matrix must outlive the factorization.
@@ -105,58 +117,14 @@ double seconds_since(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
 
-/// The node graph of K: consecutive columns with the same row pattern (the free dofs of one
-/// node; the assembly pattern couples every dof of a node to every dof of its neighbours)
-/// form one vertex. Returns the first column of each group (plus K.cols() at the end).
-std::vector<int> column_groups(const SparseMatrix& K) {
-  const int* start = K.outerIndexPtr();
-  const int* row = K.innerIndexPtr();
-  std::vector<int> first{0};
-  for (int j = 1; j < K.cols(); ++j) {
-    const int length = start[j + 1] - start[j];
-    const bool same = length == start[j] - start[j - 1] &&
-                      std::memcmp(row + start[j], row + start[j - 1], sizeof(int) * static_cast<std::size_t>(length)) == 0;
-    if (!same) first.push_back(j);
-  }
-  first.push_back(static_cast<int>(K.cols()));
-  return first;
-}
-
 /// Fill-reducing permutation of the dofs from an ordering of the node graph (AMD or
 /// CHOLMOD's nested dissection, which is METIS bisection plus constrained AMD): each node's
 /// columns stay together, in the node order. Same quality as ordering the dof graph (AMD
 /// finds the same order: it merges indistinguishable columns itself), at 1/9 of the graph.
 std::vector<int> node_graph_permutation(const SparseMatrix& K, CholmodOrdering ordering, cholmod_common& common) {
-  const std::vector<int> first = column_groups(K);
-  const int nodes = static_cast<int>(first.size()) - 1;
-  std::vector<int> group_of(static_cast<std::size_t>(K.cols()));
-  for (int g = 0; g < nodes; ++g)
-    for (int j = first[g]; j < first[g + 1]; ++j) group_of[j] = g;
-  // Lower triangle (with the diagonal) of the node graph, pattern only: rows are sorted,
-  // so equal groups of a column come in runs.
-  std::vector<int> graph_start{0};
-  std::vector<int> graph_row;
-  graph_row.reserve(static_cast<std::size_t>(K.nonZeros()) / 9 + static_cast<std::size_t>(nodes));
-  for (int g = 0; g < nodes; ++g) {
-    int last = -1;
-    for (SparseMatrix::InnerIterator it(K, first[g]); it; ++it) {
-      const int h = group_of[it.row()];
-      if (h >= g && h != last) graph_row.push_back(h);
-      last = h;
-    }
-    graph_start.push_back(static_cast<int>(graph_row.size()));
-  }
-  cholmod_sparse graph{};
-  graph.nrow = graph.ncol = static_cast<std::size_t>(nodes);
-  graph.nzmax = graph_row.size();
-  graph.p = graph_start.data();
-  graph.i = graph_row.data();
-  graph.stype = -1;
-  graph.itype = CHOLMOD_INT;
-  graph.xtype = CHOLMOD_PATTERN;
-  graph.dtype = CHOLMOD_DOUBLE;
-  graph.sorted = 1;
-  graph.packed = 1;
+  NodeGraph node = node_graph(K);
+  const int nodes = node.vertices();
+  cholmod_sparse graph = lower_pattern_view(node.start, node.row);
   std::vector<int> node_order(static_cast<std::size_t>(nodes));
   bool ok = false;
   if (ordering == CholmodOrdering::amd) {
@@ -171,7 +139,7 @@ std::vector<int> node_graph_permutation(const SparseMatrix& K, CholmodOrdering o
   std::vector<int> permutation;
   permutation.reserve(static_cast<std::size_t>(K.cols()));
   for (const int g : node_order)
-    for (int j = first[g]; j < first[g + 1]; ++j) permutation.push_back(j);
+    for (int j = node.first[g]; j < node.first[g + 1]; ++j) permutation.push_back(j);
   return permutation;
 }
 
@@ -199,8 +167,8 @@ std::string ordering_used(int cholmod_ordering, CholmodOrdering requested) {
 
 }  // namespace
 
-LinearSolver::LinearSolver(LinearSolverKind kind, CholmodOrdering ordering)
-    : kind_(kind), ordering_(ordering), impl_(std::make_unique<Impl>()) {
+LinearSolver::LinearSolver(LinearSolverKind kind, CholmodOrdering ordering, CholmodDomains domains)
+    : kind_(kind), ordering_(ordering), domains_(domains), impl_(std::make_unique<Impl>()) {
   cholmod_common& common = impl_->cholmod.cholmod();
   common.print = 0;  // nothing printed by CHOLMOD itself ...
   common.error_handler = cholmod_message_to_log;  // ... every message to the log
@@ -217,7 +185,30 @@ void LinearSolver::analyze(const SparseMatrix& K) {
   if (K.rows() == 0) throw Error("linear solver: no free degrees of freedom");
   factored_ = false;
   const auto start = std::chrono::steady_clock::now();
-  if (kind_ == LinearSolverKind::cholmod) {
+  impl_->two_domains = kind_ == LinearSolverKind::cholmod &&
+                       (domains_ == CholmodDomains::two ||
+                        (domains_ == CholmodDomains::automatic && K.rows() >= two_domain_min_dofs));
+  if (impl_->two_domains) {
+    impl_->two_domain.analyze(K);
+    const TwoDomainFigures& f = impl_->two_domain.figures();
+    const double ns = f.separator_dofs;
+    statistics_ = FactorStatistics{};
+    statistics_.ordering = "two domains: node-graph bisection (METIS), CAMD per domain, separator last";
+    statistics_.matrix_nonzeros = (static_cast<double>(K.nonZeros()) + static_cast<double>(K.rows())) / 2;
+    // The factor of K these pieces make: L_11, L_22, L_S1, L_S2 and the Schur factor (the
+    // S blocks of the two CHOLMOD factors counted once).
+    statistics_.factor_nonzeros = f.factor_nonzeros[0] + f.factor_nonzeros[1] - ns * (ns + 1) / 2;
+    statistics_.factor_entries = f.factor_entries[0] + f.factor_entries[1] + 3 * ns * ns;
+    // CHOLMOD's flops of both halves, the two L_SS L_SS^T (|S|^3 / 3 each) and the dense
+    // LLT of S (|S|^3 / 3).
+    statistics_.flops = f.flops[0] + f.flops[1] + ns * ns * ns;
+    statistics_.supernodes = f.supernodes[0] + f.supernodes[1];
+    statistics_.domains = 2;
+    statistics_.separator_dofs = f.separator_dofs;
+    statistics_.domain_flops[0] = f.flops[0];
+    statistics_.domain_flops[1] = f.flops[1];
+    statistics_.threads = f.threads;
+  } else if (kind_ == LinearSolverKind::cholmod) {
     const DynamicOpenMpTeams teams;
     if (ordering_ == CholmodOrdering::cholmod) {
       impl_->cholmod.analyzePattern(K);
@@ -258,7 +249,23 @@ void LinearSolver::factor(const SparseMatrix& K) {
   // The symbolic analysis depends on the pattern only; redo it when the pattern changes.
   if (!same_pattern(K)) analyze(K);
   const auto start = std::chrono::steady_clock::now();
-  if (kind_ == LinearSolverKind::cholmod) {
+  if (impl_->two_domains) {
+    const bool positive = impl_->two_domain.factor(K);
+    statistics_.factor_seconds = seconds_since(start);
+    const TwoDomainFigures& f = impl_->two_domain.figures();
+    for (int half = 0; half < 2; ++half) {
+      statistics_.domain_factor_seconds[half] = f.factor_seconds[half];
+      statistics_.domain_factor_cpu_seconds[half] = f.factor_cpu_seconds[half];
+    }
+    statistics_.schur_seconds = f.schur_seconds;
+    statistics_.threads = f.threads;
+    if (!positive) explain_failed_factorization(K, kind_);
+    // The same singularity test as the single factor's (see below).
+    if (const double rcond = impl_->two_domain.rcond(); !(rcond > singular_rcond)) {
+      log::info("cholmod (two domains): rcond estimate {:.3e} <= {:g}: numerically singular", rcond, singular_rcond);
+      explain_failed_factorization(K, kind_);
+    }
+  } else if (kind_ == LinearSolverKind::cholmod) {
     {
       const DynamicOpenMpTeams teams;
       impl_->cholmod.factorize(K);
@@ -286,7 +293,9 @@ Eigen::VectorXd LinearSolver::solve(const Eigen::VectorXd& rhs) const {
   if (!factored_) throw Error("linear solver: solve called before factor");
   ++solves_;
   Eigen::VectorXd x;
-  if (kind_ == LinearSolverKind::cholmod) {
+  if (impl_->two_domains) {
+    x = impl_->two_domain.solve(rhs);
+  } else if (kind_ == LinearSolverKind::cholmod) {
     const DynamicOpenMpTeams teams;
     x = impl_->cholmod.solve(rhs);
   } else {

@@ -25,6 +25,18 @@ enum class CholmodOrdering { amd, nested_dissection, cholmod };
 /// "amd" / "nested_dissection" / "cholmod".
 const char* ordering_name(CholmodOrdering ordering);
 
+/// How the CHOLMOD factor is organised. `two`: the mesh's node graph is bisected and the two
+/// halves factor concurrently, one per core, with the dense Schur complement of the
+/// separator (TwoDomainCholesky, docs/fem_driver.md §1); `one`: a single supernodal factor
+/// with `CholmodOrdering`; `automatic`: `two` from `two_domain_min_dofs` free dofs on, by
+/// problem size only (never by thread count: the bits do not depend on it).
+enum class CholmodDomains { automatic, one, two };
+/// "auto" / "one" / "two".
+const char* domains_name(CholmodDomains domains);
+/// Below this size the single factor is as fast (the separator's dense work and the
+/// second analysis do not pay) and `automatic` takes it.
+constexpr long two_domain_min_dofs = 50000;
+
 /// What CHOLMOD's analysis and factorization did (the CHOLMOD factor only).
 struct FactorStatistics {
   std::string ordering;           ///< the ordering CHOLMOD used ("amd", "metis", "nesdis", "given: ...")
@@ -35,11 +47,22 @@ struct FactorStatistics {
   long supernodes = 0;
   double analyze_seconds = 0;     ///< wall, ordering + symbolic analysis (last analysis)
   double factor_seconds = 0;      ///< wall, last numeric factorization
+  // The two-domain factor (domains = 2; zeros otherwise):
+  int domains = 1;
+  int separator_dofs = 0;
+  double domain_factor_seconds[2] = {0, 0};      ///< wall of each half on its thread
+  double domain_factor_cpu_seconds[2] = {0, 0};  ///< CPU of each half's thread
+  double domain_flops[2] = {0, 0};
+  double schur_seconds = 0;                      ///< wall, dense Schur complement and its LLT
+  int threads = 1;                               ///< threads the halves ran on
 };
 
 class LinearSolver {
  public:
-  explicit LinearSolver(LinearSolverKind kind, CholmodOrdering ordering = CholmodOrdering::amd);
+  /// `ordering` applies to the single CHOLMOD factor; the two-domain one orders each half
+  /// by CAMD on its node graph (the separator last).
+  explicit LinearSolver(LinearSolverKind kind, CholmodOrdering ordering = CholmodOrdering::amd,
+                        CholmodDomains domains = CholmodDomains::automatic);
   ~LinearSolver();
   LinearSolver(LinearSolver&&) noexcept;
   LinearSolver& operator=(LinearSolver&&) noexcept;
@@ -55,6 +78,7 @@ class LinearSolver {
   bool factored() const { return factored_; }
   LinearSolverKind kind() const { return kind_; }
   CholmodOrdering ordering() const { return ordering_; }
+  CholmodDomains domains() const { return domains_; }
   /// CHOLMOD's figures of the last analysis/factorization (zeros for UMFPACK).
   const FactorStatistics& statistics() const { return statistics_; }
   int factorizations() const { return factorizations_; }
@@ -65,6 +89,7 @@ class LinearSolver {
   bool same_pattern(const SparseMatrix& K) const;
   LinearSolverKind kind_;
   CholmodOrdering ordering_;
+  CholmodDomains domains_;
   std::unique_ptr<Impl> impl_;
   FactorStatistics statistics_;
   bool factored_ = false;

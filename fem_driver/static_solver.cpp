@@ -25,7 +25,7 @@ StaticSolver::StaticSolver(const Mesh& mesh, const LoadCase& loads, Constitutive
       options_(options),
       dofs_((check_boundaries_exist(mesh, loads, "boundary conditions"), DofMap(mesh, loads))),
       assembler_(mesh_, dofs_),
-      solver_(options.linear_solver) {
+      solver_(options.linear_solver, CholmodOrdering::amd, options.cholmod_domains) {
   if (options.steps < 1) throw Error("solver: steps must be >= 1");
   if (options.max_iterations < 1) throw Error("solver: max_iterations must be >= 1");
   if (options.max_cuts < 0) throw Error("solver: max_cuts must be >= 0");

@@ -33,6 +33,8 @@ enum class Acceleration { none, anderson };
 
 struct SolverOptions {
   LinearSolverKind linear_solver = LinearSolverKind::cholmod;
+  /// One CHOLMOD factor or two concurrent halves (auto: by size; docs/fem_driver.md §1).
+  CholmodDomains cholmod_domains = CholmodDomains::automatic;
   int steps = 1;
   int max_iterations = 25;   ///< per increment
   double tolerance = 1e-10;  ///< relative residual, for forces and moments each
