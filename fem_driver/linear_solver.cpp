@@ -193,7 +193,7 @@ void LinearSolver::analyze(const SparseMatrix& K) {
     const TwoDomainFigures& f = impl_->two_domain.figures();
     const double ns = f.separator_dofs;
     statistics_ = FactorStatistics{};
-    statistics_.ordering = "two domains: node-graph bisection (METIS), CAMD per domain, separator last";
+    statistics_.ordering = "two domains: node-graph bisection (METIS), nested dissection per domain, separator last";
     statistics_.matrix_nonzeros = (static_cast<double>(K.nonZeros()) + static_cast<double>(K.rows())) / 2;
     // The factor of K these pieces make: L_11, L_22, L_S1, L_S2 and the Schur factor (the
     // S blocks of the two CHOLMOD factors counted once).

@@ -60,7 +60,7 @@ struct FactorStatistics {
 class LinearSolver {
  public:
   /// `ordering` applies to the single CHOLMOD factor; the two-domain one orders each half
-  /// by CAMD on its node graph (the separator last).
+  /// by nested dissection on its node graph (the separator last).
   explicit LinearSolver(LinearSolverKind kind, CholmodOrdering ordering = CholmodOrdering::amd,
                         CholmodDomains domains = CholmodDomains::automatic);
   ~LinearSolver();

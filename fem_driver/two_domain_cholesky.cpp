@@ -117,7 +117,7 @@ cholmod_dense dense_view(Eigen::VectorXd& v) {
 
 }  // namespace
 
-/// One half: M_i = K restricted to D_i and S, permuted (D_i's CAMD order, then S) and
+/// One half: M_i = K restricted to D_i and S, permuted (D_i in nested-dissection order, then S) and
 /// stored as CHOLMOD's upper triangle, with its factor.
 struct Half {
   cholmod_common common{};
@@ -164,41 +164,41 @@ struct Half {
     return A;
   }
 
-  /// Orders D_i on the node graph restricted to D_i and S (CAMD, S constrained last;
-  /// `separator_vertices` in their shared order), expands to dofs, builds M_i's pattern
-  /// and runs CHOLMOD's symbolic analysis.
+  /// Orders D_i by nested dissection (CHOLMOD's NESDIS: METIS bisections + constrained
+  /// minimum degree) on the node graph restricted to D_i, puts S after it
+  /// (`separator_vertices`, the order shared by both halves), expands to dofs, builds M_i's
+  /// pattern and runs CHOLMOD's symbolic analysis. Nested dissection, not AMD: on a half
+  /// plate AMD (or CAMD with S constrained last) gives 1.4-1.8x the flops of NESDIS
+  /// (bench/RESULTS.md "Two-domain CHOLMOD factor").
   void analyze(const SparseMatrix& K, const NodeGraph& graph, const std::vector<int>& part, int half,
                const std::vector<int>& separator_vertices) {
     const int vertices = graph.vertices();
+    // D_i's subgraph, local numbering ascending with the global one (lower stays lower).
     std::vector<int> local(static_cast<std::size_t>(vertices), -1), global;
     for (int g = 0; g < vertices; ++g)
-      if (part[g] == half || part[g] == 2) {
+      if (part[g] == half) {
         local[g] = static_cast<int>(global.size());
         global.push_back(g);
       }
-    // Local numbering ascending with the global one: the lower triangle stays lower.
-    std::vector<int> gstart{0}, grow, member;
-    member.reserve(global.size());
+    std::vector<int> gstart{0}, grow;
     for (const int g : global) {
       for (int p = graph.start[g]; p < graph.start[g + 1]; ++p)
         if (const int h = local[graph.row[p]]; h >= 0) grow.push_back(h);
       gstart.push_back(static_cast<int>(grow.size()));
-      member.push_back(part[g] == 2 ? 1 : 0);
     }
     std::vector<int> local_order(global.size());
     if (!global.empty()) {
       cholmod_sparse view = lower_pattern_view(gstart, grow);
-      if (cholmod_camd(&view, nullptr, 0, member.data(), local_order.data(), &common) == 0)
-        throw Error(fmt::format("linear solver (cholmod, two domains): the CAMD ordering of domain {} failed "
+      std::vector<int> component_parent(global.size()), component_member(global.size());
+      if (cholmod_nested_dissection(&view, nullptr, 0, local_order.data(), component_parent.data(),
+                                    component_member.data(), &common) < 0)
+        throw Error(fmt::format("linear solver (cholmod, two domains): the nested dissection of domain {} failed "
                                 "(CHOLMOD status {})", half + 1, common.status));
     }
     std::vector<int> vertex_order;
-    vertex_order.reserve(global.size());
-    for (const int l : local_order)
-      if (member[l] == 0) vertex_order.push_back(global[l]);
+    vertex_order.reserve(global.size() + separator_vertices.size());
+    for (const int l : local_order) vertex_order.push_back(global[l]);
     const auto domain_vertices = vertex_order.size();
-    if (domain_vertices + separator_vertices.size() != global.size())
-      throw Error("linear solver (cholmod, two domains): CAMD's order is not a permutation of the domain");
     vertex_order.insert(vertex_order.end(), separator_vertices.begin(), separator_vertices.end());
     columns.clear();
     for (std::size_t v = 0; v < vertex_order.size(); ++v) {

@@ -9,8 +9,8 @@
 // separator S: no element couples D1 and D2, so
 //     K = [A11 0 A1S; 0 A22 A2S; AS1 AS2 ASS].
 // Each M_i = [Aii AiS; ASi ASS] is a principal submatrix of the SPD K, hence SPD. It is
-// factored by CHOLMOD (supernodal, Di ordered by CAMD on its node graph with S constrained
-// last, S in the same order in both, no postordering: S stays the last columns), so the
+// factored by CHOLMOD (supernodal, Di ordered by nested dissection on its node graph, then
+// S, in the same order in both; no postordering: S stays the last columns), so the
 // trailing block of L_i satisfies L_SS,i L_SS,i^T = ASS - ASi Aii^-1 AiS, and the Schur
 // complement of K on S is the dense
 //     S = L_SS,1 L_SS,1^T + L_SS,2 L_SS,2^T - ASS,

@@ -102,13 +102,15 @@ void BM_InternalForce(benchmark::State& state) {
   state.SetComplexityN(s.dofs.dof_count());
 }
 
-/// Analysis + factor with the default ordering (node-graph AMD) and CHOLMOD's figures.
+/// Analysis + factor with the default ordering (node-graph AMD) and CHOLMOD's figures: the
+/// single CHOLMOD factor at every size (the BLAS comparison of blas_compare.sh), not the
+/// two-domain one the default picks from 50 000 dofs (BM_LinearSolveSplit/domains:2).
 void BM_CholmodFactor(benchmark::State& state) {
   const Setup s(static_cast<int>(state.range(0)));
   const SparseMatrix K = s.assembler.stiffness(s.tangents);
   FactorStatistics stats;
   for (auto _ : state) {
-    LinearSolver solver(LinearSolverKind::cholmod);
+    LinearSolver solver(LinearSolverKind::cholmod, CholmodOrdering::amd, CholmodDomains::one);
     solver.factor(K);
     stats = solver.statistics();
     benchmark::DoNotOptimize(&solver);
@@ -121,7 +123,7 @@ void BM_CholmodFactor(benchmark::State& state) {
 
 void BM_CholmodSolve(benchmark::State& state) {
   const Setup s(static_cast<int>(state.range(0)));
-  LinearSolver solver(LinearSolverKind::cholmod);
+  LinearSolver solver(LinearSolverKind::cholmod, CholmodOrdering::amd, CholmodDomains::one);
   solver.factor(s.assembler.stiffness(s.tangents));
   const Eigen::VectorXd rhs = s.dofs.free_part(s.assembler.external_force(s.mesh, s.loads));
   for (auto _ : state) {
@@ -133,7 +135,8 @@ void BM_CholmodSolve(benchmark::State& state) {
 }
 
 /// Assemble + factor + solve, the whole linear problem of the elastic FEM (mesh, dof map
-/// and the per-Gauss-point tangents set up outside the timing).
+/// and the per-Gauss-point tangents set up outside the timing), as the code runs it by
+/// default (the two-domain factor from 50 000 dofs).
 void BM_AssembleFactorSolve(benchmark::State& state) {
   const Setup s(static_cast<int>(state.range(0)));
   const Eigen::VectorXd rhs = s.dofs.free_part(s.assembler.external_force(s.mesh, s.loads));
@@ -151,11 +154,14 @@ void BM_AssembleFactorSolve(benchmark::State& state) {
 }
 
 /// One assemble + analyze + factor + solve with ordering range(1) (0 amd, 1
-/// nested_dissection, 2 cholmod), each phase timed on its own (wall and process CPU), with
-/// CHOLMOD's flop count and factor size: the table of bench/RESULTS.md "CHOLMOD at 1e6 dofs".
+/// nested_dissection, 2 cholmod) and range(2) CHOLMOD domains (1: one factor, 2: the
+/// two-domain factor, whose halves are ordered by nested dissection whatever range(1) says), each phase timed
+/// on its own (wall and process CPU), with CHOLMOD's flop count and factor size: the tables
+/// of bench/RESULTS.md "CHOLMOD at 1e6 dofs" and "Two-domain CHOLMOD factor".
 void BM_LinearSolveSplit(benchmark::State& state) {
   const Setup s(static_cast<int>(state.range(0)));
   const auto ordering = static_cast<CholmodOrdering>(state.range(1));
+  const CholmodDomains domains = state.range(2) == 2 ? CholmodDomains::two : CholmodDomains::one;
   const Eigen::VectorXd rhs = s.dofs.free_part(s.assembler.external_force(s.mesh, s.loads));
   double wall[4] = {}, cpu[4] = {};
   FactorStatistics stats;
@@ -171,7 +177,7 @@ void BM_LinearSolveSplit(benchmark::State& state) {
     };
     const SparseMatrix K = s.assembler.stiffness(s.tangents);
     lap(0);
-    LinearSolver solver(LinearSolverKind::cholmod, ordering);
+    LinearSolver solver(LinearSolverKind::cholmod, ordering, domains);
     solver.analyze(K);
     lap(1);
     solver.factor(K);
@@ -195,7 +201,16 @@ void BM_LinearSolveSplit(benchmark::State& state) {
   state.counters["factor_GFLOPs_per_cpu_s"] = stats.flops / cpu[2] / 1e9;
   state.counters["max_abs_dof"] = tip;
   state.counters["gauss_points"] = s.assembler.gauss_point_count();
-  state.SetLabel(stats.ordering);
+  state.counters["domains"] = stats.domains;
+  state.counters["separator_dofs"] = stats.separator_dofs;
+  state.counters["half_threads"] = stats.threads;
+  for (int half = 0; half < 2; ++half) {
+    state.counters["half" + std::to_string(half + 1) + "_factor_wall_s"] = stats.domain_factor_seconds[half];
+    state.counters["half" + std::to_string(half + 1) + "_factor_cpu_s"] = stats.domain_factor_cpu_seconds[half];
+    state.counters["half" + std::to_string(half + 1) + "_flops"] = stats.domain_flops[half];
+  }
+  state.counters["schur_wall_s"] = stats.schur_seconds;
+  state.SetLabel(stats.domains == 2 ? "two domains (bisection + NESDIS)" : stats.ordering);
   s.counters(state);
 }
 
@@ -235,8 +250,9 @@ BENCHMARK(BM_CholmodFactor) POLARGRAIN_SIZES;
 BENCHMARK(BM_CholmodSolve) POLARGRAIN_SIZES;
 BENCHMARK(BM_AssembleFactorSolve)->Arg(128)->Arg(408)->Arg(577)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime();
 BENCHMARK(BM_LinearSolveSplit)
-    ->ArgsProduct({{64, 128, 256, 408, 577}, {0, 1, 2}})
-    ->ArgNames({"n", "ordering"})
+    ->ArgsProduct({{64, 128, 256, 408, 577}, {0, 1, 2}, {1}})
+    ->ArgsProduct({{64, 128, 256, 408, 577}, {0}, {2}})
+    ->ArgNames({"n", "ordering", "domains"})
     ->Iterations(1)
     ->Unit(benchmark::kMillisecond)
     ->MeasureProcessCPUTime()
