@@ -207,6 +207,11 @@ void LinearSolver::analyze(const SparseMatrix& K) {
     statistics_.separator_dofs = f.separator_dofs;
     statistics_.domain_flops[0] = f.flops[0];
     statistics_.domain_flops[1] = f.flops[1];
+    statistics_.partition_seconds = f.partition_seconds;
+    for (int half = 0; half < 2; ++half) {
+      statistics_.domain_ordering_seconds[half] = f.ordering_seconds[half];
+      statistics_.domain_symbolic_seconds[half] = f.symbolic_seconds[half];
+    }
     statistics_.threads = f.threads;
   } else if (kind_ == LinearSolverKind::cholmod) {
     const DynamicOpenMpTeams teams;

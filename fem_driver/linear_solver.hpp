@@ -54,6 +54,9 @@ struct FactorStatistics {
   double domain_factor_cpu_seconds[2] = {0, 0};  ///< CPU of each half's thread
   double domain_flops[2] = {0, 0};
   double schur_seconds = 0;                      ///< wall, dense Schur complement and its LLT
+  double partition_seconds = 0;                  ///< wall, node graph + bisection (serial part of analyze)
+  double domain_ordering_seconds[2] = {0, 0};    ///< wall, each half's nested dissection
+  double domain_symbolic_seconds[2] = {0, 0};    ///< wall, each half's pattern + cholmod_analyze
   int threads = 1;                               ///< threads the halves ran on
 };
 

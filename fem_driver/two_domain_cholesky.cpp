@@ -131,6 +131,7 @@ struct Half {
   Eigen::MatrixXd product;           ///< W_i = L_SS,i L_SS,i^T (lower)
   double min_diagonal = std::numeric_limits<double>::infinity();
   double max_diagonal = 0.0;
+  double ordering_seconds = 0.0, symbolic_seconds = 0.0;  ///< of the last analysis
 
   Half() {
     cholmod_start(&common);
@@ -186,6 +187,7 @@ struct Half {
         if (const int h = local[graph.row[p]]; h >= 0) grow.push_back(h);
       gstart.push_back(static_cast<int>(grow.size()));
     }
+    const auto ordering_start = std::chrono::steady_clock::now();
     std::vector<int> local_order(global.size());
     if (!global.empty()) {
       cholmod_sparse view = lower_pattern_view(gstart, grow);
@@ -195,6 +197,8 @@ struct Half {
         throw Error(fmt::format("linear solver (cholmod, two domains): the nested dissection of domain {} failed "
                                 "(CHOLMOD status {})", half + 1, common.status));
     }
+    ordering_seconds = seconds_since(ordering_start);
+    const auto symbolic_start = std::chrono::steady_clock::now();
     std::vector<int> vertex_order;
     vertex_order.reserve(global.size() + separator_vertices.size());
     for (const int l : local_order) vertex_order.push_back(global[l]);
@@ -236,6 +240,7 @@ struct Half {
     if (L == nullptr)
       throw Error(fmt::format("linear solver (cholmod, two domains): the symbolic analysis of domain {} failed "
                               "(CHOLMOD status {})", half + 1, common.status));
+    symbolic_seconds = seconds_since(symbolic_start);
   }
 
   /// Numeric factor of M_i; then L_SS,i, W_i and the range of diag(L) over D_i. False when
@@ -363,6 +368,8 @@ void TwoDomainCholesky::analyze(const SparseMatrix& K) {
     m.figures.flops[half] = h.common.fl;
     m.figures.factor_entries[half] = static_cast<double>(h.L->xsize);
     m.figures.supernodes[half] = static_cast<long>(h.L->nsuper);
+    m.figures.ordering_seconds[half] = h.ordering_seconds;
+    m.figures.symbolic_seconds[half] = h.symbolic_seconds;
   }
   m.figures.analyze_seconds = seconds_since(start);
 }

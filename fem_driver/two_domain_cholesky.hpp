@@ -40,6 +40,8 @@ struct TwoDomainFigures {
   std::array<long, 2> supernodes{};
   double partition_seconds = 0;              ///< wall, node graph + bisection (serial)
   double analyze_seconds = 0;                ///< wall, the whole analysis
+  std::array<double, 2> ordering_seconds{};  ///< wall of each half's nested dissection on its thread
+  std::array<double, 2> symbolic_seconds{};  ///< wall of each half's M_i pattern + cholmod_analyze
   std::array<double, 2> factor_seconds{};    ///< wall of each half on its thread (factor + L_SS + L_SS L_SS^T)
   std::array<double, 2> factor_cpu_seconds{};  ///< CPU of each half's thread
   double schur_seconds = 0;                  ///< wall, S = W1 + W2 - ASS and its dense LLT (serial)

@@ -51,6 +51,9 @@ for r in runs:
               f"half 1 factor {r['half1_factor_wall_s']:.2f} s wall / {r['half1_factor_cpu_s']:.2f} CPU ({r['half1_flops']:.3g} flops), "
               f"half 2 {r['half2_factor_wall_s']:.2f} / {r['half2_factor_cpu_s']:.2f} ({r['half2_flops']:.3g}), "
               f"Schur LLT {r['schur_wall_s']:.2f} s wall")
+        print(f"  analyze: node graph + bisection {r['partition_wall_s']:.2f} s wall, then per half nested dissection "
+              f"{r['half1_ordering_wall_s']:.2f} / {r['half2_ordering_wall_s']:.2f} s and pattern + symbolic "
+              f"{r['half1_symbolic_wall_s']:.2f} / {r['half2_symbolic_wall_s']:.2f} s wall")
         verdict = (sum(walls), sum(cpus), r["dofs"], r["peak_rss_MB"])
 if verdict:
     wall, cpu, dofs, rss = verdict

@@ -208,8 +208,11 @@ void BM_LinearSolveSplit(benchmark::State& state) {
     state.counters["half" + std::to_string(half + 1) + "_factor_wall_s"] = stats.domain_factor_seconds[half];
     state.counters["half" + std::to_string(half + 1) + "_factor_cpu_s"] = stats.domain_factor_cpu_seconds[half];
     state.counters["half" + std::to_string(half + 1) + "_flops"] = stats.domain_flops[half];
+    state.counters["half" + std::to_string(half + 1) + "_ordering_wall_s"] = stats.domain_ordering_seconds[half];
+    state.counters["half" + std::to_string(half + 1) + "_symbolic_wall_s"] = stats.domain_symbolic_seconds[half];
   }
   state.counters["schur_wall_s"] = stats.schur_seconds;
+  state.counters["partition_wall_s"] = stats.partition_seconds;
   state.SetLabel(stats.domains == 2 ? "two domains (bisection + NESDIS)" : stats.ordering);
   s.counters(state);
 }
