@@ -18,6 +18,7 @@
 #include "fem_driver/linear_solver.hpp"
 #include "fem_driver/mesh_generators.hpp"
 #include "fem_driver/micropolar_elastic_model.hpp"
+#include "fem_driver/static_solver.hpp"
 #include "fem_driver/two_domain_cholesky.hpp"
 #include "test_support.hpp"
 
@@ -269,6 +270,24 @@ TEST(TwoDomainCholesky, IndefiniteSchurComplementIsRefused) {
   EXPECT_FALSE(g.factor(modified));
   expect_not_positive_definite(modified, CholmodDomains::one);  // it really is not SPD
   expect_not_positive_definite(modified, CholmodDomains::two);
+}
+
+TEST(TwoDomainCholesky, StaticSolverTakesTheConfiguredFactor) {
+  // The hole problem's supports, through StaticSolver (SolverOptions::cholmod_domains): the
+  // same displacements with one and with two domains.
+  const Mesh mesh = plate_with_hole_mesh({1.0, 0.1, 16, 12, 1.1});
+  Eigen::VectorXd d[2];
+  for (int run = 0; run < 2; ++run) {
+    MicropolarElasticModel model(constants, mesh.element_count() * 4);
+    SolverOptions options;
+    options.cholmod_domains = run == 0 ? CholmodDomains::one : CholmodDomains::two;
+    StaticSolver solver(mesh, symmetry_supports(), model, options);
+    solver.run();
+    EXPECT_EQ(solver.linear_solver().statistics().domains, run + 1);
+    d[run] = solver.displacement();
+  }
+  ASSERT_GT(d[0].norm(), 0.0);
+  EXPECT_LT((d[1] - d[0]).norm(), 1e-10 * d[0].norm());
 }
 
 TEST(TwoDomainCholesky, ConfigKey) {
