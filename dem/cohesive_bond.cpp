@@ -2,13 +2,30 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
+#include <memory>
 
 #include "core/error.hpp"
 #include "dem/law_parameters.hpp"
 
 namespace polargrain::dem {
 
-CohesiveBond::CohesiveBond(const CohesiveParameters& parameters) : parameters_(parameters) {}
+CohesiveBond::CohesiveBond(const CohesiveParameters& parameters) : parameters_(parameters) {
+  // The twin of with_intact_bonds(): infinite strengths, so that evaluate() takes the
+  // bond's elastic branch with the same arithmetic (same bits) wherever this law does not
+  // break it. Built here, once, so that a relaxation allocates nothing.
+  if (std::isfinite(parameters.tensile_strength) || std::isfinite(parameters.shear_cohesion)) {
+    CohesiveParameters intact = parameters;
+    intact.tensile_strength = intact.shear_cohesion = std::numeric_limits<double>::infinity();
+    intact_ = std::make_shared<const CohesiveBond>(intact);
+  }
+}
+
+double CohesiveBond::bond_utilization(const ContactOutput& q) const {
+  const auto& p = parameters_;
+  const double shear_strength = p.shear_cohesion + p.contact.friction * std::max(-q.normal_force, 0.0);
+  return std::max(q.normal_force / p.tensile_strength, std::abs(q.shear_force) / shear_strength);
+}
 
 std::unique_ptr<ContactLaw> CohesiveBond::from_json(const nlohmann::json& spec,
                                                     const std::string& where) {

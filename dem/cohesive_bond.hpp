@@ -40,12 +40,17 @@ class CohesiveBond final : public ContactLawModel<CohesiveBond> {
   Eigen::Vector3d stiffness_bound(const ContactState& state, double radius_a,
                                   double radius_b) const override;
   const CohesiveParameters& values() const { return parameters_; }
+  /// The twin with infinite strengths (null for a law whose strengths are infinite).
+  const ContactLaw* with_intact_bonds() const override { return intact_.get(); }
+  /// max(N / tensile_strength, |T| / (shear_cohesion + friction max(-N, 0))).
+  double bond_utilization(const ContactOutput& q) const override;
 
   void evaluate(const ContactInput& in, ContactState& s, ContactOutput& q, double* tangent) const;
   double energy(const ContactInput& in, const ContactState& s, const ContactOutput& q) const;
 
  private:
   CohesiveParameters parameters_;
+  std::shared_ptr<const CohesiveBond> intact_;  ///< with_intact_bonds(), built once
 };
 
 }  // namespace polargrain::dem

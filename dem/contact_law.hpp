@@ -103,6 +103,13 @@ class ContactLaw {
   /// contacts.state for explicit time stepping) and accumulates particle loads.
   virtual void compute(const ForceInput& in, const ContactList& contacts,
                        std::span<ContactState> trial, ForceOutput& out) const = 0;
+  /// The same law with bonds that never break (owned by this law), or null when this law
+  /// breaks no bonds. The quasi-static solver relaxes with it and decides breakage at
+  /// equilibrium with this law (docs/dem.md §6).
+  virtual const ContactLaw* with_intact_bonds() const { return nullptr; }
+  /// How loaded an intact bond carrying q is against its strength (1 at the limit), to
+  /// order the bonds that exceed it; only read for bonded pairs.
+  virtual double bond_utilization(const ContactOutput& /*q*/) const { return 0.0; }
 };
 
 }  // namespace polargrain::dem

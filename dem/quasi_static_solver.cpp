@@ -201,18 +201,6 @@ QuasiStaticReport QuasiStaticSolver::apply(RveState& rve, const GeneralizedStrai
   return solve(rve);
 }
 
-RveProblem rve_problem(const RveState& rve, const ContactLaw& law) {
-  return RveProblem{.law = law,
-                    .reference_x = rve.reference_x,
-                    .reference_y = rve.reference_y,
-                    .radius = rve.particles.radius,
-                    .mass = rve.particles.mass,
-                    .free_indices = rve.free_indices,
-                    .committed_x = rve.committed_x,
-                    .committed_y = rve.committed_y,
-                    .committed_rotation = rve.committed_rotation};
-}
-
 QuasiStaticReport QuasiStaticSolver::solve(RveState& rve) {
   const std::size_t n = rve.size();
   QuasiStaticWorkspace& ws = workspace_;
@@ -243,56 +231,36 @@ QuasiStaticReport QuasiStaticSolver::solve(RveState& rve) {
   return report;
 }
 
-void evaluate_rve(const RveProblem& rve, const ContactList& contacts, std::span<const double> ux,
-                  std::span<const double> uy, std::span<const double> rotation, RveEvaluation& e) {
-  const std::size_t n = rve.reference_x.size();
-  e.increment_x.resize(n);
-  e.increment_y.resize(n);
-  e.increment_rotation.resize(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    e.increment_x[i] = ux[i] - rve.committed_x[i];
-    e.increment_y[i] = uy[i] - rve.committed_y[i];
-    e.increment_rotation[i] = rotation[i] - rve.committed_rotation[i];
-  }
-  e.force_x.assign(n, 0.0);
-  e.force_y.assign(n, 0.0);
-  e.moment.assign(n, 0.0);
-  e.trial.resize(contacts.size());
-  ForceInput in;
-  in.kinematics = Kinematics::small_displacement;
-  in.x = rve.reference_x;
-  in.y = rve.reference_y;
-  in.displacement_x = ux;
-  in.displacement_y = uy;
-  in.increment_x = e.increment_x;
-  in.increment_y = e.increment_y;
-  in.increment_rotation = e.increment_rotation;
-  in.increment_scale = 1.0;
-  in.radius = rve.radius;
-  in.mass = rve.mass;
-  ForceOutput out{.force_x = e.force_x, .force_y = e.force_y, .moment = e.moment, .pairs = &e.pairs};
-  rve.law.compute(in, contacts, e.trial, out);
-  e.active = out.active;
-  e.sum_force_magnitude = out.sum_force_magnitude;
-}
-
 QuasiStaticReport relax(const RveProblem& rve, const QuasiStaticOptions& options, QuasiStaticWorkspace& ws) {
   const std::size_t n = rve.reference_x.size();
   const auto& free = rve.free_indices;
   const auto nf = static_cast<Eigen::Index>(3 * free.size());
-  const ContactLaw& law = rve.law;
   std::vector<long>& dof_of = ws.dof_of;  // global DOF -> free DOF
   dof_of.assign(3 * n, -1);
   for (std::size_t k = 0; k < free.size(); ++k)
     for (int c = 0; c < 3; ++c) dof_of[3 * free[k] + static_cast<std::size_t>(c)] = static_cast<long>(3 * k) + c;
 
+  // Newton runs with the bonds held intact (the law's twin without breakage; the law itself
+  // when it breaks none); breakage is decided with the law at converged states only.
+  const ContactLaw* intact_law = rve.law.with_intact_bonds();
+  const RveProblem held{.law = intact_law != nullptr ? *intact_law : rve.law,
+                        .reference_x = rve.reference_x,
+                        .reference_y = rve.reference_y,
+                        .radius = rve.radius,
+                        .mass = rve.mass,
+                        .free_indices = rve.free_indices,
+                        .committed_x = rve.committed_x,
+                        .committed_y = rve.committed_y,
+                        .committed_rotation = rve.committed_rotation};
+  const ContactLaw& law = held.law;
   std::vector<double>& ux = ws.ux;
   std::vector<double>& uy = ws.uy;
   std::vector<double>& th = ws.rotation;
   Eigen::VectorXd& r = ws.r;
   QuasiStaticReport report;
-  // Bonds that break at some iterate stay broken for the rest of the increment (from their
-  // committed deformation), so that breakage cannot flip back and forth between iterates.
+  // The pairs' start states: the committed ones, with the bonds broken in earlier rounds of
+  // this relaxation marked (bonded 0, broken 1) and their committed deformation kept, so the
+  // frictional response after a break starts from the committed state.
   ContactList& base = ws.base;
   // Force scale of the criterion: the mean contact force, floored by 1e-3 x (largest
   // stiffness x largest motion) so that a rigid motion (all forces round-off) converges.
@@ -300,69 +268,96 @@ QuasiStaticReport relax(const RveProblem& rve, const QuasiStaticOptions& options
   double stiffness = 0.0, motion = 0.0;
   for (std::size_t c = 0; c < base.size(); ++c) {
     const auto a = base.first[c], b = base.second[c];
-    stiffness = std::max(stiffness, law.stiffness_bound(base.state[c], rve.radius[a], rve.radius[b]).head<2>().maxCoeff());
+    stiffness = std::max(stiffness, rve.law.stiffness_bound(base.state[c], rve.radius[a], rve.radius[b]).head<2>().maxCoeff());
   }
   for (std::size_t i = 0; i < n; ++i)
     motion = std::max(motion, std::hypot(ux[i], uy[i]) + rve.radius[i] * std::abs(th[i]));
   const double floor = 1e-3 * stiffness * motion;
-  const auto evaluate = [&](RveEvaluation& e) {
-    evaluate_rve(rve, base, ux, uy, th, e);
-    for (std::size_t c = 0; c < base.size(); ++c)
-      if (base.state[c].bonded && e.trial[c].broken) {
-        base.state[c].bonded = 0;
-        base.state[c].broken = 1;
-      }
-  };
-  evaluate(ws.evaluation);
-  double r_max = residual(rve, ws.evaluation, r);
+  double r_max = 0.0;
   const auto scale = [&] { return std::max({ws.evaluation.mean_contact_force(), floor, 1e-300}); };
-
   const auto converged = [&] { return r_max <= options.tolerance * scale() || r_max == 0.0; };
-  while (!converged() && report.iterations < options.max_iterations) {
-    ++report.iterations;
-    // Newton direction; on a singular or useless step (a mechanism of the current active
-    // set, e.g. contacts that opened), retried with a Jacobian regularised by 1e-6 of the
-    // stiffness on the candidate pairs that are open and on sliding springs (a disc whose
-    // contacts all slide spins freely). Only the direction changes: the
-    // residual, hence the converged solution, is the unregularised one.
-    Eigen::VectorXd& delta = ws.delta;
-    if (!newton_direction(rve, base, ws.evaluation, dof_of, nf, 0.0, r, delta, report.held_dofs, law, options.dense_limit, ws)) {
-      if (!newton_direction(rve, base, ws.evaluation, dof_of, nf, 1e-6, r, delta, report.held_dofs, law, options.dense_limit, ws)) break;
-    }
-    // Backtracking line search on the Euclidean residual norm. The evaluation at the
-    // start point is kept (swapped, not copied) for the regularised retry.
-    const double r0 = r.norm();
-    ws.r0 = r;
-    std::swap(ws.evaluation, ws.start_evaluation);
-    const RveEvaluation& e0 = ws.start_evaluation;
-    bool regularized = false;
-    ws.ux0 = ux;
-    ws.uy0 = uy;
-    ws.rotation0 = th;
-    double step = 1.0;
-    for (int ls = 0;; ++ls) {
-      for (std::size_t k = 0; k < free.size(); ++k) {
-        const auto p = free[k];
-        ux[p] = ws.ux0[p] + step * delta[static_cast<Eigen::Index>(3 * k)];
-        uy[p] = ws.uy0[p] + step * delta[static_cast<Eigen::Index>(3 * k + 1)];
-        th[p] = ws.rotation0[p] + step * delta[static_cast<Eigen::Index>(3 * k + 2)];
+
+  // One Newton relaxation with the pair states of `base` held (no breakage), from the
+  // current iterate; max_iterations per round.
+  const auto newton = [&] {
+    ++report.rounds;
+    evaluate_rve(held, base, ux, uy, th, ws.evaluation);
+    r_max = residual(rve, ws.evaluation, r);
+    for (int iteration = 0; !converged() && iteration < options.max_iterations; ++iteration) {
+      ++report.iterations;
+      // Newton direction; on a singular or useless step (a mechanism of the current active
+      // set, e.g. contacts that opened), retried with a Jacobian regularised by 1e-6 of the
+      // stiffness on the candidate pairs that are open and on sliding springs (a disc whose
+      // contacts all slide spins freely). Only the direction changes: the
+      // residual, hence the converged solution, is the unregularised one.
+      Eigen::VectorXd& delta = ws.delta;
+      if (!newton_direction(held, base, ws.evaluation, dof_of, nf, 0.0, r, delta, report.held_dofs, law, options.dense_limit, ws)) {
+        if (!newton_direction(held, base, ws.evaluation, dof_of, nf, 1e-6, r, delta, report.held_dofs, law, options.dense_limit, ws)) break;
       }
-      evaluate(ws.evaluation);
-      r_max = residual(rve, ws.evaluation, r);
-      if (r.norm() <= (1.0 - 1e-4 * step) * r0 || converged()) break;
-      if (ls >= options.max_line_search) {
-        if (regularized) break;  // accept: the next iteration starts from here
-        // No decrease along the plain Newton direction: retry with the regularised one.
-        regularized = true;
-        if (!newton_direction(rve, base, e0, dof_of, nf, 1e-6, ws.r0, delta, report.held_dofs, law, options.dense_limit, ws)) break;
-        step = 1.0;
-        ls = -1;
-        continue;
+      // Backtracking line search on the Euclidean residual norm. The evaluation at the
+      // start point is kept (swapped, not copied) for the regularised retry.
+      const double r0 = r.norm();
+      ws.r0 = r;
+      std::swap(ws.evaluation, ws.start_evaluation);
+      const RveEvaluation& e0 = ws.start_evaluation;
+      bool regularized = false;
+      ws.ux0 = ux;
+      ws.uy0 = uy;
+      ws.rotation0 = th;
+      double step = 1.0;
+      for (int ls = 0;; ++ls) {
+        for (std::size_t k = 0; k < free.size(); ++k) {
+          const auto p = free[k];
+          ux[p] = ws.ux0[p] + step * delta[static_cast<Eigen::Index>(3 * k)];
+          uy[p] = ws.uy0[p] + step * delta[static_cast<Eigen::Index>(3 * k + 1)];
+          th[p] = ws.rotation0[p] + step * delta[static_cast<Eigen::Index>(3 * k + 2)];
+        }
+        evaluate_rve(held, base, ux, uy, th, ws.evaluation);
+        r_max = residual(rve, ws.evaluation, r);
+        if (r.norm() <= (1.0 - 1e-4 * step) * r0 || converged()) break;
+        if (ls >= options.max_line_search) {
+          if (regularized) break;  // accept: the next iteration starts from here
+          // No decrease along the plain Newton direction: retry with the regularised one.
+          regularized = true;
+          if (!newton_direction(held, base, e0, dof_of, nf, 1e-6, ws.r0, delta, report.held_dofs, law, options.dense_limit, ws)) break;
+          step = 1.0;
+          ls = -1;
+          continue;
+        }
+        step *= 0.5;
       }
-      step *= 0.5;
     }
+    return converged();
+  };
+
+  // Rounds: relax with the bonds held; at the converged state evaluate the law (its own
+  // criterion, from the same start states) and break the most overstressed bond that it
+  // breaks, then relax again from there. One bond per round: a break moves load onto or off
+  // the others, so the rest are judged at the next equilibrium (breaking every bond that
+  // exceeds at once breaks bonds the first break would unload, docs/dem.md §6). Each round
+  // breaks one bond, so there are at most (intact bonds) + 1 rounds, each one capped
+  // by max_iterations: a round that does not converge ends the relaxation unconverged.
+  bool done = newton();
+  while (done && intact_law != nullptr) {
+    RveEvaluation& check = ws.start_evaluation;
+    evaluate_rve(rve, base, ux, uy, th, check);
+    std::size_t weakest = base.size();
+    double most = 0.0;
+    for (std::size_t c = 0; c < base.size(); ++c) {
+      if (!base.state[c].bonded || !check.trial[c].broken) continue;
+      const double utilization = rve.law.bond_utilization(ws.evaluation.pairs[c].q);
+      if (weakest == base.size() || utilization > most) {
+        weakest = c;
+        most = utilization;
+      }
+    }
+    if (weakest == base.size()) break;  // no bond exceeds its strength at this equilibrium
+    base.state[weakest].bonded = 0;
+    base.state[weakest].broken = 1;
+    ++report.bonds_broken;
+    done = newton();
   }
-  report.converged = converged();
+  report.converged = done;
   report.residual_ratio = r_max / scale();
   return report;
 }

@@ -12,6 +12,12 @@
 // non-symmetric) up to `dense_limit` free DOFs, Eigen's sparse LDL^T / SparseLU above.
 // Elastic and intact-bond regimes are linear: the first solve is exact and the second
 // residual check ends the loop.
+// Bond breakage is decided at equilibrium only (docs/dem.md §6): Newton runs with the bonds
+// held intact (the law's with_intact_bonds()); at the converged state the law's own
+// criterion is evaluated, the most overstressed bond that exceeds it is broken, and the
+// free particles are relaxed again from there; until no bond exceeds at a converged state.
+// Trial iterates overshoot: a criterion read at them broke bonds that equilibrium never
+// loads that far, earlier the larger the load increment.
 // Singular DOFs: a free DOF whose row of K is zero (a rattler; a disc spinning freely on
 // sliding contacts) is held for the iteration (held_dofs). A singular or non-decreasing
 // Newton step is retried with the Jacobian regularised by 1e-6 x stiffness on open
@@ -46,29 +52,21 @@ struct QuasiStaticOptions {
 };
 
 struct QuasiStaticReport {
-  int iterations = 0;            ///< Newton iterations (factorizations)
+  int iterations = 0;            ///< Newton iterations (factorizations), all rounds
+  int rounds = 0;                ///< Newton relaxations: 1 + one per bond broken
+  std::size_t bonds_broken = 0;  ///< bonds broken in this relaxation (at equilibrium states)
   double residual_ratio = 0.0;   ///< max |g_free| / mean |contact force| at the end
   bool converged = false;
   std::size_t held_dofs = 0;     ///< singular free DOFs held fixed
 };
-
-/// What the Newton relaxation reads of an RVE (non-owning; an RveState or an
-/// RveDefinition + RveHistory provide it): reference geometry, the free particles and the
-/// DOFs at which the pair states were committed.
-struct RveProblem {
-  const ContactLaw& law;
-  std::span<const double> reference_x, reference_y, radius, mass;
-  std::span<const std::uint32_t> free_indices;
-  std::span<const double> committed_x, committed_y, committed_rotation;
-};
-RveProblem rve_problem(const RveState& rve, const ContactLaw& law);
 
 /// Buffers of one relaxation, kept between calls so that a solve allocates nothing once
 /// they have grown to the RVE's size (one per thread).
 struct QuasiStaticWorkspace {
   /// In: the start iterate (driven DOFs prescribed); out: the last iterate.
   std::vector<double> ux, uy, rotation;
-  /// In: the pairs with their committed states; out: bonds broken during the solve marked.
+  /// In: the pairs with their committed states; out: the bonds broken by the solve marked
+  /// (bonded 0, broken 1, their committed deformation kept: the frictional response starts there).
   ContactList base;
   /// Out: the evaluation at the last iterate (forces, trial pair states).
   RveEvaluation evaluation;
@@ -102,12 +100,9 @@ struct QuasiStaticWorkspace {
   std::size_t factorizations = 0, reuses = 0;  ///< counters (benchmarks)
 };
 
-/// The Newton relaxation of the free particles (the algorithm above) on `ws`.
+/// The relaxation of the free particles (the algorithm above: Newton rounds with the bonds
+/// held intact, breakage decided at each converged state) on `ws`.
 QuasiStaticReport relax(const RveProblem& rve, const QuasiStaticOptions& options, QuasiStaticWorkspace& ws);
-/// One evaluation of all pairs of `contacts` at trial DOFs (increments from the problem's
-/// committed DOFs).
-void evaluate_rve(const RveProblem& rve, const ContactList& contacts, std::span<const double> ux,
-                  std::span<const double> uy, std::span<const double> rotation, RveEvaluation& e);
 
 class QuasiStaticSolver {
  public:

@@ -4,15 +4,26 @@
 
 namespace polargrain::dem {
 
-void evaluate_rve(const ContactLaw& law, const RveState& rve, std::span<const double> ux,
-                  std::span<const double> uy, std::span<const double> rotation, RveEvaluation& e) {
-  evaluate_rve(law, rve, rve.contacts, ux, uy, rotation, e);
+RveProblem rve_problem(const RveState& rve, const ContactLaw& law) {
+  return RveProblem{.law = law,
+                    .reference_x = rve.reference_x,
+                    .reference_y = rve.reference_y,
+                    .radius = rve.particles.radius,
+                    .mass = rve.particles.mass,
+                    .free_indices = rve.free_indices,
+                    .committed_x = rve.committed_x,
+                    .committed_y = rve.committed_y,
+                    .committed_rotation = rve.committed_rotation};
 }
 
-void evaluate_rve(const ContactLaw& law, const RveState& rve, const ContactList& contacts,
-                  std::span<const double> ux, std::span<const double> uy,
-                  std::span<const double> rotation, RveEvaluation& e) {
-  const std::size_t n = rve.size();
+void evaluate_rve(const ContactLaw& law, const RveState& rve, std::span<const double> ux,
+                  std::span<const double> uy, std::span<const double> rotation, RveEvaluation& e) {
+  evaluate_rve(rve_problem(rve, law), rve.contacts, ux, uy, rotation, e);
+}
+
+void evaluate_rve(const RveProblem& rve, const ContactList& contacts, std::span<const double> ux,
+                  std::span<const double> uy, std::span<const double> rotation, RveEvaluation& e) {
+  const std::size_t n = rve.reference_x.size();
   e.increment_x.resize(n);
   e.increment_y.resize(n);
   e.increment_rotation.resize(n);
@@ -25,9 +36,20 @@ void evaluate_rve(const ContactLaw& law, const RveState& rve, const ContactList&
   e.force_y.assign(n, 0.0);
   e.moment.assign(n, 0.0);
   e.trial.resize(contacts.size());
-  ForceInput in = rve_force_input(rve, ux, uy, e.increment_x, e.increment_y, e.increment_rotation);
+  ForceInput in;
+  in.kinematics = Kinematics::small_displacement;
+  in.x = rve.reference_x;
+  in.y = rve.reference_y;
+  in.displacement_x = ux;
+  in.displacement_y = uy;
+  in.increment_x = e.increment_x;
+  in.increment_y = e.increment_y;
+  in.increment_rotation = e.increment_rotation;
+  in.increment_scale = 1.0;
+  in.radius = rve.radius;
+  in.mass = rve.mass;
   ForceOutput out{.force_x = e.force_x, .force_y = e.force_y, .moment = e.moment, .pairs = &e.pairs};
-  law.compute(in, contacts, e.trial, out);
+  rve.law.compute(in, contacts, e.trial, out);
   e.active = out.active;
   e.sum_force_magnitude = out.sum_force_magnitude;
 }
