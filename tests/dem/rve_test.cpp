@@ -355,8 +355,9 @@ TEST(Rve, DisorderedRveHillMandelContactSumsAndTangent) {
 namespace polargrain::dem {
 namespace {
 
-// Tension beyond the bond strength: bonds break during the Newton iterations (kept broken
-// within the increment), the solver converges and the homogenized forms still agree.
+// Tension to twice the bond strength in one increment: bonds break at the equilibrium
+// states of the relaxation (one per round, docs/dem.md §6), the solver converges and the
+// homogenized forms still agree.
 TEST(Rve, BondBreakageUnderTensionConverges) {
   nlohmann::json spec = cohesive_spec(1.5);
   spec["tensile_strength"] = 5e4;  // horizontal bonds: N = kn a gamma11 = 1e5 at 1e-4

@@ -1,12 +1,16 @@
 // Live DEM past the first bond break (issue 13, docs/fem_driver.md §17): the hole plate of
 // configs/fem/hole_damage_displacement.json (weak-bond 5 x 5 RVE, the right edge's u1
-// prescribed and scaled by the load factor) on a coarse 24-element mesh, u1 = 6.4e-4 m in 32
-// and in 64 steps, the first break in the last step. Under traction control live DEM cannot pass the peak (no equilibrium beyond it);
-// under displacement control it converges past the first break, and there it parts ways
-// with the identified D of the same RVE, which it equals exactly before the break.
+// prescribed and scaled by the load factor) on a coarse 24-element mesh. The RVEs decide
+// bond breakage at their equilibrium states (docs/dem.md §6), so the first break falls in
+// the same load interval, (6.35e-4, 6.4e-4] m, whatever the increment, and the state past it
+// does not depend on the increment. Under traction control live DEM cannot pass the peak (no
+// equilibrium beyond it); under displacement control it converges past the first break,
+// and there it parts ways with the identified D of the same RVE, which it equals exactly
+// before the break.
 #include <gtest/gtest.h>
 #include <spdlog/fmt/fmt.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -34,16 +38,16 @@ void build_weak_bond_database(const fs::path& database) {
                         sampler::RunOptions{.threads = 1, .progress = false});
 }
 
-// One comparison of dem and the full D on the 24-element mesh, u1 = 6.4e-4 m in `steps`
+// One comparison of dem and the full D on the 24-element mesh, u1 = `u1` m in `steps`
 // equal steps; returns report.json.
-nlohmann::json compare_to(const fs::path& dir, int steps) {
+nlohmann::json compare_to(const fs::path& dir, double u1, int steps) {
   const std::vector<std::string> set = {"compare.rve.database=" + (dir / "db").string(),
                                         R"(compare.modes=["dem","database_full"])",
-                                        "output.dir=" + (dir / fmt::format("cmp{}", steps)).string(),
+                                        "output.dir=" + (dir / fmt::format("cmp{}_{}", steps, u1)).string(),
                                         "output.hdf5=false",
                                         "mesh.n_radial=6",
                                         "mesh.n_circumferential=4",
-                                        "boundary_conditions.right.u1=6.4e-4",
+                                        fmt::format("boundary_conditions.right.u1={}", u1),
                                         fmt::format("loading.steps={}", steps)};
   return run_comparison(load_config(source_dir / "configs/fem/hole_damage_displacement.json", set));
 }
@@ -68,50 +72,68 @@ TEST(LiveDemPastTheFirstBreak, TheLiveModeConfigIsHoleDamagesDemMode) {
   EXPECT_NO_THROW(parse_fem_config(load_config(source_dir / "configs/fem/hole_damage_dem.json", set)));
 }
 
-TEST(LiveDemPastTheFirstBreak, EqualsTheElasticDBeforeAndPartsWaysAfterUnderDisplacementControl) {
+TEST(LiveDemPastTheFirstBreak, FirstBreakDoesNotMoveWithTheIncrementAndPartsWaysFromTheD) {
   const fs::path dir = testing::scratch_directory("polargrain_damage_displacement");
   fs::remove_all(dir);
   // The full lookup needs only the identified D.
   build_weak_bond_database(dir / "db");
-  // Increments of 2e-5 and 1e-5 m: small enough that the first break does not depend on
-  // them (it falls in (6.35e-4, 6.4e-4] with 5e-6 too; with increments of 1.5e-4 bonds break
-  // earlier, at 6e-4: the RVE relaxation starts its interior discs at their committed
-  // positions and a bond broken at an iterate stays broken, docs/fem_driver.md §17).
-  const nlohmann::json coarse = compare_to(dir, 32), fine = compare_to(dir, 64);
-  for (const nlohmann::json* report : {&coarse, &fine}) {
-    // Live DEM converged at every step, the last one past the first break.
+  // Increments of 2e-5 m (32 steps) and 3.2e-4 m (2 steps) to 6.4e-4, one increment of
+  // 6.35e-4. (Before breakage was decided at RVE equilibrium states, the 2-step run broke
+  // bonds at 3.2e-4 and the 1-step run at 6.35e-4: the trial iterates' overshoot.)
+  const nlohmann::json fine = compare_to(dir, 6.4e-4, 32), coarse = compare_to(dir, 6.4e-4, 2),
+                       below = compare_to(dir, 6.35e-4, 1);
+  for (const nlohmann::json* report : {&fine, &coarse, &below}) {
+    // Live DEM converged at every step.
     ASSERT_TRUE((*report)["converged"].get<bool>());
     const auto& full = (*report)["per_step"]["database_full"];
     const std::size_t n = full.size();
-    ASSERT_TRUE(n == 32u || n == 64u);
+    ASSERT_TRUE(n == 32u || n == 2u || n == 1u);
     // Before the break (every bond intact) live DEM is the identified D to round-off, one
-    // global iteration per step (K^e is exact there).
-    for (std::size_t k = 0; k + 1 < n; ++k) {
-      EXPECT_LE(full[k]["sigma"]["L2"].get<double>(), 1e-10) << "at " << full[k]["load_factor"];
-      EXPECT_LE(full[k]["u"]["L2"].get<double>(), 1e-10) << "at " << full[k]["load_factor"];
-      EXPECT_EQ(full[k]["reference_iterations"].get<int>(), 1) << "at " << full[k]["load_factor"];
+    // global iteration per step (K^e is exact there): every step before the last, and the
+    // single step to 6.35e-4.
+    const std::size_t intact_steps = report == &below ? n : n - 1;
+    for (std::size_t k = 0; k < intact_steps; ++k) {
+      EXPECT_LE(full[k]["sigma"]["L2"].get<double>(), 1e-10) << n << " steps, at " << full[k]["load_factor"];
+      EXPECT_LE(full[k]["u"]["L2"].get<double>(), 1e-10) << n << " steps, at " << full[k]["load_factor"];
+      // (The single step takes more: its first global iterate jumps the right edge's
+      // elements to the full load, trial RVEs there break bonds, and later iterates, each
+      // from the committed history, come back to the intact equilibrium.)
+      if (report != &below) {
+        EXPECT_EQ(full[k]["reference_iterations"].get<int>(), 1) << n << " steps, at " << full[k]["load_factor"];
+      }
     }
-    // In the last step bonds near the hole break: the fields differ at order one (0.92 in
-    // sigma, 0.40 in u), the live model needs many initial-stiffness iterations, and its
-    // stress falls although the edge is pulled further (elastic: it would grow by n/(n-1)).
-    const auto& last = full[n - 1];
-    const auto& before = full[n - 2];
-    std::printf("%zu steps: sigma L2 (full vs dem) %.3e before the break, %.4f after; u L2 %.4f; dem |sigma| L2 "
-                "%.4e -> %.4e; %d iterations\n",
-                n, before["sigma"]["L2"].get<double>(), last["sigma"]["L2"].get<double>(),
-                last["u"]["L2"].get<double>(), before["sigma"]["reference_L2"].get<double>(),
-                last["sigma"]["reference_L2"].get<double>(), last["reference_iterations"].get<int>());
-    EXPECT_GT(last["sigma"]["L2"].get<double>(), 0.5);
-    EXPECT_GT(last["u"]["L2"].get<double>(), 0.2);
-    EXPECT_GT(last["reference_iterations"].get<int>(), 10);
-    EXPECT_LT(last["sigma"]["reference_L2"].get<double>(), before["sigma"]["reference_L2"].get<double>());
   }
-  // The state past the break does not depend on the increment (to 1 % in sigma and u).
-  const auto& a = coarse["per_step"]["database_full"].back();
-  const auto& b = fine["per_step"]["database_full"].back();
-  EXPECT_NEAR(a["sigma"]["L2"].get<double>(), b["sigma"]["L2"].get<double>(), 0.01);
-  EXPECT_NEAR(a["u"]["L2"].get<double>(), b["u"]["L2"].get<double>(), 0.01);
-  const nlohmann::json summary = nlohmann::json::parse(std::ifstream(dir / "cmp64/dem/summary.json"));
+  // At 6.4e-4 bonds near the hole have broken, in the last step of both runs: the fields
+  // differ from the D's (0.102 in sigma, 0.017 in u) and the live model needs several
+  // initial-stiffness iterations.
+  const auto& a = fine["per_step"]["database_full"].back();
+  const auto& b = coarse["per_step"]["database_full"].back();
+  for (const auto* last : {&a, &b}) {
+    std::printf("sigma L2 (full vs dem) at 6.4e-4: %.6f, u L2 %.6f, %d iterations\n", (*last)["sigma"]["L2"].get<double>(),
+                (*last)["u"]["L2"].get<double>(), (*last)["reference_iterations"].get<int>());
+    EXPECT_GT((*last)["sigma"]["L2"].get<double>(), 0.05);
+    EXPECT_GT((*last)["u"]["L2"].get<double>(), 0.01);
+    EXPECT_GT((*last)["reference_iterations"].get<int>(), 5);
+  }
+  // The state past the break does not depend on the increment (to the FEM tolerance, 1e-6).
+  EXPECT_NEAR(a["sigma"]["L2"].get<double>(), b["sigma"]["L2"].get<double>(), 1e-4);
+  EXPECT_NEAR(a["u"]["L2"].get<double>(), b["u"]["L2"].get<double>(), 1e-4);
+  EXPECT_NEAR(a["sigma"]["reference_L2"].get<double>(), b["sigma"]["reference_L2"].get<double>(),
+              1e-5 * a["sigma"]["reference_L2"].get<double>());
+  // Pulled further (8e-4 in 8 steps, the damage spreading along the ligament) live DEM
+  // softens: its stress falls below its peak although the edge is pulled further
+  // (elastic: it would grow with u1), and it parts ways with the D at order one.
+  const nlohmann::json further = compare_to(dir, 8e-4, 8);
+  ASSERT_TRUE(further["converged"].get<bool>());
+  const auto& rows = further["per_step"]["database_full"];
+  double peak = 0.0;
+  for (const auto& row : rows) peak = std::max(peak, row["sigma"]["reference_L2"].get<double>());
+  std::printf("8e-4: sigma L2 %.4f, u L2 %.4f, dem |sigma| %.4e (peak %.4e)\n", rows.back()["sigma"]["L2"].get<double>(),
+              rows.back()["u"]["L2"].get<double>(), rows.back()["sigma"]["reference_L2"].get<double>(), peak);
+  EXPECT_GT(rows.back()["sigma"]["L2"].get<double>(), 0.5);
+  EXPECT_GT(rows.back()["u"]["L2"].get<double>(), 0.2);
+  EXPECT_LT(rows.back()["sigma"]["reference_L2"].get<double>(), 0.95 * peak);
+  const nlohmann::json summary = nlohmann::json::parse(std::ifstream(dir / fmt::format("cmp2_{}/dem/summary.json", 6.4e-4)));
   EXPECT_TRUE(summary["converged"].get<bool>());
   EXPECT_TRUE(summary["Kc"].is_null());  // no traction on `right`: no Kc probe (docs §4)
   fs::remove_all(dir);
