@@ -13,6 +13,12 @@ namespace polargrain {
 /// every content key and an attribute of stored data. Bump it when a convention changes.
 inline constexpr const char* conventions_version = "polargrain.conventions/1";
 
+/// Version of the RVE response computations behind a job key (the sampler's jobs and the
+/// hybrid's write-backs): bump it when the same job would now give another response, so that
+/// stored results of the old code are recomputed instead of reused. 2: bond breakage decided
+/// at equilibrium states (docs/dem.md §6), not at Newton iterates.
+inline constexpr int job_key_version = 2;
+
 /// `value` with every number (integer or floating) replaced by the double it denotes.
 nlohmann::json numbers_as_doubles(const nlohmann::json& value);
 

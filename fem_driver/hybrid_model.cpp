@@ -209,7 +209,7 @@ void HybridModel::write_back() {
                     {"boundary", setup_.boundary},
                     {"rows", rows},
                     {"rows_hash", normalized_content_hash({{"E", rows_json(path.E)}, {"S", rows_json(path.S)}})}};
-  job.key = normalized_content_hash({{"key_version", 1},
+  job.key = normalized_content_hash({{"key_version", job_key_version},
                                      {"conventions", conventions_version},
                                      {"rve", setup_.rve},
                                      {"job", job.definition},

@@ -14,6 +14,8 @@
 #include "core/log.hpp"
 #include "fem_driver/node_graph.hpp"
 #include "fem_driver/two_domain_cholesky.hpp"
+#include "core/wall_clock.hpp"
+#include "fem_driver/cholmod_log.hpp"
 
 namespace polargrain::fem {
 
@@ -77,11 +79,6 @@ namespace {
 
 /// CHOLMOD reports through its common object; it would print to stdout, which belongs to
 /// the tools' results. Its messages go to the log (stderr) instead.
-void cholmod_message_to_log(int status, const char* file, int line, const char* message) {
-  if (status < 0) log::error("cholmod: {} ({}:{})", message, file, line);
-  else log::info("cholmod: {} ({}:{})", message, file, line);  // our own error explains it
-}
-
 /// Below this CHOLMOD rcond estimate (min/max diag(L), squared) K is singular to round-off.
 constexpr double singular_rcond = 1e-14;
 
@@ -112,10 +109,6 @@ class DynamicOpenMpTeams {
  private:
   int previous_;
 };
-
-double seconds_since(std::chrono::steady_clock::time_point start) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-}
 
 /// Fill-reducing permutation of the dofs from an ordering of the node graph (AMD or
 /// CHOLMOD's nested dissection, which is METIS bisection plus constrained AMD): each node's

@@ -11,7 +11,7 @@ namespace polargrain::fem {
 
 namespace {
 
-std::filesystem::path resolved(const std::filesystem::path& p, const std::filesystem::path& folder) {
+std::filesystem::path relative_to_config(const std::filesystem::path& p, const std::filesystem::path& folder) {
   return p.is_relative() ? folder / p : p;
 }
 
@@ -21,10 +21,10 @@ RveSource read_rve_source(const ConfigNode& m, const std::filesystem::path& conf
   RveSource out;
   const std::string database = m.string("database");
   if (database.empty()) m.fail("database", "must not be empty");
-  out.database = resolved(database, config_dir);
+  out.database = relative_to_config(database, config_dir);
   if (m.has("rve") && m.json()["rve"].is_object()) {
     const ConfigNode rve = m.child("rve");
-    out.generator = resolved(rve.string("generator"), config_dir);
+    out.generator = relative_to_config(rve.string("generator"), config_dir);
     rve.require_all_read();
     // A lattice is made in milliseconds; a random packing takes longer but is deterministic.
     const auto run = rve::generate_rves(load_config(*out.generator));
@@ -36,7 +36,7 @@ RveSource read_rve_source(const ConfigNode& m, const std::filesystem::path& conf
     out.key = m.string("rve");
     if (out.key.empty()) m.fail("rve", "must not be empty");
   }
-  if (m.has("campaign")) out.campaign = resolved(m.string("campaign"), config_dir);
+  if (m.has("campaign")) out.campaign = relative_to_config(m.string("campaign"), config_dir);
   return out;
 }
 

@@ -9,14 +9,9 @@
 
 #include "core/error.hpp"
 #include "core/log.hpp"
+#include "core/wall_clock.hpp"
 
 namespace polargrain::fem {
-
-namespace {
-double seconds_since(std::chrono::steady_clock::time_point start) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-}
-}  // namespace
 
 StaticSolver::StaticSolver(const Mesh& mesh, const LoadCase& loads, ConstitutiveModel& model,
                            const SolverOptions& options)

@@ -16,6 +16,8 @@
 #include "core/error.hpp"
 #include "core/log.hpp"
 #include "fem_driver/node_graph.hpp"
+#include "core/wall_clock.hpp"
+#include "fem_driver/cholmod_log.hpp"
 
 // BLAS / LAPACK (the libraries CHOLMOD itself calls).
 extern "C" {
@@ -28,19 +30,10 @@ namespace polargrain::fem {
 
 namespace {
 
-double seconds_since(std::chrono::steady_clock::time_point start) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-}
-
 double thread_cpu_seconds() {
   timespec t{};
   clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
   return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
-}
-
-void cholmod_message_to_log(int status, const char* file, int line, const char* message) {
-  if (status < 0) log::error("cholmod: {} ({}:{})", message, file, line);
-  else log::info("cholmod: {} ({}:{})", message, file, line);  // the caller's own error explains it
 }
 
 /// OpenBLAS on one thread while alive (restored after): the two halves call the BLAS

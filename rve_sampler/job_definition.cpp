@@ -155,7 +155,7 @@ nlohmann::json normalized_definition(const JobDefinition& job) {
 
 std::string job_key(const std::string& rve_key, const JobDefinition& job,
                     const dem::QuasiStaticOptions& solver) {
-  return normalized_content_hash({{"key_version", 1},
+  return normalized_content_hash({{"key_version", job_key_version},
                                   {"conventions", conventions_version},
                                   {"rve", rve_key},
                                   {"job", normalized_definition(job)},

@@ -18,6 +18,7 @@
 #include "core/run_record.hpp"
 #include "rve_generator/generator.hpp"
 #include "rve_sampler/identification.hpp"
+#include "core/wall_clock.hpp"
 
 namespace {
 
@@ -28,10 +29,6 @@ struct Variant {
   rve::Rve rve;
   double generation_seconds = 0.0;
 };
-
-double seconds_since(std::chrono::steady_clock::time_point start) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-}
 
 /// The generator config at `path` with `key` of its packing replaced, as one RVE.
 Variant generate(const std::filesystem::path& path, const std::string& label,

@@ -39,16 +39,19 @@ void build_weak_bond_database(const fs::path& database) {
 }
 
 // One comparison of dem and the full D on the 24-element mesh, u1 = `u1` m in `steps`
-// equal steps; returns report.json.
-nlohmann::json compare_to(const fs::path& dir, double u1, int steps) {
-  const std::vector<std::string> set = {"compare.rve.database=" + (dir / "db").string(),
-                                        R"(compare.modes=["dem","database_full"])",
-                                        "output.dir=" + (dir / fmt::format("cmp{}_{}", steps, u1)).string(),
-                                        "output.hdf5=false",
-                                        "mesh.n_radial=6",
-                                        "mesh.n_circumferential=4",
-                                        fmt::format("boundary_conditions.right.u1={}", u1),
-                                        fmt::format("loading.steps={}", steps)};
+// equal steps (the global iteration accelerated by Anderson when `anderson`); returns
+// report.json.
+nlohmann::json compare_to(const fs::path& dir, double u1, int steps, bool anderson = false) {
+  const std::vector<std::string> set = {
+      "compare.rve.database=" + (dir / "db").string(),
+      R"(compare.modes=["dem","database_full"])",
+      "output.dir=" + (dir / fmt::format("cmp{}_{}{}", steps, u1, anderson ? "_anderson" : "")).string(),
+      "output.hdf5=false",
+      "mesh.n_radial=6",
+      "mesh.n_circumferential=4",
+      fmt::format("boundary_conditions.right.u1={}", u1),
+      fmt::format("loading.steps={}", steps),
+      fmt::format("solver.acceleration={}", anderson ? "anderson" : "none")};
   return run_comparison(load_config(source_dir / "configs/fem/hole_damage_displacement.json", set));
 }
 
@@ -136,6 +139,33 @@ TEST(LiveDemPastTheFirstBreak, FirstBreakDoesNotMoveWithTheIncrementAndPartsWays
   const nlohmann::json summary = nlohmann::json::parse(std::ifstream(dir / fmt::format("cmp2_{}/dem/summary.json", 6.4e-4)));
   EXPECT_TRUE(summary["converged"].get<bool>());
   EXPECT_TRUE(summary["Kc"].is_null());  // no traction on `right`: no Kc probe (docs §4)
+  fs::remove_all(dir);
+}
+
+// Anderson acceleration of the global fixed point (docs/fem_driver.md §9) past the first
+// break: the plate pulled to 6.4e-4 m in 2 steps, bonds breaking in the second (a case with
+// many initial-stiffness iterations). Both iterations land on the same state. (This replaced
+// a traction-controlled case at 1 MPa whose broken bonds came only from the trial iterates'
+// overshoot: with breakage decided at RVE equilibrium states there is no converged state
+// with a broken bond under load control, the first break being a load peak.)
+TEST(LiveDemPastTheFirstBreak, AndersonAccelerationLandsOnThePlainFixedPoint) {
+  const fs::path dir = testing::scratch_directory("polargrain_damage_anderson");
+  fs::remove_all(dir);
+  build_weak_bond_database(dir / "db");
+  const nlohmann::json plain = compare_to(dir, 6.4e-4, 2), accelerated = compare_to(dir, 6.4e-4, 2, true);
+  ASSERT_TRUE(plain["converged"].get<bool>());
+  ASSERT_TRUE(accelerated["converged"].get<bool>());
+  const auto& p = plain["per_step"]["database_full"].back();
+  const auto& a = accelerated["per_step"]["database_full"].back();
+  std::printf("past the first break: %d global iterations plain, %d with Anderson; sigma L2 vs D %.6f / %.6f\n",
+              p["reference_iterations"].get<int>(), a["reference_iterations"].get<int>(),
+              p["sigma"]["L2"].get<double>(), a["sigma"]["L2"].get<double>());
+  EXPECT_GT(p["sigma"]["L2"].get<double>(), 0.05);  // bonds broke: the case is nonlinear
+  EXPECT_GT(p["reference_iterations"].get<int>(), 5);
+  EXPECT_NEAR(a["sigma"]["L2"].get<double>(), p["sigma"]["L2"].get<double>(), 1e-4);
+  EXPECT_NEAR(a["u"]["L2"].get<double>(), p["u"]["L2"].get<double>(), 1e-4);
+  EXPECT_NEAR(a["sigma"]["reference_L2"].get<double>(), p["sigma"]["reference_L2"].get<double>(),
+              1e-5 * p["sigma"]["reference_L2"].get<double>());
   fs::remove_all(dir);
 }
 

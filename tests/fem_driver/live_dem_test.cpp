@@ -115,40 +115,6 @@ TEST(LiveDem, FailingGaussPointsCutTheStepThenFailWithTheReason) {
   EXPECT_NE(a.reports[0].failure.find("RVE Newton relaxation did not converge"), std::string::npos) << a.reports[0].failure;
 }
 
-// Beyond the elastic range: bonds near the hole break (strengths 3.2e5 N/m), so the
-// fixed point K^e dd = F_ext - F_int(d) needs several iterations. Plain and Anderson-
-// accelerated iterations reach the same state; the counts are printed (bench/RESULTS.md).
-TEST(LiveDem, BreakingBondsConvergeWithAndWithoutAnderson) {
-  rve::Rve rve = rve::read_rve(testing::cubic_5x5_rve_file(), rve::list_rve_keys(testing::cubic_5x5_rve_file()).at(0));
-  rve.material["tensile_strength"] = 3.2e5;
-  rve.material["shear_cohesion"] = 3.2e5;
-  const auto file = testing::cubic_5x5_rve_file().parent_path() / "weak_5x5.h5";
-  rve.key = rve::rve_content_hash(rve);
-  rve::write_rve_file(file, std::vector<rve::Rve>{rve});
-  const Mesh mesh = small_hole_mesh();
-  const std::size_t n_gauss = mesh.element_count() * gauss_points_per_element;
-  int iterations[2] = {0, 0};
-  double Kc[2] = {0, 0};
-  std::size_t broken[2] = {0, 0};
-  for (int accelerated = 0; accelerated < 2; ++accelerated) {
-    const auto live = testing::model_from({{"model", "dem"}, {"file", file.string()}}, n_gauss);
-    const HoleRun run = run_hole(*live, mesh, 1, accelerated ? Acceleration::anderson : Acceleration::none);
-    for (const auto& r : run.reports) {
-      ASSERT_TRUE(r.converged) << r.failure;
-      iterations[accelerated] += r.iterations;
-    }
-    Kc[accelerated] = run.Kc;
-    const auto& model = dynamic_cast<const DemRveModel&>(*live);
-    for (std::size_t g = 0; g < n_gauss; ++g)
-      for (std::uint8_t f : model.committed(g).flags) broken[accelerated] += (f & dem::pair_flag::broken) != 0;
-  }
-  EXPECT_GT(broken[0], 0u);  // the case is nonlinear
-  EXPECT_GT(iterations[0], 4);
-  EXPECT_NEAR(Kc[1], Kc[0], 1e-6 * Kc[0]);
-  std::printf("breaking bonds (%zu / %zu broken pairs): %d global iterations plain, %d with Anderson (depth 5); Kc %.6f / %.6f\n",
-              broken[0], broken[1], iterations[0], iterations[1], Kc[0], Kc[1]);
-}
-
 // The RVE taken from a database (`database` + `rve`): same RVE, same solution as from its
 // file; K^e is the database's identified D for that boundary mode when there (here 1.1 x the
 // true tangent, so the fixed point needs more iterations but lands on the same fields), else
