@@ -15,6 +15,7 @@
 // bonded nor overlapping carries no force and its history is reset.
 #include <algorithm>
 #include <cmath>
+#include <span>
 #include <vector>
 
 #include "dem/contact_law.hpp"
@@ -52,73 +53,97 @@ class ContactLawModel : public ContactLaw {
     }
   }
 
-  /// Sums of one block of pairs (added over the blocks in block order).
-  struct Statistics {
-    std::size_t active = 0, touching = 0;
-    double sum_force = 0.0, energy = 0.0;
-  };
+  using Statistics = PairStatistics;
 
-  // Blocks of particles_per_block particles, their pairs evaluated block by block: serially
-  // in block order, or, with buffers and threads, the blocks on the threads (loads on b into
-  // the buffers, gathered afterwards per particle). Either way every sum has the same order.
+  // Blocks of particles_per_block particles, their pairs (a in the block) evaluated block by
+  // block. Without buffers: serially in block order, loads scattered straight into the
+  // particle arrays. With buffers: by segments (pair_load_buffers.hpp), on the threads or
+  // serially, the cross pairs' b-side loads buffered and gathered per particle afterwards;
+  // either way every sum has an order that does not depend on the threads.
   template <bool Full, bool Small, bool Periodic, bool Velocity>
   void run(const ForceInput& in, const ContactList& contacts, std::span<ContactState> trial,
            ForceOutput& out) const {
     const std::size_t n = contacts.size(), particles = in.x.size();
     if (out.pairs != nullptr) out.pairs->assign(n, PairResponse{});
-    const std::size_t blocks = block_count(particles);
-    std::vector<Statistics> statistics(std::max<std::size_t>(blocks, 1));
     PairLoadBuffers* buffers = out.buffers;
-    if (buffers != nullptr && buffers->matches(contacts, particles) && blocks > 1 && thread_count() > 1) {
-      const std::uint32_t* first_start = buffers->first_start.data();
-      for_each_block(blocks, [&](std::size_t block) {
-        const auto [begin, end] = block_range(block, particles);
-        statistics[block] = pair_range<Full, Small, Periodic, Velocity, true>(
-            in, contacts, trial.data(), out, first_start[begin], first_start[end]);
-      });
+    if (buffers != nullptr && buffers->matches(contacts, particles)) {
+      PairLoadBuffers& w = *buffers;
+      auto segment = [&](std::size_t s) {
+        const auto [first_block, last_block] = w.segment_blocks(s);
+        const std::size_t end = block_range(last_block - 1, particles).second;
+        std::uint32_t slot = w.cross_start[s];
+        for (std::size_t block = first_block; block < last_block; ++block)
+          w.block_statistics[block] = pair_range<Full, Small, Periodic, Velocity, true>(
+              in, contacts, trial.data(), out, w.block_pair_start[block], w.block_pair_start[block + 1], end, slot);
+      };
+      if (w.team_size > 0) {  // one of the caller's team: this thread's segments only
+        const auto [first, last] =
+            w.thread_segments(w.team_size > 1 ? static_cast<std::size_t>(thread_number()) : 0,
+                              static_cast<std::size_t>(w.team_size));
+        for (std::size_t s = first; s < last; ++s) segment(s);
+        out.gather_pending = true;
+        return;
+      }
+      for_each_block(w.segments, segment);
       if (out.defer_gather) {
         out.gather_pending = true;
       } else {
-        for_each_block(blocks, [&](std::size_t block) {
+        for_each_block(w.blocks, [&](std::size_t block) {
           const auto [begin, end] = block_range(block, particles);
-          buffers->gather(out.force_x, out.force_y, out.moment, begin, end);
+          w.gather(out.force_x, out.force_y, out.moment, begin, end);
         });
       }
-    } else {
-      // Block boundaries by bisection of the sorted `first`; clamped to be monotone so that
-      // an unsorted list is still evaluated once per pair.
-      const std::uint32_t* first = contacts.first.data();
-      std::size_t begin = 0;
-      for (std::size_t block = 0; block < statistics.size(); ++block) {
-        std::size_t end = n;
-        if (block + 1 < statistics.size()) {
-          const auto limit = static_cast<std::uint32_t>(block_range(block, particles).second);
-          end = std::max(begin, static_cast<std::size_t>(std::lower_bound(first, first + n, limit) - first));
-        }
-        statistics[block] = pair_range<Full, Small, Periodic, Velocity, false>(in, contacts, trial.data(), out, begin, end);
-        begin = end;
-      }
+      add(out, sum(w.block_statistics));
+      return;
     }
+    // Block boundaries by bisection of the sorted `first`; clamped to be monotone so that
+    // an unsorted list is still evaluated once per pair.
+    const std::size_t blocks = block_count(particles);
     Statistics total;
-    for (const Statistics& s : statistics) {
+    const std::uint32_t* first = contacts.first.data();
+    std::size_t begin = 0;
+    std::uint32_t no_slot = 0;
+    for (std::size_t block = 0; block < std::max<std::size_t>(blocks, 1); ++block) {
+      std::size_t end = n;
+      if (block + 1 < blocks) {
+        const auto limit = static_cast<std::uint32_t>(block_range(block, particles).second);
+        end = std::max(begin, static_cast<std::size_t>(std::lower_bound(first, first + n, limit) - first));
+      }
+      const Statistics s = pair_range<Full, Small, Periodic, Velocity, false>(in, contacts, trial.data(), out, begin,
+                                                                              end, particles, no_slot);
+      total = sum(std::span<const Statistics>(&s, 1), total);
+      begin = end;
+    }
+    add(out, total);
+  }
+
+  /// The block sums added to `total` in block order.
+  static Statistics sum(std::span<const Statistics> blocks, Statistics total = {}) {
+    for (const Statistics& s : blocks) {
       total.active += s.active;
       total.touching += s.touching;
       total.sum_force += s.sum_force;
       total.energy += s.energy;
     }
+    return total;
+  }
+  static void add(ForceOutput& out, const Statistics& total) {
     out.active += total.active;
     out.touching += total.touching;
     out.sum_force_magnitude += total.sum_force;
     out.energy += total.energy;
   }
 
-  // The pairs [k_begin, k_end): kinematics -> law -> loads. Buffered: the loads on b go to
-  // buffers->b_load (a pair without force writes (+0, +0, -0), which leave every sum's bits
-  // unchanged: x - (+0) = x and x + (-0) = x, signed zeros included), the a-side sums to
-  // buffers->a_sum; otherwise both straight into the particle arrays.
+  // The pairs [k_begin, k_end): kinematics -> law -> loads. The loads on a are summed in
+  // registers over a's run and added once to a; the load on b is scattered straight into
+  // the particle arrays, except (Buffered) for a cross pair (b >= segment_end, another
+  // segment's particle): then it goes to the pair's slot, buffers->cross_load[slot++] (a
+  // cross pair without force stores (+0, +0, -0), which leave every sum's bits unchanged:
+  // x - (+0) = x and x + (-0) = x, signed zeros included).
   template <bool Full, bool Small, bool Periodic, bool Velocity, bool Buffered>
   Statistics pair_range(const ForceInput& in, const ContactList& contacts, ContactState* next, ForceOutput& out,
-                        std::size_t k_begin, std::size_t k_end) const {
+                        std::size_t k_begin, std::size_t k_end, std::size_t segment_end,
+                        std::uint32_t& next_slot) const {
     const Law& law = static_cast<const Law&>(*this);
     const std::uint32_t* first = contacts.first.data();
     const std::uint32_t* second = contacts.second.data();
@@ -139,12 +164,18 @@ class ContactLawModel : public ContactLaw {
     double* fx = out.force_x.data();
     double* fy = out.force_y.data();
     double* moment = out.moment.data();
-    PairLoad* b_load = Buffered ? out.buffers->b_load.data() : nullptr;
-    PairLoad* a_sum = Buffered ? out.buffers->a_sum.data() : nullptr;
+    PairLoad* cross_load = Buffered ? out.buffers->cross_load.data() : nullptr;
+    std::uint32_t slot = next_slot;
     const PeriodicBox box = in.box != nullptr ? *in.box : PeriodicBox{};
     Statistics stats;
     const bool force_sum = out.want_force_sum;
     constexpr PairLoad no_load{0.0, 0.0, -0.0};
+    // A pair without force: only a cross pair has something to write (its slot).
+    const auto no_force = [&](std::uint32_t b) {
+      if constexpr (Buffered) {
+        if (b >= segment_end) cross_load[slot++] = no_load;
+      }
+    };
 
     // Pairs are sorted by a (and b > a): the loads on a are summed in registers while a
     // repeats and written once, which halves the read-modify-write traffic on the
@@ -152,13 +183,9 @@ class ContactLawModel : public ContactLaw {
     std::uint32_t current = k_begin < k_end ? first[k_begin] : 0;
     double sum_fx = 0.0, sum_fy = 0.0, sum_m = 0.0;
     const auto flush = [&] {
-      if constexpr (Buffered) {
-        a_sum[current] = {sum_fx, sum_fy, sum_m};
-      } else {
-        fx[current] += sum_fx;
-        fy[current] += sum_fy;
-        moment[current] += sum_m;
-      }
+      fx[current] += sum_fx;
+      fy[current] += sum_fy;
+      moment[current] += sum_m;
     };
     for (std::size_t k = k_begin; k < k_end; ++k) {
       const std::uint32_t a = first[k], b = second[k];
@@ -178,7 +205,7 @@ class ContactLawModel : public ContactLaw {
         distance_change = dx * (ux[b] - ux[a]) + dy * (uy[b] - uy[a]);
         if (!s.bonded && (s.reference_distance - ra - rb) + distance_change >= 0.0) {
           release(s, next, committed, k);
-          if constexpr (Buffered) b_load[k] = no_load;
+          no_force(b);
           continue;
         }
       } else {
@@ -187,7 +214,7 @@ class ContactLawModel : public ContactLaw {
         const double reach = ra + rb;
         if (!s.bonded && d2 >= reach * reach) {
           release(s, next, committed, k);
-          if constexpr (Buffered) b_load[k] = no_load;
+          no_force(b);
           continue;
         }
         d = std::sqrt(d2);
@@ -221,7 +248,7 @@ class ContactLawModel : public ContactLaw {
       store(next[k], s);
       if (ci.reference_gap + ci.distance_change < 0.0) ++stats.touching;
       if (!s.active) {
-        if constexpr (Buffered) b_load[k] = no_load;
+        no_force(b);
         continue;
       }
       const double force_x = q.normal_force * nx + q.shear_force * tx;
@@ -229,12 +256,13 @@ class ContactLawModel : public ContactLaw {
       sum_fx += force_x;
       sum_fy += force_y;
       sum_m += arm_a * q.shear_force + q.rolling_moment;
-      if constexpr (Buffered) {
-        b_load[k] = {force_x, force_y, arm_b * q.shear_force - q.rolling_moment};
+      const double moment_b = arm_b * q.shear_force - q.rolling_moment;
+      if (Buffered && b >= segment_end) {
+        cross_load[slot++] = {force_x, force_y, moment_b};
       } else {
         fx[b] -= force_x;
         fy[b] -= force_y;
-        moment[b] += arm_b * q.shear_force - q.rolling_moment;
+        moment[b] += moment_b;
       }
       ++stats.active;
       if (force_sum) stats.sum_force += std::sqrt(force_x * force_x + force_y * force_y);
@@ -254,6 +282,7 @@ class ContactLawModel : public ContactLaw {
       }
     }
     if (k_begin < k_end) flush();
+    next_slot = slot;
     return stats;
   }
 

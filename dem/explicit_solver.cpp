@@ -7,6 +7,8 @@
 #include <memory>
 #include <string>
 
+#include <omp.h>
+
 #include "core/error.hpp"
 #include "dem/parallel_blocks.hpp"
 #include "dem/rve_evaluation.hpp"
@@ -189,17 +191,10 @@ ExplicitReport ExplicitSolver::advance(Assembly& assembly, std::size_t steps) {
 
   const double alpha = options_.local_damping;
   std::size_t touching_total = 0;
-  ForceInput in;
-  in.kinematics = Kinematics::large_displacement;
-  in.box = box;
-  // zeroed: the loads are already zero (the integration loop clears them after use, in
-  // parallel, instead of a serial fill here).
-  const auto evaluate = [&](double scale, bool energy, bool statistics, bool defer_gather, bool zeroed) {
-    if (!zeroed) {
-      std::fill(p.force_x.begin(), p.force_x.end(), 0.0);
-      std::fill(p.force_y.begin(), p.force_y.end(), 0.0);
-      std::fill(p.moment.begin(), p.moment.end(), 0.0);
-    }
+  const auto input = [&](double scale) {
+    ForceInput in;
+    in.kinematics = Kinematics::large_displacement;
+    in.box = box;
     in.x = p.x;
     in.y = p.y;
     in.increment_x = p.velocity_x;
@@ -211,106 +206,183 @@ ExplicitReport ExplicitSolver::advance(Assembly& assembly, std::size_t steps) {
     in.angular_velocity = p.angular_velocity;
     in.radius = p.radius;
     in.mass = p.mass;
-    ForceOutput out{.force_x = p.force_x, .force_y = p.force_y, .moment = p.moment};
-    out.buffers = &buffers_;
-    out.defer_gather = defer_gather;
-    out.want_energy = energy;
-    out.want_force_sum = statistics;
-    law_->compute(in, assembly.contacts, assembly.contacts.state, out);
-    return out;
+    return in;
   };
 
-  ForceOutput last{};
   // Skin bookkeeping without an O(N) scan per step: `measure` bounds the rebuild measure
   // by adding 2 max|v| dt per step; the exact measure is computed only when the bound
   // reaches the skin.
   const double skin = assembly.contacts.settings.skin;
   double measure = assembly.contacts.rebuild_measure(p.x, p.y, p.radius, box);
-  double max_speed2 = 0.0;
   struct BlockSums {
     double kinetic = 0.0, resultant = 0.0, max_speed2 = 0.0;
     std::size_t free_count = 0;
   };
   const std::size_t blocks = block_count(n);
   std::vector<BlockSums> block_sums(blocks);
-  for (std::size_t step = 0; step < steps; ++step) {
-    if (step > 0) {
-      measure += 2.0 * std::sqrt(max_speed2) * dt;
-      if (measure >= skin) {
-        measure = assembly.contacts.rebuild_measure(p.x, p.y, p.radius, box);
-        if (measure >= skin) {
-          rebuild();
-          measure = 0.0;
-        }
-      }
-    }
-    // The contact states are consistent with the positions at entry (scale 0); afterwards
-    // the increment is the last position update v_{n-1/2} dt.
-    // The unbalanced ratio (a sqrt per contact and per particle) only at the last step.
-    const bool statistics = step + 1 == steps;
-    last = evaluate(step == 0 ? 0.0 : dt, options_.record_energy, statistics, true, step > 0);
-    touching_total += last.touching;
-    // Particles in the fixed blocks (parallel_blocks.hpp): sums per block, then in block
-    // order, so that the bits do not depend on the thread count.
-    for_each_block(blocks, [&](std::size_t block) {
-      const auto [begin, end] = block_range(block, n);
-      // The loads of this block's particles, then their motion while in cache.
-      if (last.gather_pending) buffers_.gather(p.force_x, p.force_y, p.moment, begin, end);
-      BlockSums sums;
-      for (std::size_t i = begin; i < end; ++i) {
-        if (p.driven[i]) {
-          p.force_x[i] = p.force_y[i] = p.moment[i] = 0.0;  // for the next step's accumulation
-          p.x[i] += dt * p.velocity_x[i];
-          p.y[i] += dt * p.velocity_y[i];
-          p.rotation[i] += dt * p.angular_velocity[i];
-          sums.max_speed2 = std::max(sums.max_speed2, p.velocity_x[i] * p.velocity_x[i] + p.velocity_y[i] * p.velocity_y[i]);
-          continue;
-        }
-        const double fx = p.force_x[i], fy = p.force_y[i], m = p.moment[i];
+  // The loads accumulate onto zeros: cleared here once, then by the integration loop after
+  // each use (in parallel, instead of a serial fill per step).
+  std::fill(p.force_x.begin(), p.force_x.end(), 0.0);
+  std::fill(p.force_y.begin(), p.force_y.end(), 0.0);
+  std::fill(p.moment.begin(), p.moment.end(), 0.0);
+
+  // Integration of the particles of one block, its cross loads gathered first (the loads
+  // of this block's particles, then their motion while in cache).
+  const auto integrate = [&](std::size_t block, bool gather, bool statistics) {
+    const auto [begin, end] = block_range(block, n);
+    if (gather) buffers_.gather(p.force_x, p.force_y, p.moment, begin, end);
+    BlockSums sums;
+    for (std::size_t i = begin; i < end; ++i) {
+      if (p.driven[i]) {
         p.force_x[i] = p.force_y[i] = p.moment[i] = 0.0;  // for the next step's accumulation
-        if (options_.record_energy) {  // velocity at the full step, v_n = v_{n-1/2} + a_n dt/2
-          const double vx = p.velocity_x[i] + 0.5 * dt * fx * inverse_mass_[i];
-          const double vy = p.velocity_y[i] + 0.5 * dt * fy * inverse_mass_[i];
-          const double w = p.angular_velocity[i] + 0.5 * dt * m * inverse_inertia_[i];
-          sums.kinetic += 0.5 * (p.mass[i] * (vx * vx + vy * vy) + p.inertia[i] * w * w);
-        }
-        if (statistics) sums.resultant += std::sqrt(fx * fx + fy * fy);
-        ++sums.free_count;
-        double dfx = fx, dfy = fy, dm = m;
-        if (alpha > 0.0) {
-          dfx -= alpha * std::abs(fx) * sign(p.velocity_x[i]);
-          dfy -= alpha * std::abs(fy) * sign(p.velocity_y[i]);
-          dm -= alpha * std::abs(m) * sign(p.angular_velocity[i]);
-        }
-        p.velocity_x[i] += dt * dfx * inverse_mass_[i];
-        p.velocity_y[i] += dt * dfy * inverse_mass_[i];
-        p.angular_velocity[i] += dt * dm * inverse_inertia_[i];
         p.x[i] += dt * p.velocity_x[i];
         p.y[i] += dt * p.velocity_y[i];
         p.rotation[i] += dt * p.angular_velocity[i];
         sums.max_speed2 = std::max(sums.max_speed2, p.velocity_x[i] * p.velocity_x[i] + p.velocity_y[i] * p.velocity_y[i]);
+        continue;
       }
-      block_sums[block] = sums;
-    });
-    double kinetic = 0.0, resultant = 0.0;
-    std::size_t free_count = 0;
-    max_speed2 = 0.0;
-    for (const BlockSums& sums : block_sums) {
-      kinetic += sums.kinetic;
-      resultant += sums.resultant;
-      free_count += sums.free_count;
-      max_speed2 = std::max(max_speed2, sums.max_speed2);
+      const double fx = p.force_x[i], fy = p.force_y[i], m = p.moment[i];
+      p.force_x[i] = p.force_y[i] = p.moment[i] = 0.0;  // for the next step's accumulation
+      if (options_.record_energy) {  // velocity at the full step, v_n = v_{n-1/2} + a_n dt/2
+        const double vx = p.velocity_x[i] + 0.5 * dt * fx * inverse_mass_[i];
+        const double vy = p.velocity_y[i] + 0.5 * dt * fy * inverse_mass_[i];
+        const double w = p.angular_velocity[i] + 0.5 * dt * m * inverse_inertia_[i];
+        sums.kinetic += 0.5 * (p.mass[i] * (vx * vx + vy * vy) + p.inertia[i] * w * w);
+      }
+      if (statistics) sums.resultant += std::sqrt(fx * fx + fy * fy);
+      ++sums.free_count;
+      double dfx = fx, dfy = fy, dm = m;
+      if (alpha > 0.0) {
+        dfx -= alpha * std::abs(fx) * sign(p.velocity_x[i]);
+        dfy -= alpha * std::abs(fy) * sign(p.velocity_y[i]);
+        dm -= alpha * std::abs(m) * sign(p.angular_velocity[i]);
+      }
+      p.velocity_x[i] += dt * dfx * inverse_mass_[i];
+      p.velocity_y[i] += dt * dfy * inverse_mass_[i];
+      p.angular_velocity[i] += dt * dm * inverse_inertia_[i];
+      p.x[i] += dt * p.velocity_x[i];
+      p.y[i] += dt * p.velocity_y[i];
+      p.rotation[i] += dt * p.angular_velocity[i];
+      sums.max_speed2 = std::max(sums.max_speed2, p.velocity_x[i] * p.velocity_x[i] + p.velocity_y[i] * p.velocity_y[i]);
     }
-    if (options_.record_energy) report.energy.push_back(kinetic + last.energy);
-    ++report.steps;
-    if (!statistics) continue;
-    const double mean_contact = last.active > 0 ? last.sum_force_magnitude / static_cast<double>(last.active) : 0.0;
-    const double mean_resultant = free_count > 0 ? resultant / static_cast<double>(free_count) : 0.0;
-    report.unbalanced_ratio = mean_contact > 0.0 ? mean_resultant / mean_contact : (mean_resultant > 0.0 ? 1.0 : 0.0);
+    block_sums[block] = sums;
+  };
+
+  // Steps [step, ...) until `steps` or until the bound of the skin measure reaches the skin
+  // (then the exact measure, perhaps a rebuild, outside). With buffers the team of threads
+  // stays in one parallel region for all these steps: per step the pair phase on each
+  // thread's segments, a barrier, the gather and integration of its segments' blocks, a
+  // barrier; then every thread forms the same sums (block order) and takes the same
+  // decisions. One thread runs the very same code (the bits do not depend on the team).
+  std::size_t step = 0;
+  const auto run_steps = [&](int team) {
+    const bool buffered = buffers_.matches(assembly.contacts, n);
+    const std::size_t thread = team > 1 ? static_cast<std::size_t>(thread_number()) : 0;
+    const auto [first_segment, last_segment] =
+        buffered ? buffers_.thread_segments(thread, static_cast<std::size_t>(team)) : std::pair<std::size_t, std::size_t>{0, 0};
+    const std::size_t first_block = buffered && first_segment < last_segment ? buffers_.segment_blocks(first_segment).first : 0;
+    const std::size_t last_block =
+        buffered ? (first_segment < last_segment ? buffers_.segment_blocks(last_segment - 1).second : 0) : blocks;
+    std::size_t local_step = step;
+    double local_measure = measure;
+    for (;;) {
+      // The contact states are consistent with the positions at entry (scale 0); afterwards
+      // the increment is the last position update v_{n-1/2} dt.
+      // The unbalanced ratio (a sqrt per contact and per particle) only at the last step.
+      const bool statistics = local_step + 1 == steps;
+      const ForceInput in = input(local_step == 0 ? 0.0 : dt);
+      ForceOutput out{.force_x = p.force_x, .force_y = p.force_y, .moment = p.moment};
+      out.buffers = &buffers_;
+      out.defer_gather = true;
+      out.want_energy = options_.record_energy;
+      out.want_force_sum = statistics;
+      law_->compute(in, assembly.contacts, assembly.contacts.state, out);
+      if (team > 1) {
+#pragma omp barrier
+      }
+      PairStatistics pairs;
+      if (buffered) {
+        for (const PairStatistics& s : buffers_.block_statistics) {
+          pairs.active += s.active;
+          pairs.touching += s.touching;
+          pairs.sum_force += s.sum_force;
+          pairs.energy += s.energy;
+        }
+      } else {
+        pairs = {out.active, out.touching, out.sum_force_magnitude, out.energy};
+      }
+      for (std::size_t block = first_block; block < last_block; ++block)
+        integrate(block, out.gather_pending, statistics);
+      if (team > 1) {
+#pragma omp barrier
+      }
+      // Sums per block, then in block order, so that the bits do not depend on the threads.
+      double kinetic = 0.0, resultant = 0.0, max_speed2 = 0.0;
+      std::size_t free_count = 0;
+      for (const BlockSums& sums : block_sums) {
+        kinetic += sums.kinetic;
+        resultant += sums.resultant;
+        free_count += sums.free_count;
+        max_speed2 = std::max(max_speed2, sums.max_speed2);
+      }
+      if (thread == 0) {
+        touching_total += pairs.touching;
+        if (options_.record_energy) report.energy.push_back(kinetic + pairs.energy);
+        ++report.steps;
+        if (statistics) {
+          const double mean_contact = pairs.active > 0 ? pairs.sum_force / static_cast<double>(pairs.active) : 0.0;
+          const double mean_resultant = free_count > 0 ? resultant / static_cast<double>(free_count) : 0.0;
+          report.unbalanced_ratio =
+              mean_contact > 0.0 ? mean_resultant / mean_contact : (mean_resultant > 0.0 ? 1.0 : 0.0);
+        }
+      }
+      ++local_step;
+      local_measure += 2.0 * std::sqrt(max_speed2) * dt;
+      if (local_step == steps || local_measure >= skin) break;
+    }
+    if (thread == 0) {
+      step = local_step;
+      measure = local_measure;
+    }
+  };
+  while (step < steps) {
+    if (step > 0 && measure >= skin) {
+      measure = assembly.contacts.rebuild_measure(p.x, p.y, p.radius, box);
+      if (measure >= skin) {
+        rebuild();
+        measure = 0.0;
+      }
+    }
+    const bool buffered = buffers_.matches(assembly.contacts, n);
+    const int team = buffered && !in_parallel()
+                         ? static_cast<int>(std::min<std::size_t>(static_cast<std::size_t>(thread_count()), buffers_.segments))
+                         : 1;
+    if (team > 1) {
+      buffers_.team_size = team;
+      // The team actually granted may be smaller (OMP_DYNAMIC, limits): then one thread.
+#pragma omp parallel num_threads(team)
+      {
+        const int granted = omp_get_num_threads();
+#pragma omp single
+        buffers_.team_size = granted;
+        run_steps(granted);
+      }
+    } else {
+      buffers_.team_size = buffered ? 1 : 0;
+      run_steps(1);
+    }
+    buffers_.team_size = 0;
   }
   if (steps > 0) {  // commit the states to the final positions
     if (assembly.contacts.needs_rebuild(p.x, p.y, p.radius, box)) rebuild();
-    evaluate(dt, false, false, false, false);
+    std::fill(p.force_x.begin(), p.force_x.end(), 0.0);
+    std::fill(p.force_y.begin(), p.force_y.end(), 0.0);
+    std::fill(p.moment.begin(), p.moment.end(), 0.0);
+    const ForceInput in = input(dt);
+    ForceOutput out{.force_x = p.force_x, .force_y = p.force_y, .moment = p.moment};
+    out.buffers = &buffers_;
+    out.want_force_sum = false;
+    law_->compute(in, assembly.contacts, assembly.contacts.state, out);
   }
   double kinetic = 0.0;
   for (std::size_t i = 0; i < n; ++i)

@@ -1,5 +1,7 @@
 #include "dem/pair_load_buffers.hpp"
 
+#include "dem/parallel_blocks.hpp"
+
 namespace polargrain::dem {
 
 void PairLoadBuffers::prepare(const ContactList& contacts, std::size_t particle_count) {
@@ -11,40 +13,62 @@ void PairLoadBuffers::prepare(const ContactList& contacts, std::size_t particle_
     const std::uint32_t a = contacts.first[k], b = contacts.second[k];
     if (!(a < b && b < particle_count) || (k > 0 && a < contacts.first[k - 1])) return;
   }
-  first_start.assign(particle_count + 1, 0);
-  second_start.assign(particle_count + 1, 0);
-  for (std::size_t k = 0; k < n; ++k) {
-    ++first_start[contacts.first[k] + 1];
-    ++second_start[contacts.second[k] + 1];
-  }
-  for (std::size_t i = 0; i < particle_count; ++i) {
-    first_start[i + 1] += first_start[i];
-    second_start[i + 1] += second_start[i];
-  }
-  second_pairs.resize(n);
+  blocks = block_count(particle_count);
+  segments = segment_count(particle_count);
+  block_statistics.resize(blocks);
+  // Pair ranges of the blocks (the list is sorted by a).
+  block_pair_start.assign(blocks + 1, static_cast<std::uint32_t>(n));
   {
-    std::vector<std::uint32_t> fill(second_start.begin(), second_start.end() - 1);
-    for (std::size_t k = 0; k < n; ++k) second_pairs[fill[contacts.second[k]]++] = static_cast<std::uint32_t>(k);
+    std::size_t k = 0;
+    for (std::size_t block = 0; block < blocks; ++block) {
+      const std::size_t begin = block_range(block, particle_count).first;
+      while (k < n && contacts.first[k] < begin) ++k;
+      block_pair_start[block] = static_cast<std::uint32_t>(k);
+    }
   }
-  b_load.resize(n);
-  a_sum.resize(particle_count);
+  // Cross pairs: b beyond the end of a's segment. Slots in pair order, by segment.
+  cross_start.assign(segments + 1, 0);
+  cross_of.assign(particle_count + 1, 0);
+  for (std::size_t s = 0; s < segments; ++s) {
+    const auto [first_block, last_block] = segment_blocks(s);
+    const std::size_t end = block_range(last_block - 1, particle_count).second;
+    std::uint32_t count = 0;
+    for (std::size_t k = block_pair_start[first_block]; k < block_pair_start[last_block]; ++k)
+      if (contacts.second[k] >= end) {
+        ++count;
+        ++cross_of[contacts.second[k] + 1];
+      }
+    cross_start[s + 1] = cross_start[s] + count;
+  }
+  for (std::size_t i = 0; i < particle_count; ++i) cross_of[i + 1] += cross_of[i];
+  const std::uint32_t cross = cross_start[segments];
+  cross_slots.resize(cross);
+  cross_load.resize(cross);
+  if (cross > 0) {
+    std::vector<std::uint32_t> fill(cross_of.begin(), cross_of.end() - 1);
+    std::uint32_t slot = 0;
+    for (std::size_t s = 0; s < segments; ++s) {
+      const auto [first_block, last_block] = segment_blocks(s);
+      const std::size_t end = block_range(last_block - 1, particle_count).second;
+      for (std::size_t k = block_pair_start[first_block]; k < block_pair_start[last_block]; ++k)
+        if (contacts.second[k] >= end) cross_slots[fill[contacts.second[k]]++] = slot++;
+    }
+  }
   valid = true;
 }
 
 void PairLoadBuffers::gather(std::span<double> force_x, std::span<double> force_y, std::span<double> moment,
                              std::size_t begin, std::size_t end) const {
+  if (cross_load.empty()) return;
   for (std::size_t i = begin; i < end; ++i) {
+    const std::uint32_t from = cross_of[i], to = cross_of[i + 1];
+    if (from == to) continue;
     double fx = force_x[i], fy = force_y[i], m = moment[i];
-    for (std::uint32_t s = second_start[i]; s < second_start[i + 1]; ++s) {
-      const PairLoad& load = b_load[second_pairs[s]];
+    for (std::uint32_t s = from; s < to; ++s) {
+      const PairLoad& load = cross_load[cross_slots[s]];
       fx -= load.force_x;
       fy -= load.force_y;
       m += load.moment;
-    }
-    if (first_start[i] != first_start[i + 1]) {
-      fx += a_sum[i].force_x;
-      fy += a_sum[i].force_y;
-      m += a_sum[i].moment;
     }
     force_x[i] = fx;
     force_y[i] = fy;

@@ -1,21 +1,33 @@
 #pragma once
 // Work space of the threaded force evaluation (ContactLawModel::compute with
-// ForceOutput::buffers set): the pairs' loads on their b particle are written per pair and
-// then gathered per particle, so that no two threads write the same particle and every
-// particle's sum keeps the serial order (docs/dem.md §16):
-//   load[i] = initial - (loads of the pairs (a, i), in pair order) + (sum over the pairs (i, b))
-// which is exactly the order of the serial scatter, hence the same bits for any number of
-// threads, the serial path included.
+// ForceOutput::buffers set). The particles are cut into `segments` (parallel_blocks.hpp:
+// contiguous ranges of whole blocks, their number a function of the particle count only);
+// a thread owns whole segments. A pair (a, b), a < b, is evaluated with a's segment; its
+// load on b goes straight into the particle arrays when b lies in the same segment, and
+// into a per-pair buffer when it does not ("cross" pair: b in a later segment, perhaps
+// another thread's). Every particle's load is therefore summed in one canonical order,
+// whatever the number of threads (docs/dem.md §16):
+//   load[i] = initial
+//             - (b-side loads of the pairs (a, i) with a in i's segment, pair order)
+//             + (sum of the a-side loads of the pairs (i, b), pair order)
+//             - (b-side loads of the cross pairs (a, i), pair order)      <- the gather
+// One thread runs the very same segments in segment order, so 1 and N threads give the
+// same bits. With one segment (fewer than 8 blocks of particles) there is no cross pair and
+// the order is the plain serial scatter's (no buffers at all).
 //
 //   PairLoadBuffers buffers;
 //   buffers.prepare(contacts, particles.size());   // after every change of the pair list
 //   ForceOutput out{...};  out.buffers = &buffers;
 //   law.compute(in, contacts, trial, out);
 // With out.defer_gather the caller runs the gather itself, block by block, fused with its own
-// per-particle loop (the explicit solver: one join per step less); out.gather_pending says
-// whether it must.
+// per-particle loop; out.gather_pending says whether it must. With team_size > 0 (the
+// explicit solver's persistent parallel region: every thread of the team calls compute())
+// each call evaluates only its thread's segments and leaves the gather and the statistics
+// (block_statistics, to be summed in block order) to the caller.
+#include <cstddef>
 #include <cstdint>
 #include <span>
+#include <utility>
 #include <vector>
 
 #include "dem/contact_detection.hpp"
@@ -26,15 +38,30 @@ struct PairLoad {
   double force_x = 0.0, force_y = 0.0, moment = 0.0;
 };
 
+/// Sums over one block's pairs (a in the block), added over the blocks in block order.
+struct PairStatistics {
+  std::size_t active = 0, touching = 0;
+  double sum_force = 0.0, energy = 0.0;
+};
+
 struct PairLoadBuffers {
-  /// Pairs (i, b) are [first_start[i], first_start[i+1]) (the list is sorted by a).
-  std::vector<std::uint32_t> first_start;
-  /// Pairs (a, i) are second_pairs[second_start[i] .. second_start[i+1]), increasing.
-  std::vector<std::uint32_t> second_start, second_pairs;
-  std::vector<PairLoad> b_load;  ///< per pair: load on its b particle (zero when inactive)
-  std::vector<PairLoad> a_sum;   ///< per particle: sum of its pairs' loads on it as a
+  /// Pairs of block j (a in the block) are [block_pair_start[j], block_pair_start[j+1]).
+  std::vector<std::uint32_t> block_pair_start;
+  /// Cross pairs of segment s get the buffer slots [cross_start[s], cross_start[s+1]), in
+  /// pair order (every cross pair has one, force or not).
+  std::vector<std::uint32_t> cross_start;
+  /// The cross pairs (a, i) of particle i are the slots cross_slots[cross_of[i] ..
+  /// cross_of[i+1]), increasing (pair order).
+  std::vector<std::uint32_t> cross_of, cross_slots;
+  std::vector<PairLoad> cross_load;             ///< per cross slot: the load on its b particle
+  std::vector<PairStatistics> block_statistics; ///< per block (team mode: for the caller)
   std::size_t pairs = 0, particles = 0;  ///< what the index was prepared for
+  std::size_t blocks = 0, segments = 0;
   bool valid = false;            ///< prepared, and the list sorted with a < b < particles
+  /// 0: compute() evaluates every segment itself. T > 0: compute() is being called by each
+  /// of the T threads of the caller's parallel region (T = 1: by the caller alone) and
+  /// evaluates only that thread's segments (set by the explicit solver around its steps).
+  int team_size = 0;
 
   /// Indexes `contacts` (O(pairs + particles)); a list that is not sorted by (a, b) leaves
   /// the buffers invalid and compute() then runs serially.
@@ -44,9 +71,16 @@ struct PairLoadBuffers {
   bool matches(const ContactList& contacts, std::size_t particle_count) const {
     return valid && pairs == contacts.size() && particles == particle_count;
   }
-  /// The gather phase for particles [begin, end): load[i] = initial - (b-side loads of the
-  /// pairs (a, i), increasing pair index) + a_sum[i] when i has pairs (i, b) — the serial
-  /// scatter's order (the pairs (a, i) precede the pairs (i, b) in the sorted list).
+  /// Blocks [first, last) of segment s.
+  std::pair<std::size_t, std::size_t> segment_blocks(std::size_t s) const {
+    return {s * blocks / segments, (s + 1) * blocks / segments};
+  }
+  /// Segments [first, last) of thread `thread` of `team` (contiguous, balanced by count).
+  std::pair<std::size_t, std::size_t> thread_segments(std::size_t thread, std::size_t team) const {
+    return {thread * segments / team, (thread + 1) * segments / team};
+  }
+  /// The gather phase for particles [begin, end): subtracts the cross pairs' b-side loads
+  /// in pair order (see above).
   void gather(std::span<double> force_x, std::span<double> force_y, std::span<double> moment,
               std::size_t begin, std::size_t end) const;
 };

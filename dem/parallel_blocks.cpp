@@ -7,6 +7,8 @@
 namespace polargrain::dem {
 
 int thread_count() { return omp_get_max_threads(); }
+int thread_number() { return omp_get_thread_num(); }
+bool in_parallel() { return omp_in_parallel() != 0; }
 
 namespace detail {
 

@@ -125,7 +125,7 @@ TEST(Threads, CohesiveBondsInPeriodicBoxHaveTheSameBitsOnOneAndTwoThreads) {
                                {"ks", 2e6}, {"kr", 1e-1}, {"tensile_strength", 3e2}, {"shear_cohesion", 3e2},
                                {"friction", 0.5}},
                               "test");
-  Assembly start = random_packing(40, 11);
+  Assembly start = random_packing(46, 11);  // 2116 discs: 2 segments
   detect_contacts(start.particles.x, start.particles.y, start.particles.radius, &*start.box,
                   {.range_factor = law->range_factor(), .skin = 5e-5}, start.contacts);
   law->create_bonds(start.contacts, start.particles.radius);
@@ -149,13 +149,37 @@ TEST(Threads, CohesiveBondsInPeriodicBoxHaveTheSameBitsOnOneAndTwoThreads) {
   expect_same_bits(one, two);
 }
 
-// One evaluation: the buffered, threaded gather against the serial scatter (no buffers).
-// This is the test that catches a reduction in another order.
-TEST(Threads, BufferedGatherHasTheBitsOfTheSerialScatter) {
+/// Share of the pairs of `contacts` whose b lies in another segment than a (buffered).
+double cross_fraction(const ContactList& contacts, std::size_t particles) {
+  PairLoadBuffers buffers;
+  buffers.prepare(contacts, particles);
+  return contacts.size() > 0 ? static_cast<double>(buffers.cross_load.size()) / static_cast<double>(contacts.size()) : 0.0;
+}
+
+/// The same packing with its particles stored in a random order: almost every pair then
+/// joins two segments.
+Assembly shuffled(const Assembly& a, std::uint32_t seed) {
+  std::vector<std::size_t> order(a.particles.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::shuffle(order.begin(), order.end(), std::mt19937(seed));
+  Assembly b;
+  b.box = a.box;
+  for (std::size_t i : order) {
+    const Particles& p = a.particles;
+    const std::size_t k = b.particles.add(p.x[i], p.y[i], p.radius[i], 2650.0);
+    b.particles.velocity_x[k] = p.velocity_x[i];
+    b.particles.velocity_y[k] = p.velocity_y[i];
+    b.particles.angular_velocity[k] = p.angular_velocity[i];
+  }
+  return b;
+}
+
+// One evaluation through the buffers (by segments, cross pairs buffered and gathered) on 1
+// and 2 threads: the same bits; against the plain serial scatter (no buffers) the same
+// loads to round-off, and the same bits where there is one segment. This is the test that
+// catches a reduction in a thread-dependent order.
+void expect_buffered_evaluation_consistent(const Assembly& a) {
   auto law = make_contact_law({{"law", "linear_frictional"}, {"kn", 1e6}, {"ks", 5e5}, {"friction", 0.3}}, "test");
-  Assembly a = random_packing(64, 5);
-  detect_contacts(a.particles.x, a.particles.y, a.particles.radius, &*a.box, {.range_factor = 1.0, .skin = 1e-4},
-                  a.contacts);
   const Particles& p = a.particles;
   const std::size_t n = p.size();
   ForceInput in;
@@ -175,41 +199,125 @@ TEST(Threads, BufferedGatherHasTheBitsOfTheSerialScatter) {
     fy0[i] = -1e-3 * p.velocity_y[i];
     m0[i] = 1e-7 * p.angular_velocity[i];
   }
-  const auto evaluate = [&](PairLoadBuffers* buffers, int threads, std::vector<ContactState>& trial,
-                            std::vector<double>& fx, std::vector<double>& fy, std::vector<double>& m) {
-    Threads scope(threads);
-    trial = a.contacts.state;
-    fx = fx0;
-    fy = fy0;
-    m = m0;
-    ForceOutput out{.force_x = fx, .force_y = fy, .moment = m};
-    out.buffers = buffers;
-    out.want_energy = true;
-    law->compute(in, a.contacts, trial, out);
-    return out;
+  struct Result {
+    ForceOutput out;
+    std::vector<ContactState> trial;
+    std::vector<double> fx, fy, m;
   };
-  std::vector<ContactState> ts, tt;
-  std::vector<double> sfx, sfy, sm, tfx, tfy, tm;
-  const ForceOutput serial = evaluate(nullptr, 1, ts, sfx, sfy, sm);
+  const auto evaluate = [&](PairLoadBuffers* buffers, int threads) {
+    Threads scope(threads);
+    Result r{.out = {}, .trial = a.contacts.state, .fx = fx0, .fy = fy0, .m = m0};
+    r.out = ForceOutput{.force_x = r.fx, .force_y = r.fy, .moment = r.m};
+    r.out.buffers = buffers;
+    r.out.want_energy = true;
+    law->compute(in, a.contacts, r.trial, r.out);
+    return r;
+  };
+  const Result serial = evaluate(nullptr, 1);
   PairLoadBuffers buffers;
   buffers.prepare(a.contacts, n);
   ASSERT_TRUE(buffers.valid);
-  const ForceOutput threaded = evaluate(&buffers, 2, tt, tfx, tfy, tm);
-  EXPECT_GT(serial.active, n);
-  EXPECT_TRUE(same_bits(sfx, tfx));
-  EXPECT_TRUE(same_bits(sfy, tfy));
-  EXPECT_TRUE(same_bits(sm, tm));
-  EXPECT_EQ(serial.active, threaded.active);
-  EXPECT_EQ(serial.touching, threaded.touching);
-  EXPECT_EQ(std::memcmp(&serial.sum_force_magnitude, &threaded.sum_force_magnitude, sizeof(double)), 0);
-  EXPECT_EQ(std::memcmp(&serial.energy, &threaded.energy, sizeof(double)), 0);
+  const Result one = evaluate(&buffers, 1), two = evaluate(&buffers, 2);
+  EXPECT_GT(serial.out.active, n);
+  EXPECT_TRUE(same_bits(one.fx, two.fx));
+  EXPECT_TRUE(same_bits(one.fy, two.fy));
+  EXPECT_TRUE(same_bits(one.m, two.m));
+  for (const Result* r : {&one, &two}) {
+    EXPECT_EQ(serial.out.active, r->out.active);
+    EXPECT_EQ(serial.out.touching, r->out.touching);
+    // The scalar sums are per block of particles, the same blocks with or without buffers.
+    EXPECT_EQ(std::memcmp(&serial.out.sum_force_magnitude, &r->out.sum_force_magnitude, sizeof(double)), 0);
+    EXPECT_EQ(std::memcmp(&serial.out.energy, &r->out.energy, sizeof(double)), 0);
+  }
+  bool states = true;
+  for (std::size_t k = 0; k < a.contacts.size(); ++k)
+    states = states && std::memcmp(&serial.trial[k].shear, &two.trial[k].shear, sizeof(double)) == 0 &&
+             serial.trial[k].active == two.trial[k].active && serial.trial[k].sliding == two.trial[k].sliding;
+  EXPECT_TRUE(states);
+  // Against the serial scatter: the same terms in another order (cross pairs last).
+  const double scale = serial.out.sum_force_magnitude / static_cast<double>(serial.out.active);
+  double worst = 0.0;
+  for (std::size_t i = 0; i < n; ++i)
+    worst = std::max({worst, std::abs(serial.fx[i] - two.fx[i]), std::abs(serial.fy[i] - two.fy[i])});
+  EXPECT_LT(worst, 1e-13 * scale);
+  if (buffers.segments == 1) {
+    EXPECT_TRUE(same_bits(serial.fx, two.fx));
+    EXPECT_TRUE(same_bits(serial.m, two.m));
+  }
   // Independent check of the loads: Newton's third law, the total force is the initial one.
   double total_x = 0.0, initial_x = 0.0;
   for (std::size_t i = 0; i < n; ++i) {
-    total_x += tfx[i];
+    total_x += two.fx[i];
     initial_x += fx0[i];
   }
-  EXPECT_NEAR(total_x, initial_x, 1e-9 * serial.sum_force_magnitude);
+  EXPECT_NEAR(total_x, initial_x, 1e-9 * serial.out.sum_force_magnitude);
+}
+
+Assembly detected(Assembly a) {
+  detect_contacts(a.particles.x, a.particles.y, a.particles.radius, &*a.box, {.range_factor = 1.0, .skin = 1e-4},
+                  a.contacts);
+  return a;
+}
+
+TEST(Threads, BufferedEvaluationHasTheSameBitsOnOneAndTwoThreads) {
+  const Assembly grid = detected(random_packing(64, 5));  // 4096 discs in row order
+  ASSERT_EQ(segment_count(grid.particles.size()), 4u);
+  EXPECT_LT(cross_fraction(grid.contacts, grid.particles.size()), 0.05);  // few pairs cross segments
+  expect_buffered_evaluation_consistent(grid);
+  const Assembly mixed = detected(shuffled(random_packing(64, 5), 9));
+  EXPECT_GT(cross_fraction(mixed.contacts, mixed.particles.size()), 0.5);  // most pairs do
+  expect_buffered_evaluation_consistent(mixed);
+  const Assembly small = detected(random_packing(40, 5));  // 1600 discs: one segment
+  ASSERT_EQ(segment_count(small.particles.size()), 1u);
+  EXPECT_EQ(cross_fraction(small.contacts, small.particles.size()), 0.0);
+  expect_buffered_evaluation_consistent(small);
+}
+
+// Time steps (persistent team, barriers, cross pairs) where most pairs cross segments.
+TEST(Threads, ShuffledPackingHasTheSameBitsOnOneAndTwoThreads) {
+  auto law = make_contact_law(
+      {{"law", "linear_frictional"}, {"kn", 1e6}, {"ks", 5e5}, {"friction", 0.5}, {"damping_ratio", 0.05}}, "test");
+  const Assembly start = shuffled(random_packing(48, 21), 4);  // 2304 discs, 2 segments
+  ASSERT_EQ(segment_count(start.particles.size()), 2u);
+  const ExplicitOptions options{.local_damping = 0.3, .time_step = 5e-6, .skin = 5e-5, .record_energy = true};
+  Assembly one = start, two = start;
+  const ExplicitReport r1 = run(one, *law, options, 1, 120);
+  const ExplicitReport r2 = run(two, *law, options, 2, 120);
+  EXPECT_GT(cross_fraction(one.contacts, one.particles.size()), 0.4);
+  EXPECT_GT(r1.rebuilds, 1u);
+  expect_same_bits(one, two);
+  EXPECT_EQ(r1.steps, 120u);
+  EXPECT_EQ(r2.steps, 120u);
+  EXPECT_EQ(std::memcmp(&r1.unbalanced_ratio, &r2.unbalanced_ratio, sizeof(double)), 0);
+  EXPECT_TRUE(same_bits(r1.energy, r2.energy));
+  ASSERT_EQ(r1.energy.size(), 120u);
+}
+
+// A solver called from inside someone else's parallel region (one solver per thread, as
+// the FEM's Gauss points do) runs on its own thread, with the bits of any other count.
+TEST(Threads, SolversInsideAParallelRegionHaveTheSameBits) {
+  auto law = make_contact_law({{"law", "linear_frictional"}, {"kn", 1e6}, {"ks", 5e5}, {"friction", 0.5}}, "test");
+  const Assembly start = random_packing(48, 2);
+  const ExplicitOptions options{.local_damping = 0.2, .time_step = 5e-6, .skin = 5e-5};
+  Assembly reference = start;
+  run(reference, *law, options, 2, 60);
+  std::vector<Assembly> copies(2, start);
+  {
+    Threads scope(2);
+#pragma omp parallel for num_threads(2)
+    for (int c = 0; c < 2; ++c) ExplicitSolver(*law, options).advance(copies[static_cast<std::size_t>(c)], 60);
+  }
+  expect_same_bits(reference, copies[0]);
+  expect_same_bits(reference, copies[1]);
+}
+
+TEST(Threads, SegmentCountDependsOnTheParticlesOnly) {
+  EXPECT_EQ(segment_count(0), 0u);
+  EXPECT_EQ(segment_count(400), 1u);
+  EXPECT_EQ(segment_count(7 * particles_per_block), 1u);
+  EXPECT_EQ(segment_count(7 * particles_per_block + 1), 2u);  // 8 blocks
+  EXPECT_EQ(segment_count(10000), 8u);
+  EXPECT_EQ(segment_count(100000), 16u);
 }
 
 /// Brute-force candidate pairs (i < j within range_factor (R_i + R_j) + skin, minimum image).
