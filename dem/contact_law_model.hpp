@@ -144,7 +144,10 @@ class ContactLawModel : public ContactLaw {
   Statistics pair_range(const ForceInput& in, const ContactList& contacts, ContactState* next, ForceOutput& out,
                         std::size_t k_begin, std::size_t k_end, std::size_t segment_end,
                         std::uint32_t& next_slot) const {
-    const Law& law = static_cast<const Law&>(*this);
+    // A local copy of the law, and the sums in locals: the byte stores of the contact
+    // flags may alias any memory, so parameters and sums reached through pointers would be
+    // reloaded and stored back for every pair.
+    const Law law = static_cast<const Law&>(*this);
     const std::uint32_t* first = contacts.first.data();
     const std::uint32_t* second = contacts.second.data();
     const ContactState* committed = contacts.state.data();
@@ -167,8 +170,10 @@ class ContactLawModel : public ContactLaw {
     PairLoad* cross_load = Buffered ? out.buffers->cross_load.data() : nullptr;
     std::uint32_t slot = next_slot;
     const PeriodicBox box = in.box != nullptr ? *in.box : PeriodicBox{};
-    Statistics stats;
+    std::size_t active = 0, touching = 0;
+    double sum_force = 0.0, energy = 0.0;
     const bool force_sum = out.want_force_sum;
+    const bool want_energy = out.want_energy;
     constexpr PairLoad no_load{0.0, 0.0, -0.0};
     // A pair without force: only a cross pair has something to write (its slot).
     const auto no_force = [&](std::uint32_t b) {
@@ -187,16 +192,29 @@ class ContactLawModel : public ContactLaw {
       fy[current] += sum_fy;
       moment[current] += sum_m;
     };
+    // a's own values, loaded once per run of a (the compiler cannot keep them: the flag
+    // bytes stored per pair may alias them).
+    double xa = 0.0, ya = 0.0, ra = 0.0, dxa = 0.0, dya = 0.0, dra = 0.0;
+    const auto load_a = [&] {
+      xa = x[current];
+      ya = y[current];
+      ra = radius[current];
+      dxa = ix[current] * scale;
+      dya = iy[current] * scale;
+      dra = ir[current] * scale;
+    };
+    if (k_begin < k_end) load_a();
     for (std::size_t k = k_begin; k < k_end; ++k) {
       const std::uint32_t a = first[k], b = second[k];
       if (a != current) {
         flush();
         sum_fx = sum_fy = sum_m = 0.0;
         current = a;
+        load_a();
       }
       ContactState s = committed[k];
-      const double ra = radius[a], rb = radius[b];
-      double dx = x[b] - x[a], dy = y[b] - y[a];
+      const double rb = radius[b];
+      double dx = x[b] - xa, dy = y[b] - ya;
       double d, distance_change;
       if constexpr (Small) {
         d = std::sqrt(dx * dx + dy * dy);
@@ -229,7 +247,6 @@ class ContactLawModel : public ContactLaw {
       ContactInput ci;
       ci.distance_change = distance_change;
       ci.reference_gap = s.reference_distance - ra - rb;
-      const double dxa = ix[a] * scale, dya = iy[a] * scale, dra = ir[a] * scale;
       const double dxb = ix[b] * scale, dyb = iy[b] * scale, drb = ir[b] * scale;
       ci.shear_increment = tx * (dxb - dxa) + ty * (dyb - dya) - arm_a * dra - arm_b * drb;
       ci.rolling_increment = drb - dra;
@@ -246,7 +263,7 @@ class ContactLawModel : public ContactLaw {
       double tangent[9];
       law.evaluate(ci, s, q, Full && out.pairs != nullptr ? tangent : nullptr);
       store(next[k], s);
-      if (ci.reference_gap + ci.distance_change < 0.0) ++stats.touching;
+      if (ci.reference_gap + ci.distance_change < 0.0) ++touching;
       if (!s.active) {
         no_force(b);
         continue;
@@ -264,8 +281,8 @@ class ContactLawModel : public ContactLaw {
         fy[b] -= force_y;
         moment[b] += moment_b;
       }
-      ++stats.active;
-      if (force_sum) stats.sum_force += std::sqrt(force_x * force_x + force_y * force_y);
+      ++active;
+      if (force_sum) sum_force += std::sqrt(force_x * force_x + force_y * force_y);
       if constexpr (Full) {
         if (out.pairs != nullptr) {
           PairResponse& p = (*out.pairs)[k];
@@ -277,13 +294,13 @@ class ContactLawModel : public ContactLaw {
           p.distance = d;
           for (int i = 0; i < 9; ++i) p.tangent[i] = tangent[i];
         }
-        if (out.want_energy) stats.energy += law.energy(ci, s, q);
+        if (want_energy) energy += law.energy(ci, s, q);
         if (!out.pair_forces.empty()) out.pair_forces[k] = {force_x, force_y, d * nx, d * ny};
       }
     }
     if (k_begin < k_end) flush();
     next_slot = slot;
-    return stats;
+    return {active, touching, sum_force, energy};
   }
 
   // A separated pair: reset its history; skip the store when evaluating in place and the

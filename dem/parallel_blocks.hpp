@@ -13,17 +13,20 @@
 
 namespace polargrain::dem {
 
-/// Particles per block: large enough that the fork/join and the per-block bookkeeping are
-/// negligible, small enough that two threads share the work from ~1000 particles on.
+/// Most particles per block: large enough that the per-block bookkeeping is negligible,
+/// small enough that two threads share the work from ~1000 particles on.
 inline constexpr std::size_t particles_per_block = 256;
 
+/// Blocks of n particles: ceil(n / particles_per_block), of equal size to within one
+/// particle (400 particles: 200 + 200), so that equal shares of blocks are equal work.
 inline std::size_t block_count(std::size_t particles) {
   return (particles + particles_per_block - 1) / particles_per_block;
 }
 /// [begin, end) of the particles of `block`.
 inline std::pair<std::size_t, std::size_t> block_range(std::size_t block, std::size_t particles) {
-  const std::size_t begin = block * particles_per_block;
-  return {begin, begin + particles_per_block < particles ? begin + particles_per_block : particles};
+  const std::size_t blocks = block_count(particles);
+  if (blocks == 0) return {0, 0};
+  return {block * particles / blocks, (block + 1) * particles / blocks};
 }
 
 /// Segments of the threaded force evaluation (pair_load_buffers.hpp): contiguous ranges of
