@@ -84,7 +84,7 @@ class ContactLawModel : public ContactLaw {
         out.gather_pending = true;
         return;
       }
-      for_each_block(w.segments, segment);
+      for_each_segment(w.segments, segment);
       if (out.defer_gather) {
         out.gather_pending = true;
       } else {

@@ -12,8 +12,8 @@ bool in_parallel() { return omp_in_parallel() != 0; }
 
 namespace detail {
 
-void for_each_block(std::size_t count, void* context, void (*body)(void*, std::size_t)) {
-  if (count < 2 || omp_get_max_threads() < 2 || omp_in_parallel()) {
+void for_each_block(std::size_t count, std::size_t min_parallel, void* context, void (*body)(void*, std::size_t)) {
+  if (count < 2 || count < min_parallel || omp_get_max_threads() < 2 || omp_in_parallel()) {
     for (std::size_t b = 0; b < count; ++b) body(context, b);
     return;
   }

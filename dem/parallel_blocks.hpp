@@ -53,16 +53,28 @@ int thread_number();
 /// True inside an active parallel region (nested parallel loops then run serially).
 bool in_parallel();
 
+/// Fewer blocks than this run on the calling thread: their work (a pass over < 2 048
+/// particles) is less than what a fork/join of the threads costs (~10 us).
+inline constexpr std::size_t min_parallel_blocks = 8;
+
 namespace detail {
-void for_each_block(std::size_t count, void* context, void (*body)(void*, std::size_t));
+void for_each_block(std::size_t count, std::size_t min_parallel, void* context, void (*body)(void*, std::size_t));
 }
 
 /// Calls body(b) for b in [0, count), spread over the OpenMP threads in contiguous ranges
-/// (serial when count < 2 or one thread). The first exception thrown by a body is rethrown
-/// once all blocks are done.
+/// (serial when count < min_parallel_blocks or one thread). The first exception thrown by a
+/// body is rethrown once all blocks are done.
 template <class Body>
 void for_each_block(std::size_t count, Body&& body) {
-  detail::for_each_block(count, &body, [](void* context, std::size_t b) { (*static_cast<std::remove_reference_t<Body>*>(context))(b); });
+  detail::for_each_block(count, min_parallel_blocks, &body,
+                         [](void* context, std::size_t b) { (*static_cast<std::remove_reference_t<Body>*>(context))(b); });
+}
+/// The same over the segments of pair_load_buffers.hpp (parallel from two on: each holds
+/// at least min_blocks_per_segment blocks).
+template <class Body>
+void for_each_segment(std::size_t count, Body&& body) {
+  detail::for_each_block(count, 2, &body,
+                         [](void* context, std::size_t b) { (*static_cast<std::remove_reference_t<Body>*>(context))(b); });
 }
 
 }  // namespace polargrain::dem
