@@ -88,10 +88,7 @@ class ContactLawModel : public ContactLaw {
       if (out.defer_gather) {
         out.gather_pending = true;
       } else {
-        for_each_block(w.blocks, [&](std::size_t block) {
-          const auto [begin, end] = block_range(block, particles);
-          w.gather(out.force_x, out.force_y, out.moment, begin, end);
-        });
+        for_each_block(w.blocks, [&](std::size_t block) { w.gather(out.force_x, out.force_y, out.moment, block); });
       }
       add(out, sum(w.block_statistics));
       return;

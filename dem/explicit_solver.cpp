@@ -230,7 +230,7 @@ ExplicitReport ExplicitSolver::advance(Assembly& assembly, std::size_t steps) {
   // of this block's particles, then their motion while in cache).
   const auto integrate = [&](std::size_t block, bool gather, bool statistics) {
     const auto [begin, end] = block_range(block, n);
-    if (gather) buffers_.gather(p.force_x, p.force_y, p.moment, begin, end);
+    if (gather) buffers_.gather(p.force_x, p.force_y, p.moment, block);
     BlockSums sums;
     for (std::size_t i = begin; i < end; ++i) {
       if (p.driven[i]) {
@@ -275,6 +275,7 @@ ExplicitReport ExplicitSolver::advance(Assembly& assembly, std::size_t steps) {
   // barrier; then every thread forms the same sums (block order) and takes the same
   // decisions. One thread runs the very same code (the bits do not depend on the team).
   std::size_t step = 0;
+  if (options_.record_energy) report.energy.reserve(steps);  // nothing may throw in the team
   const auto run_steps = [&](int team) {
     const bool buffered = buffers_.matches(assembly.contacts, n);
     const std::size_t thread = team > 1 ? static_cast<std::size_t>(thread_number()) : 0;

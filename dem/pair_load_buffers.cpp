@@ -54,15 +54,22 @@ void PairLoadBuffers::prepare(const ContactList& contacts, std::size_t particle_
         if (contacts.second[k] >= end) cross_slots[fill[contacts.second[k]]++] = slot++;
     }
   }
+  cross_particles.clear();
+  cross_particle_start.assign(blocks + 1, 0);
+  for (std::size_t block = 0; block < blocks; ++block) {
+    const auto [begin, end] = block_range(block, particle_count);
+    for (std::size_t i = begin; i < end; ++i)
+      if (cross_of[i] != cross_of[i + 1]) cross_particles.push_back(static_cast<std::uint32_t>(i));
+    cross_particle_start[block + 1] = static_cast<std::uint32_t>(cross_particles.size());
+  }
   valid = true;
 }
 
 void PairLoadBuffers::gather(std::span<double> force_x, std::span<double> force_y, std::span<double> moment,
-                             std::size_t begin, std::size_t end) const {
-  if (cross_load.empty()) return;
-  for (std::size_t i = begin; i < end; ++i) {
+                             std::size_t block) const {
+  for (std::uint32_t c = cross_particle_start[block]; c < cross_particle_start[block + 1]; ++c) {
+    const std::uint32_t i = cross_particles[c];
     const std::uint32_t from = cross_of[i], to = cross_of[i + 1];
-    if (from == to) continue;
     double fx = force_x[i], fy = force_y[i], m = moment[i];
     for (std::uint32_t s = from; s < to; ++s) {
       const PairLoad& load = cross_load[cross_slots[s]];

@@ -53,6 +53,9 @@ struct PairLoadBuffers {
   /// The cross pairs (a, i) of particle i are the slots cross_slots[cross_of[i] ..
   /// cross_of[i+1]), increasing (pair order).
   std::vector<std::uint32_t> cross_of, cross_slots;
+  /// The particles that have cross pairs (a, i), increasing; those of block j are
+  /// cross_particles[cross_particle_start[j] .. cross_particle_start[j+1]).
+  std::vector<std::uint32_t> cross_particles, cross_particle_start;
   std::vector<PairLoad> cross_load;             ///< per cross slot: the load on its b particle
   std::vector<PairStatistics> block_statistics; ///< per block (team mode: for the caller)
   std::size_t pairs = 0, particles = 0;  ///< what the index was prepared for
@@ -79,10 +82,10 @@ struct PairLoadBuffers {
   std::pair<std::size_t, std::size_t> thread_segments(std::size_t thread, std::size_t team) const {
     return {thread * segments / team, (thread + 1) * segments / team};
   }
-  /// The gather phase for particles [begin, end): subtracts the cross pairs' b-side loads
+  /// The gather phase for the particles of `block`: subtracts the cross pairs' b-side loads
   /// in pair order (see above).
   void gather(std::span<double> force_x, std::span<double> force_y, std::span<double> moment,
-              std::size_t begin, std::size_t end) const;
+              std::size_t block) const;
 };
 
 }  // namespace polargrain::dem
