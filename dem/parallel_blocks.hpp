@@ -31,17 +31,17 @@ inline std::pair<std::size_t, std::size_t> block_range(std::size_t block, std::s
 
 /// Segments of the threaded force evaluation (pair_load_buffers.hpp): contiguous ranges of
 /// whole blocks, segment s = blocks [s B / S, (s+1) B / S); a thread owns whole segments.
-/// S depends on the particle count only (never on the threads, so the bits do not): 1 for
-/// one block (<= 256 particles), else the largest power of two <= max_segments with at
-/// least min_blocks_per_segment blocks per segment, and at least 2. Few segments keep few
-/// pairs crossing them (those are buffered); a power of two splits evenly over 2, 4, ...
-/// threads. (400 discs on 2 segments of 200: 1.4x faster on two idle cores than on one.)
+/// S depends on the particle count only (never on the threads, so the bits do not): the
+/// largest power of two <= max_segments with at least min_blocks_per_segment blocks per
+/// segment. Few segments keep few pairs crossing them (those are buffered); a power of two
+/// splits evenly over 2, 4, ... threads. Below 8 blocks (2 048 particles) S = 1: one thread,
+/// the plain serial scatter (a step there is too short for the joins to pay).
 inline constexpr std::size_t max_segments = 16;
 inline constexpr std::size_t min_blocks_per_segment = 4;
 inline std::size_t segment_count(std::size_t particles) {
   const std::size_t blocks = block_count(particles);
-  if (blocks < 2) return blocks;
-  std::size_t s = 2;
+  if (blocks == 0) return 0;
+  std::size_t s = 1;
   while (2 * s <= max_segments && 2 * s * min_blocks_per_segment <= blocks) s *= 2;
   return s;
 }

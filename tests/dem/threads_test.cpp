@@ -267,7 +267,7 @@ TEST(Threads, BufferedEvaluationHasTheSameBitsOnOneAndTwoThreads) {
   const Assembly mixed = detected(shuffled(random_packing(64, 5), 9));
   EXPECT_GT(cross_fraction(mixed.contacts, mixed.particles.size()), 0.5);  // most pairs do
   expect_buffered_evaluation_consistent(mixed);
-  const Assembly small = detected(random_packing(16, 5));  // 256 discs: one segment
+  const Assembly small = detected(random_packing(40, 5));  // 1600 discs: one segment
   ASSERT_EQ(segment_count(small.particles.size()), 1u);
   EXPECT_EQ(cross_fraction(small.contacts, small.particles.size()), 0.0);
   expect_buffered_evaluation_consistent(small);
@@ -313,11 +313,9 @@ TEST(Threads, SolversInsideAParallelRegionHaveTheSameBits) {
 
 TEST(Threads, SegmentCountDependsOnTheParticlesOnly) {
   EXPECT_EQ(segment_count(0), 0u);
-  EXPECT_EQ(segment_count(particles_per_block), 1u);
-  EXPECT_EQ(segment_count(particles_per_block + 1), 2u);  // two blocks
-  EXPECT_EQ(segment_count(400), 2u);
-  EXPECT_EQ(segment_count(2000), 2u);
-  EXPECT_EQ(segment_count(4096), 4u);
+  EXPECT_EQ(segment_count(400), 1u);
+  EXPECT_EQ(segment_count(7 * particles_per_block), 1u);
+  EXPECT_EQ(segment_count(7 * particles_per_block + 1), 2u);  // 8 blocks
   EXPECT_EQ(segment_count(10000), 8u);
   EXPECT_EQ(segment_count(100000), 16u);
 }
