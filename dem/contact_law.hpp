@@ -68,7 +68,9 @@ struct ForceOutput {
   /// When set, resized to contacts.size() and filled for every pair (zero when inactive).
   std::vector<PairResponse>* pairs = nullptr;
   /// When set (and prepared for this list), the pairs are evaluated on the OpenMP threads
-  /// through these buffers; the results have the same bits as without (docs/dem.md §16).
+  /// through these buffers; the results have the same bits for any thread count, and the
+  /// same as without buffers up to one segment of particles (above, the cross-segment loads
+  /// are summed after the in-segment ones: equal to round-off; docs/dem.md §16).
   PairLoadBuffers* buffers = nullptr;
   /// With buffers: leave the gather to the caller (PairLoadBuffers::gather per block);
   /// gather_pending is then set when the threaded path ran and the loads are not yet added.
