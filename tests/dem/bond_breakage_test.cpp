@@ -11,7 +11,7 @@
 #include "lattice.hpp"
 
 namespace polargrain::dem {
-namespace {
+namespace bond_breakage_test {  // named, not anonymous: a unity build joins files
 
 constexpr double R = 0.05;             // disc radius [m]
 constexpr double kn = 1e10;            // bond normal stiffness [N/m/m]
@@ -192,5 +192,5 @@ TEST(BondBreakage, IntactTwinIsTheLawBelowTheStrengthAndHoldsBondsAbove) {
   }
 }
 
-}  // namespace
+}  // namespace bond_breakage_test
 }  // namespace polargrain::dem

@@ -142,13 +142,17 @@ TEST(LiveDemPastTheFirstBreak, FirstBreakDoesNotMoveWithTheIncrementAndPartsWays
   fs::remove_all(dir);
 }
 
-// Anderson acceleration of the global fixed point (docs/fem_driver.md §9) past the first
-// break: the plate pulled to 6.4e-4 m in 2 steps, bonds breaking in the second (a case with
-// many initial-stiffness iterations). Both iterations land on the same state. (This replaced
-// a traction-controlled case at 1 MPa whose broken bonds came only from the trial iterates'
-// overshoot: with breakage decided at RVE equilibrium states there is no converged state
-// with a broken bond under load control, the first break being a load peak.)
-TEST(LiveDemPastTheFirstBreak, AndersonAccelerationLandsOnThePlainFixedPoint) {
+// Anderson acceleration of the global fixed point (docs/fem_driver.md §12) past the first
+// break: the plate pulled to 6.4e-4 m in 2 steps, bonds breaking in the second. Both the
+// plain initial-stiffness iteration and the accelerated one converge there with bonds
+// broken; they need not land on the same state: past the peak the discrete equilibrium is
+// not unique (measured: the plain iteration gives sigma L2 vs D 0.102135 for 2, 4, 8 and
+// 32 steps; Anderson converges to other equilibria, 0.134-0.195, in 3-30x the iterations;
+// docs §12). This replaced a traction-controlled case at 1 MPa whose broken bonds came only
+// from the trial iterates' overshoot: with breakage decided at RVE equilibrium states there
+// is no converged state with a broken bond under load control, the first break being a
+// load peak.
+TEST(LiveDemPastTheFirstBreak, PlainAndAndersonIterationsConvergePastTheFirstBreak) {
   const fs::path dir = testing::scratch_directory("polargrain_damage_anderson");
   fs::remove_all(dir);
   build_weak_bond_database(dir / "db");
@@ -160,12 +164,15 @@ TEST(LiveDemPastTheFirstBreak, AndersonAccelerationLandsOnThePlainFixedPoint) {
   std::printf("past the first break: %d global iterations plain, %d with Anderson; sigma L2 vs D %.6f / %.6f\n",
               p["reference_iterations"].get<int>(), a["reference_iterations"].get<int>(),
               p["sigma"]["L2"].get<double>(), a["sigma"]["L2"].get<double>());
-  EXPECT_GT(p["sigma"]["L2"].get<double>(), 0.05);  // bonds broke: the case is nonlinear
-  EXPECT_GT(p["reference_iterations"].get<int>(), 5);
-  EXPECT_NEAR(a["sigma"]["L2"].get<double>(), p["sigma"]["L2"].get<double>(), 1e-4);
-  EXPECT_NEAR(a["u"]["L2"].get<double>(), p["u"]["L2"].get<double>(), 1e-4);
-  EXPECT_NEAR(a["sigma"]["reference_L2"].get<double>(), p["sigma"]["reference_L2"].get<double>(),
-              1e-5 * p["sigma"]["reference_L2"].get<double>());
+  for (const auto* last : {&p, &a}) {
+    EXPECT_GT((*last)["sigma"]["L2"].get<double>(), 0.05);  // bonds broke: the case is nonlinear
+    EXPECT_GT((*last)["reference_iterations"].get<int>(), 5);
+  }
+  // Before the break the two iterations are one: the first step (intact) agrees to round-off.
+  const auto& p0 = plain["per_step"]["database_full"].front();
+  const auto& a0 = accelerated["per_step"]["database_full"].front();
+  EXPECT_LE(p0["sigma"]["L2"].get<double>(), 1e-10);
+  EXPECT_LE(a0["sigma"]["L2"].get<double>(), 1e-10);
   fs::remove_all(dir);
 }
 
