@@ -10,46 +10,15 @@
 #include "fem_driver/linear_solver.hpp"
 #include "fem_driver/mesh_generators.hpp"
 #include "fem_driver/micropolar_elastic_model.hpp"
+#include "elastic_plate_problem.hpp"
 #include "test_support.hpp"
 
 namespace polargrain::fem {
 namespace linear_solver_test {  // named, not anonymous: a unity build joins files
 
-const EringenConstants constants{2.0e9, 1.9e9, 0.7e9, 1.2e7};
-
-struct Problem {
-  Mesh mesh;
-  LoadCase loads;
-  DofMap dofs;
-  Assembler assembler;
-  SparseMatrix K;
-  Eigen::VectorXd rhs;
-
-  Problem(Mesh m, LoadCase l)
-      : mesh(std::move(m)), loads(std::move(l)), dofs(mesh, loads), assembler(mesh, dofs, 1) {
-    MicropolarElasticModel model(constants, 1);
-    const std::vector<Matrix7> tangents(assembler.gauss_point_count(), model.D());
-    K = assembler.stiffness(tangents);
-    rhs = dofs.free_part(assembler.external_force(mesh, loads));
-  }
-};
-
-LoadCase clamped_left() {
-  LoadCase loads;
-  for (int c = 0; c < 3; ++c) loads.dirichlet.push_back({"left", static_cast<NodalComponent>(c), constant(0.0)});
-  loads.boundary_loads.push_back({"right", constant(Eigen::Vector3d(1e5, -2e5, 3e3))});
-  return loads;
-}
-
-/// Symmetry supports as the hole problem has them: nodes with 1 or 2 free dofs (groups of
-/// different sizes in the node graph).
-LoadCase symmetry_supports() {
-  LoadCase loads;
-  loads.dirichlet = {{"left", NodalComponent::u1, constant(0.0)}, {"left", NodalComponent::theta3, constant(0.0)},
-                     {"bottom", NodalComponent::u2, constant(0.0)}, {"bottom", NodalComponent::theta3, constant(0.0)}};
-  loads.boundary_loads = {{"right", constant(Eigen::Vector3d(1e6, 0, 0))}};
-  return loads;
-}
+using testing::clamped_left;
+using testing::symmetry_supports;
+using Problem = testing::ElasticPlateProblem;
 
 Eigen::VectorXd solve_with(const Problem& p, LinearSolverKind kind, CholmodOrdering ordering, FactorStatistics* stats = nullptr) {
   LinearSolver solver(kind, ordering);

@@ -20,44 +20,16 @@
 #include "fem_driver/micropolar_elastic_model.hpp"
 #include "fem_driver/static_solver.hpp"
 #include "fem_driver/two_domain_cholesky.hpp"
+#include "elastic_plate_problem.hpp"
 #include "test_support.hpp"
 
 namespace polargrain::fem {
 namespace two_domain_test {  // named, not anonymous: a unity build joins files
 
-const EringenConstants constants{2.0e9, 1.9e9, 0.7e9, 1.2e7};
-
-struct Problem {
-  Mesh mesh;
-  LoadCase loads;
-  DofMap dofs;
-  Assembler assembler;
-  SparseMatrix K;
-  Eigen::VectorXd rhs;
-
-  Problem(Mesh m, LoadCase l)
-      : mesh(std::move(m)), loads(std::move(l)), dofs(mesh, loads), assembler(mesh, dofs, 1) {
-    MicropolarElasticModel model(constants, 1);
-    const std::vector<Matrix7> tangents(assembler.gauss_point_count(), model.D());
-    K = assembler.stiffness(tangents);
-    rhs = dofs.free_part(assembler.external_force(mesh, loads));
-  }
-};
-
-LoadCase clamped_left() {
-  LoadCase loads;
-  for (int c = 0; c < 3; ++c) loads.dirichlet.push_back({"left", static_cast<NodalComponent>(c), constant(0.0)});
-  loads.boundary_loads.push_back({"right", constant(Eigen::Vector3d(1e5, -2e5, 3e3))});
-  return loads;
-}
-
-LoadCase symmetry_supports() {
-  LoadCase loads;
-  loads.dirichlet = {{"left", NodalComponent::u1, constant(0.0)}, {"left", NodalComponent::theta3, constant(0.0)},
-                     {"bottom", NodalComponent::u2, constant(0.0)}, {"bottom", NodalComponent::theta3, constant(0.0)}};
-  loads.boundary_loads = {{"right", constant(Eigen::Vector3d(1e6, 0, 0))}};
-  return loads;
-}
+using testing::clamped_left;
+using testing::symmetry_supports;
+using Problem = testing::ElasticPlateProblem;
+const EringenConstants& constants = testing::plate_constants;
 
 Eigen::MatrixXd dense_block(const Eigen::MatrixXd& K, const std::vector<int>& rows, const std::vector<int>& cols) {
   Eigen::MatrixXd out(rows.size(), cols.size());
