@@ -18,6 +18,7 @@ add_library(polargrain_fem_driver
   gmsh_reader.cpp
   hybrid_model.cpp
   json_file.cpp
+  large_pages.cpp
   hole_closed_form.cpp
   hole_resolution.cpp
   linear_solver.cpp

@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "core/error.hpp"
+#include "fem_driver/large_pages.hpp"
 
 namespace polargrain::fem {
 
@@ -134,6 +135,10 @@ SparseMatrix Assembler::stiffness(std::span<const Matrix7> tangents) const {
   const int n = dofs_.free_count();
   SparseMatrix K(n, n);
   K.resizeNonZeros(static_cast<Eigen::Index>(inner_.size()));
+  // Fresh arrays (new[] of double and int), 12 B per non-zero: their first touch costs
+  // more than the element loop (docs/fem_driver.md §1).
+  prepare_large_allocation(K.valuePtr(), inner_.size() * sizeof(double));
+  prepare_large_allocation(K.innerIndexPtr(), inner_.size() * sizeof(int));
   std::copy(outer_.begin(), outer_.end(), K.outerIndexPtr());
   std::copy(inner_.begin(), inner_.end(), K.innerIndexPtr());
   const int* rows = K.innerIndexPtr();

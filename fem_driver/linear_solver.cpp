@@ -16,6 +16,8 @@
 #include "fem_driver/two_domain_cholesky.hpp"
 #include "core/wall_clock.hpp"
 #include "fem_driver/cholmod_log.hpp"
+#include "fem_driver/dynamic_openmp_teams.hpp"
+#include "fem_driver/large_pages.hpp"
 
 namespace polargrain::fem {
 
@@ -92,24 +94,6 @@ double max_abs_entry(const SparseMatrix& K) {
   return m;
 }
 
-/// CHOLMOD 3 (SuiteSparse 5) opens its own OpenMP teams of a fixed 4 threads
-/// (CHOLMOD_OMP_NUM_THREADS, a compile-time constant) for its copy/zero/scatter loops,
-/// whatever OMP_NUM_THREADS says: on 2 cores that oversubscribes them, and the spinning
-/// workers slowed the 1e6-dof factor by 35 % in CPU (and 2.5x in wall on a loaded machine).
-/// With OpenMP's dynamic adjustment on, libgomp caps each team at
-/// min(cores, OMP_NUM_THREADS) - load average (at least 1). The setting is an ICV of the
-/// calling thread only, so it is switched on around the CHOLMOD calls and restored after.
-class DynamicOpenMpTeams {
- public:
-  DynamicOpenMpTeams() : previous_(omp_get_dynamic()) { omp_set_dynamic(1); }
-  ~DynamicOpenMpTeams() { omp_set_dynamic(previous_); }
-  DynamicOpenMpTeams(const DynamicOpenMpTeams&) = delete;
-  DynamicOpenMpTeams& operator=(const DynamicOpenMpTeams&) = delete;
-
- private:
-  int previous_;
-};
-
 /// Fill-reducing permutation of the dofs from an ordering of the node graph (AMD or
 /// CHOLMOD's nested dissection, which is METIS bisection plus constrained AMD): each node's
 /// columns stay together, in the node order. Same quality as ordering the dof graph (AMD
@@ -162,6 +146,7 @@ std::string ordering_used(int cholmod_ordering, CholmodOrdering requested) {
 
 LinearSolver::LinearSolver(LinearSolverKind kind, CholmodOrdering ordering, CholmodDomains domains)
     : kind_(kind), ordering_(ordering), domains_(domains), impl_(std::make_unique<Impl>()) {
+  use_large_pages_for_suitesparse();  // before the factor allocates (docs/fem_driver.md §1)
   cholmod_common& common = impl_->cholmod.cholmod();
   common.print = 0;  // nothing printed by CHOLMOD itself ...
   common.error_handler = cholmod_message_to_log;  // ... every message to the log

@@ -10,6 +10,7 @@
 #include <cmath>
 #include <exception>
 #include <limits>
+#include <mutex>
 #include <spdlog/fmt/fmt.h>
 #include <utility>
 
@@ -18,6 +19,8 @@
 #include "fem_driver/node_graph.hpp"
 #include "core/wall_clock.hpp"
 #include "fem_driver/cholmod_log.hpp"
+#include "fem_driver/dynamic_openmp_teams.hpp"
+#include "fem_driver/large_pages.hpp"
 
 // BLAS / LAPACK (the libraries CHOLMOD itself calls).
 extern "C" {
@@ -61,19 +64,8 @@ class SingleThreadedBlas {
   int previous_ = 1;
 };
 
-/// CHOLMOD 3 opens OpenMP teams of its own for copy loops; within our two-thread region
-/// they are nested (inactive by default, one thread) and with dynamic adjustment on they
-/// never oversubscribe the cores either (see linear_solver.cpp's DynamicOpenMpTeams).
-class DynamicTeams {
- public:
-  DynamicTeams() : previous_(omp_get_dynamic()) { omp_set_dynamic(1); }
-  ~DynamicTeams() { omp_set_dynamic(previous_); }
-  DynamicTeams(const DynamicTeams&) = delete;
-  DynamicTeams& operator=(const DynamicTeams&) = delete;
-
- private:
-  int previous_;
-};
+/// Held around every METIS call (bisection, nested dissection): see Half::analyze.
+std::mutex metis_mutex;
 
 /// Threads for the two halves: 2 when OpenMP offers them (not already inside a parallel
 /// region), else 1. Only the concurrency depends on it, never the arithmetic.
@@ -94,6 +86,14 @@ void for_both_halves(int threads, Work&& work) {
   }
   for (const auto& f : failure)
     if (f) std::rethrow_exception(f);
+}
+
+/// m becomes n x n (contents undefined); a new allocation is prepared (large_pages.hpp):
+/// |S| = 2 088 at 1e6 dofs gives 35 MB per dense matrix, and there are four.
+void resize_square(Eigen::MatrixXd& m, int n) {
+  if (m.rows() == n && m.cols() == n) return;
+  m.resize(n, n);
+  prepare_large_allocation(m.data(), static_cast<std::size_t>(m.size()) * sizeof(double));
 }
 
 cholmod_dense dense_view(Eigen::VectorXd& v) {
@@ -127,6 +127,7 @@ struct Half {
   double ordering_seconds = 0.0, symbolic_seconds = 0.0;  ///< of the last analysis
 
   Half() {
+    use_large_pages_for_suitesparse();
     cholmod_start(&common);
     common.print = 0;
     common.error_handler = cholmod_message_to_log;
@@ -134,6 +135,10 @@ struct Half {
     common.nmethods = 1;
     common.method[0].ordering = CHOLMOD_NATURAL;  // M_i is built in its final order
     common.postorder = 0;  // a postorder could move S's columns away from the end
+    // Nested dissection stops at subgraphs of 2000 nodes (CHOLMOD's default: 200) and
+    // orders them by CAMD: at 1e6 dofs 0.25 s less METIS per half for 1.8 % more flops
+    // (bench/RESULTS.md "Huge pages, one METIS call at a time").
+    common.method[0].nd_small = 2000;
   }
   ~Half() {
     if (L != nullptr) cholmod_free_factor(&L, &common);
@@ -180,8 +185,13 @@ struct Half {
         if (const int h = local[graph.row[p]]; h >= 0) grow.push_back(h);
       gstart.push_back(static_cast<int>(grow.size()));
     }
-    const auto ordering_start = std::chrono::steady_clock::now();
     std::vector<int> local_order(global.size());
+    // METIS keeps its random generator in globals (GKlib), reseeded at each call: two
+    // concurrent calls would interleave their draws and make the orderings, and so the
+    // factor's bits, vary from run to run. One nested dissection at a time; the other
+    // half meanwhile runs its symbolic analysis.
+    std::unique_lock one_metis_call(metis_mutex);
+    const auto ordering_start = std::chrono::steady_clock::now();
     if (!global.empty()) {
       cholmod_sparse view = lower_pattern_view(gstart, grow);
       std::vector<int> component_parent(global.size()), component_member(global.size());
@@ -191,6 +201,7 @@ struct Half {
                                 "(CHOLMOD status {})", half + 1, common.status));
     }
     ordering_seconds = seconds_since(ordering_start);
+    one_metis_call.unlock();
     const auto symbolic_start = std::chrono::steady_clock::now();
     std::vector<int> vertex_order;
     vertex_order.reserve(global.size() + separator_vertices.size());
@@ -249,7 +260,8 @@ struct Half {
     // Walk the supernodes: diag(L) over D_i, and the lower triangle of the S x S block.
     const int n = static_cast<int>(L->n);
     const int first_separator = n - separator_dofs;
-    separator_factor = Eigen::MatrixXd::Zero(separator_dofs, separator_dofs);
+    resize_square(separator_factor, separator_dofs);
+    separator_factor.setZero();
     min_diagonal = std::numeric_limits<double>::infinity();
     max_diagonal = 0.0;
     const int* super = static_cast<const int*>(L->super);
@@ -277,7 +289,8 @@ struct Half {
     // W = sum over column panels P of L(:, P) L(:, P)^T; panel P = columns j0.. is zero above
     // row j0, so each product is a dsyrk of order |S| - j0: |S|^3 / 3 flops in all, not the
     // |S|^3 of one dsyrk over the whole (triangular) L_SS.
-    product = Eigen::MatrixXd::Zero(separator_dofs, separator_dofs);
+    resize_square(product, separator_dofs);
+    product.setZero();
     constexpr int panel = 96;
     const double one = 1.0;
     for (int j0 = 0; j0 < separator_dofs; j0 += panel) {
@@ -321,11 +334,12 @@ TwoDomainCholesky& TwoDomainCholesky::operator=(TwoDomainCholesky&&) noexcept = 
 void TwoDomainCholesky::analyze(const SparseMatrix& K) {
   const auto start = std::chrono::steady_clock::now();
   Impl& m = *impl_;
-  const DynamicTeams teams;
   NodeGraph graph = node_graph(K);
   const int vertices = graph.vertices();
   std::vector<int> part(static_cast<std::size_t>(vertices), 0);
   if (vertices > 0) {
+    const DynamicOpenMpTeams teams;
+    const std::lock_guard one_metis_call(metis_mutex);
     cholmod_sparse view = lower_pattern_view(graph.start, graph.row);
     if (cholmod_bisect(&view, nullptr, 0, 1, part.data(), &m.halves[0].common) < 0)
       throw Error(fmt::format("linear solver (cholmod, two domains): the bisection of the node graph failed "
@@ -340,7 +354,10 @@ void TwoDomainCholesky::analyze(const SparseMatrix& K) {
   m.figures = TwoDomainFigures{};
   m.figures.partition_seconds = seconds_since(start);
   m.figures.threads = half_threads();
-  for_both_halves(m.figures.threads, [&](int half) { m.halves[half].analyze(K, graph, part, half, separator_vertices); });
+  for_both_halves(m.figures.threads, [&](int half) {
+    const DynamicOpenMpTeams teams;  // an ICV of this thread
+    m.halves[half].analyze(K, graph, part, half, separator_vertices);
+  });
   // ASS: lower triangle of K's S x S block, in S's order.
   const int ns = static_cast<int>(m.separator.size());
   std::vector<int> position(static_cast<std::size_t>(K.cols()), -1);
@@ -374,7 +391,7 @@ bool TwoDomainCholesky::factor(const SparseMatrix& K) {
   bool positive[2] = {false, false};
   m.figures.threads = half_threads();
   for_both_halves(m.figures.threads, [&](int half) {
-    const DynamicTeams teams;  // an ICV of this thread
+    const DynamicOpenMpTeams teams;  // an ICV of this thread
     const auto start = std::chrono::steady_clock::now();
     const double cpu = thread_cpu_seconds();
     positive[half] = m.halves[half].factor(K, ns);
@@ -383,6 +400,8 @@ bool TwoDomainCholesky::factor(const SparseMatrix& K) {
   });
   if (!positive[0] || !positive[1]) return false;
   const auto start = std::chrono::steady_clock::now();
+  resize_square(m.schur, ns);
+  resize_square(m.schur_factor, ns);
   m.schur = m.halves[0].product + m.halves[1].product;
   const double* kvalue = K.valuePtr();
   for (std::size_t e = 0; e < m.separator_source.size(); ++e)
@@ -415,7 +434,7 @@ Eigen::VectorXd TwoDomainCholesky::solve(const Eigen::VectorXd& rhs) const {
   Eigen::VectorXd forward[2];
   const int threads = half_threads();
   for_both_halves(threads, [&](int half) {
-    const DynamicTeams teams;
+    const DynamicOpenMpTeams teams;
     Half& h = m.halves[half];
     Eigen::VectorXd b = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(h.columns.size()));
     for (int c = 0; c < h.domain_dofs; ++c) b[c] = rhs[h.columns[c]];
@@ -431,7 +450,7 @@ Eigen::VectorXd TwoDomainCholesky::solve(const Eigen::VectorXd& rhs) const {
   Eigen::VectorXd x(rhs.size());
   for (int a = 0; a < ns; ++a) x[m.separator[a]] = g[a];
   for_both_halves(threads, [&](int half) {
-    const DynamicTeams teams;
+    const DynamicOpenMpTeams teams;
     Half& h = m.halves[half];
     Eigen::VectorXd b = std::move(forward[half]);
     b.tail(ns) = h.separator_factor.triangularView<Eigen::Lower>().transpose() * g;

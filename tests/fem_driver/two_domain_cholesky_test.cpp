@@ -177,6 +177,27 @@ TEST(TwoDomainCholesky, SameBitsOnOneAndTwoThreads) {
   EXPECT_EQ(std::memcmp(x[0].data(), x[1].data(), sizeof(double) * static_cast<std::size_t>(x[0].size())), 0);
 }
 
+// The halves' nested dissections call METIS, whose random generator is global: run
+// concurrently (as the two-thread analysis runs the halves), their draws would interleave
+// and the orderings change from run to run. Halves of ~5 000 nodes, above nd_small (2 000):
+// METIS bisects them. Every analysis, on 1 or 2 threads, must give the same columns.
+TEST(TwoDomainCholesky, SameOrderingInEveryAnalysisOnTwoThreads) {
+  const Problem p(testing::distorted_rectangle(100, 100, 2.0, 2.0, 0.25), clamped_left());
+  const int threads = omp_get_max_threads();
+  omp_set_num_threads(1);
+  TwoDomainCholesky serial;
+  serial.analyze(p.K);
+  omp_set_num_threads(2);
+  for (int run = 0; run < 6; ++run) {
+    TwoDomainCholesky f;
+    f.analyze(p.K);
+    ASSERT_EQ(f.figures().threads, 2);
+    for (int half = 0; half < 2; ++half)
+      ASSERT_EQ(f.columns(half), serial.columns(half)) << "run " << run << ", half " << half + 1;
+  }
+  omp_set_num_threads(threads);
+}
+
 TEST(TwoDomainCholesky, AutomaticChoosesByProblemSize) {
   const Problem small(rectangle_mesh({1.0, 1.0, 20, 20, Eigen::Vector2d::Zero()}), clamped_left());
   LinearSolver a(LinearSolverKind::cholmod);

@@ -1,0 +1,31 @@
+#pragma once
+// Large allocations on transparent huge pages, first touched on all OpenMP threads.
+//
+// Why: on this project's machines (virtual, THP in "madvise" mode) the first write to a
+// fresh 4 KiB page costs about 3.5 us, so the 1.5 GB of a 1e6-dof CHOLMOD factor cost ~5 s
+// of page faults on the thread that fills it — a third of assemble + factor + solve. 2 MiB
+// pages halve that, and faulting them on two threads halves it again (bench/RESULTS.md
+// "Huge pages for the factor"). Nothing here changes a value: the arithmetic, and so every
+// bit of K, L and the solution, is the same with or without it.
+#include <cstddef>
+
+namespace polargrain::fem {
+
+/// From this size on an allocation is prepared (glibc serves it by a fresh mmap: the
+/// dynamic mmap threshold never exceeds 32 MiB on 64-bit Linux).
+inline constexpr std::size_t large_allocation_bytes = std::size_t{32} << 20;
+
+/// From large_allocation_bytes on (smaller blocks: nothing): asks for huge pages on the
+/// 2 MiB-aligned part of [memory, memory + bytes) (madvise MADV_HUGEPAGE; refused advice is
+/// ignored) and writes a zero into each 4 KiB page, split over the OpenMP threads (one
+/// thread inside a parallel region). Only for memory whose contents do not matter yet
+/// (fresh malloc or new[] of doubles) or are zero (calloc).
+void prepare_large_allocation(void* memory, std::size_t bytes);
+
+/// Makes SuiteSparse (CHOLMOD, UMFPACK) allocate through malloc/calloc followed by
+/// prepare_large_allocation. Process-wide and
+/// idempotent; call before CHOLMOD allocates anything it later frees (the free function
+/// stays std::free, so blocks from before and after are freed alike).
+void use_large_pages_for_suitesparse();
+
+}  // namespace polargrain::fem
