@@ -5,12 +5,14 @@
 #include <cmath>
 #include <limits>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include <omp.h>
 
 #include "core/error.hpp"
 #include "dem/parallel_blocks.hpp"
+#include "dem/step_barrier.hpp"
 #include "dem/rve_evaluation.hpp"
 
 namespace polargrain::dem {
@@ -276,7 +278,7 @@ ExplicitReport ExplicitSolver::advance(Assembly& assembly, std::size_t steps) {
   // decisions. One thread runs the very same code (the bits do not depend on the team).
   std::size_t step = 0;
   if (options_.record_energy) report.energy.reserve(steps);  // nothing may throw in the team
-  const auto run_steps = [&](int team) {
+  const auto run_steps = [&](int team, StepBarrier* barrier) {
     const bool buffered = buffers_.matches(assembly.contacts, n);
     const std::size_t thread = team > 1 ? static_cast<std::size_t>(thread_number()) : 0;
     const auto [first_segment, last_segment] =
@@ -298,9 +300,7 @@ ExplicitReport ExplicitSolver::advance(Assembly& assembly, std::size_t steps) {
       out.want_energy = options_.record_energy;
       out.want_force_sum = statistics;
       law_->compute(in, assembly.contacts, assembly.contacts.state, out);
-      if (team > 1) {
-#pragma omp barrier
-      }
+      if (team > 1) barrier->arrive_and_wait();
       PairStatistics pairs;
       if (buffered) {
         for (const PairStatistics& s : buffers_.block_statistics) {
@@ -314,9 +314,7 @@ ExplicitReport ExplicitSolver::advance(Assembly& assembly, std::size_t steps) {
       }
       for (std::size_t block = first_block; block < last_block; ++block)
         integrate(block, out.gather_pending, statistics);
-      if (team > 1) {
-#pragma omp barrier
-      }
+      if (team > 1) barrier->arrive_and_wait();
       // Sums per block, then in block order, so that the bits do not depend on the threads.
       double kinetic = 0.0, resultant = 0.0, max_speed2 = 0.0;
       std::size_t free_count = 0;
@@ -361,16 +359,20 @@ ExplicitReport ExplicitSolver::advance(Assembly& assembly, std::size_t steps) {
     if (team > 1) {
       buffers_.team_size = team;
       // The team actually granted may be smaller (OMP_DYNAMIC, limits): then one thread.
+      std::optional<StepBarrier> step_barrier;
 #pragma omp parallel num_threads(team)
       {
         const int granted = omp_get_num_threads();
 #pragma omp single
-        buffers_.team_size = granted;
-        run_steps(granted);
+        {
+          buffers_.team_size = granted;
+          step_barrier.emplace(granted);
+        }  // (the single's own barrier publishes both)
+        run_steps(granted, &*step_barrier);
       }
     } else {
       buffers_.team_size = buffered ? 1 : 0;
-      run_steps(1);
+      run_steps(1, nullptr);
     }
     buffers_.team_size = 0;
   }

@@ -6,15 +6,18 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstring>
 #include <random>
+#include <thread>
 #include <vector>
 
 #include "dem/contact_law_registry.hpp"
 #include "dem/explicit_solver.hpp"
 #include "dem/pair_load_buffers.hpp"
 #include "dem/parallel_blocks.hpp"
+#include "dem/step_barrier.hpp"
 
 namespace polargrain::dem {
 namespace {
@@ -309,6 +312,32 @@ TEST(Threads, SolversInsideAParallelRegionHaveTheSameBits) {
   }
   expect_same_bits(reference, copies[0]);
   expect_same_bits(reference, copies[1]);
+}
+
+// The step barrier: no thread leaves a round before every thread has arrived in it, and
+// what was written before the barrier is seen after it. Three threads on this 2-core
+// machine, so that the spin runs out and the sleeping path is taken too.
+TEST(Threads, StepBarrierLetsNoThreadLeaveEarly) {
+  constexpr int threads = 3, rounds = 4000;
+  StepBarrier barrier(threads);
+  std::vector<std::atomic<int>> arrived(rounds);
+  std::vector<int> written(static_cast<std::size_t>(threads) * rounds, 0);
+  std::atomic<int> early{0}, unseen{0};
+  std::vector<std::thread> team;
+  for (int t = 0; t < threads; ++t)
+    team.emplace_back([&, t] {
+      for (int r = 0; r < rounds; ++r) {
+        written[static_cast<std::size_t>(r) * threads + t] = r + 1;  // plain store before the barrier
+        arrived[r].fetch_add(1, std::memory_order_relaxed);
+        barrier.arrive_and_wait();
+        if (arrived[r].load(std::memory_order_relaxed) != threads) early.fetch_add(1);
+        for (int u = 0; u < threads; ++u)
+          if (written[static_cast<std::size_t>(r) * threads + u] != r + 1) unseen.fetch_add(1);
+      }
+    });
+  for (auto& thread : team) thread.join();
+  EXPECT_EQ(early.load(), 0);
+  EXPECT_EQ(unseen.load(), 0);
 }
 
 TEST(Threads, SegmentCountDependsOnTheParticlesOnly) {
