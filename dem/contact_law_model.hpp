@@ -68,20 +68,29 @@ class ContactLawModel : public ContactLaw {
     PairLoadBuffers* buffers = out.buffers;
     if (buffers != nullptr && buffers->matches(contacts, particles)) {
       PairLoadBuffers& w = *buffers;
+      // An ordered list outside a team of two: its halves by the plain scatter (segment end
+      // = all particles: no cross pair), nothing to gather.
+      const bool plain = w.ordered && !w.split_ordered();
       auto segment = [&](std::size_t s) {
         const auto [first_block, last_block] = w.segment_blocks(s);
-        const std::size_t end = block_range(last_block - 1, particles).second;
-        std::uint32_t slot = w.cross_start[s];
+        const std::size_t end = plain ? particles : block_range(last_block - 1, particles).second;
+        std::uint32_t slot = w.cross_start[s], late_slot = 0;
         for (std::size_t block = first_block; block < last_block; ++block)
           w.block_statistics[block] = pair_range<Full, Small, Periodic, Velocity, true>(
-              in, contacts, trial.data(), out, w.block_pair_start[block], w.block_pair_start[block + 1], end, slot);
+              in, contacts, trial.data(), out, w.block_pair_start[block], w.block_pair_start[block + 1], end, slot,
+              w.ordered && !plain ? &w : nullptr, late_slot);
       };
       if (w.team_size > 0) {  // one of the caller's team: this thread's segments only
         const auto [first, last] =
             w.thread_segments(w.team_size > 1 ? static_cast<std::size_t>(thread_number()) : 0,
                               static_cast<std::size_t>(w.team_size));
         for (std::size_t s = first; s < last; ++s) segment(s);
-        out.gather_pending = true;
+        out.gather_pending = !plain;
+        return;
+      }
+      if (plain) {
+        for (std::size_t s = 0; s < w.segments; ++s) segment(s);
+        add(out, sum(w.block_statistics));
         return;
       }
       for_each_segment(w.segments, segment);
@@ -107,7 +116,7 @@ class ContactLawModel : public ContactLaw {
         end = std::max(begin, static_cast<std::size_t>(std::lower_bound(first, first + n, limit) - first));
       }
       const Statistics s = pair_range<Full, Small, Periodic, Velocity, false>(in, contacts, trial.data(), out, begin,
-                                                                              end, particles, no_slot);
+                                                                              end, particles, no_slot, nullptr, no_slot);
       total = sum(std::span<const Statistics>(&s, 1), total);
       begin = end;
     }
@@ -137,10 +146,13 @@ class ContactLawModel : public ContactLaw {
   // segment's particle): then it goes to the pair's slot, buffers->cross_load[slot++] (a
   // cross pair without force stores (+0, +0, -0), which leave every sum's bits unchanged:
   // x - (+0) = x and x + (-0) = x, signed zeros included).
+  // With `split` (an ordered list over a team of two, pair_load_buffers.hpp) the loads on a
+  // deferred particle go to its late slots (b side, buffers->late_load[late_slot++]) and
+  // a_load (a side) instead.
   template <bool Full, bool Small, bool Periodic, bool Velocity, bool Buffered>
   Statistics pair_range(const ForceInput& in, const ContactList& contacts, ContactState* next, ForceOutput& out,
                         std::size_t k_begin, std::size_t k_end, std::size_t segment_end,
-                        std::uint32_t& next_slot) const {
+                        std::uint32_t& next_slot, PairLoadBuffers* split, std::uint32_t& late_slot) const {
     // A local copy of the law, and the sums in locals: the byte stores of the contact
     // flags may alias any memory, so parameters and sums reached through pointers would be
     // reloaded and stored back for every pair.
@@ -172,10 +184,13 @@ class ContactLawModel : public ContactLaw {
     const bool force_sum = out.want_force_sum;
     const bool want_energy = out.want_energy;
     constexpr PairLoad no_load{0.0, 0.0, -0.0};
+    const std::uint8_t* deferred = Buffered && split != nullptr ? split->deferred.data() : nullptr;
+    PairLoad* late_load = deferred != nullptr ? split->late_load.data() : nullptr;
     // A pair without force: only a cross pair has something to write (its slot).
     const auto no_force = [&](std::uint32_t b) {
       if constexpr (Buffered) {
         if (b >= segment_end) cross_load[slot++] = no_load;
+        else if (deferred != nullptr && deferred[b]) late_load[late_slot++] = no_load;
       }
     };
 
@@ -185,6 +200,10 @@ class ContactLawModel : public ContactLaw {
     std::uint32_t current = k_begin < k_end ? first[k_begin] : 0;
     double sum_fx = 0.0, sum_fy = 0.0, sum_m = 0.0;
     const auto flush = [&] {
+      if (Buffered && deferred != nullptr && deferred[current]) {
+        split->a_load[current] = {sum_fx, sum_fy, sum_m};
+        return;
+      }
       fx[current] += sum_fx;
       fy[current] += sum_fy;
       moment[current] += sum_m;
@@ -273,6 +292,8 @@ class ContactLawModel : public ContactLaw {
       const double moment_b = arm_b * q.shear_force - q.rolling_moment;
       if (Buffered && b >= segment_end) {
         cross_load[slot++] = {force_x, force_y, moment_b};
+      } else if (Buffered && deferred != nullptr && deferred[b]) {
+        late_load[late_slot++] = {force_x, force_y, moment_b};
       } else {
         fx[b] -= force_x;
         fy[b] -= force_y;

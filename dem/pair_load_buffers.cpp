@@ -15,6 +15,8 @@ void PairLoadBuffers::prepare(const ContactList& contacts, std::size_t particle_
   }
   blocks = block_count(particle_count);
   segments = segment_count(particle_count);
+  ordered = segments == 1 && blocks >= 2;
+  if (ordered) segments = 2;
   block_statistics.resize(blocks);
   // Pair ranges of the blocks (the list is sorted by a).
   block_pair_start.assign(blocks + 1, static_cast<std::uint32_t>(n));
@@ -62,6 +64,26 @@ void PairLoadBuffers::prepare(const ContactList& contacts, std::size_t particle_
       if (cross_of[i] != cross_of[i + 1]) cross_particles.push_back(static_cast<std::uint32_t>(i));
     cross_particle_start[block + 1] = static_cast<std::uint32_t>(cross_particles.size());
   }
+  deferred.assign(ordered ? particle_count : 0, 0);
+  has_a_run.assign(ordered ? particle_count : 0, 0);
+  late_of.assign(ordered ? particle_count + 1 : 0, 0);
+  late_slots.clear();
+  if (ordered) {
+    for (std::size_t i = 0; i < particle_count; ++i) deferred[i] = cross_of[i] != cross_of[i + 1];
+    for (std::size_t k = 0; k < n; ++k) has_a_run[contacts.first[k]] = 1;
+    // Late slots: half 1's pairs (a, i) with i deferred, in pair order.
+    const std::size_t half = block_pair_start[segment_blocks(1).first];
+    for (std::size_t k = half; k < n; ++k)
+      if (deferred[contacts.second[k]]) ++late_of[contacts.second[k] + 1];
+    for (std::size_t i = 0; i < particle_count; ++i) late_of[i + 1] += late_of[i];
+    late_slots.resize(late_of[particle_count]);
+    std::vector<std::uint32_t> fill(late_of.begin(), late_of.end() - 1);
+    std::uint32_t slot = 0;
+    for (std::size_t k = half; k < n; ++k)
+      if (deferred[contacts.second[k]]) late_slots[fill[contacts.second[k]]++] = slot++;
+  }
+  late_load.resize(late_slots.size());
+  a_load.resize(ordered ? particle_count : 0);
   valid = true;
 }
 
@@ -76,6 +98,19 @@ void PairLoadBuffers::gather(std::span<double> force_x, std::span<double> force_
       fx -= load.force_x;
       fy -= load.force_y;
       m += load.moment;
+    }
+    if (split_ordered()) {  // i is deferred: its own half's b-side loads, then its a-side sum
+      for (std::uint32_t s = late_of[i]; s < late_of[i + 1]; ++s) {
+        const PairLoad& load = late_load[late_slots[s]];
+        fx -= load.force_x;
+        fy -= load.force_y;
+        m += load.moment;
+      }
+      if (has_a_run[i]) {
+        fx += a_load[i].force_x;
+        fy += a_load[i].force_y;
+        m += a_load[i].moment;
+      }
     }
     force_x[i] = fx;
     force_y[i] = fy;

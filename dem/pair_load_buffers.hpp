@@ -13,7 +13,16 @@
 //             - (b-side loads of the cross pairs (a, i), pair order)      <- the gather
 // One thread runs the very same segments in segment order, so 1 and N threads give the
 // same bits. With one segment (fewer than 8 blocks of particles) there is no cross pair and
-// the order is the plain serial scatter's (no buffers at all).
+// the order is the plain serial scatter's (no buffers at all):
+//   load[i] = initial - (b-side loads of all pairs (a, i), pair order) + (a-side sum of i)
+// From 2 to 7 blocks the list is `ordered`: two segments (halves of the blocks) for two
+// threads that keep that plain order. Half 0's particles get loads from half-0 pairs only
+// (a < b), in pair order: scattered directly. A particle of half 1 with cross loads (from
+// half-0 pairs, which come first in pair order) is `deferred`: half 1's b-side loads on it
+// go to late slots (pair order) and its a-side sum to a_load, and the gather forms
+// initial - cross loads - late loads + a-side sum — the plain scatter's bits on two threads
+// (400-grain RVEs keep their keys). On one thread, or outside the explicit solver's team,
+// the two halves run as one plain scatter (no buffer).
 //
 //   PairLoadBuffers buffers;
 //   buffers.prepare(contacts, particles.size());   // after every change of the pair list
@@ -57,6 +66,14 @@ struct PairLoadBuffers {
   /// cross_particles[cross_particle_start[j] .. cross_particle_start[j+1]).
   std::vector<std::uint32_t> cross_particles, cross_particle_start;
   std::vector<PairLoad> cross_load;             ///< per cross slot: the load on its b particle
+  /// Ordered lists (2 to 7 blocks, segments = 2; see above): deferred[i] = i has cross
+  /// loads; the late slots of deferred particle i are late_slots[late_of[i] .. late_of[i+1])
+  /// (pair order); a_load[i] is its a-side sum, added when has_a_run[i] (the plain scatter
+  /// adds it once per run of pairs (i, b), even a sum of zeros).
+  bool ordered = false;
+  std::vector<std::uint8_t> deferred, has_a_run;
+  std::vector<std::uint32_t> late_of, late_slots;
+  std::vector<PairLoad> late_load, a_load;
   std::vector<PairStatistics> block_statistics; ///< per block (team mode: for the caller)
   std::size_t pairs = 0, particles = 0;  ///< what the index was prepared for
   std::size_t blocks = 0, segments = 0;
@@ -82,8 +99,10 @@ struct PairLoadBuffers {
   std::pair<std::size_t, std::size_t> thread_segments(std::size_t thread, std::size_t team) const {
     return {thread * segments / team, (thread + 1) * segments / team};
   }
+  /// An ordered list evaluated by the explicit solver's team of two (see above).
+  bool split_ordered() const { return ordered && team_size > 1; }
   /// The gather phase for the particles of `block`: subtracts the cross pairs' b-side loads
-  /// in pair order (see above).
+  /// in pair order (see above); split_ordered(): then the late loads and the a-side sums.
   void gather(std::span<double> force_x, std::span<double> force_y, std::span<double> moment,
               std::size_t block) const;
 };

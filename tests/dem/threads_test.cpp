@@ -270,9 +270,8 @@ TEST(Threads, BufferedEvaluationHasTheSameBitsOnOneAndTwoThreads) {
   const Assembly mixed = detected(shuffled(random_packing(64, 5), 9));
   EXPECT_GT(cross_fraction(mixed.contacts, mixed.particles.size()), 0.5);  // most pairs do
   expect_buffered_evaluation_consistent(mixed);
-  const Assembly small = detected(random_packing(40, 5));  // 1600 discs: one segment
+  const Assembly small = detected(random_packing(40, 5));  // 1600 discs: one segment, an ordered list
   ASSERT_EQ(segment_count(small.particles.size()), 1u);
-  EXPECT_EQ(cross_fraction(small.contacts, small.particles.size()), 0.0);
   expect_buffered_evaluation_consistent(small);
 }
 
@@ -294,6 +293,32 @@ TEST(Threads, ShuffledPackingHasTheSameBitsOnOneAndTwoThreads) {
   EXPECT_EQ(std::memcmp(&r1.unbalanced_ratio, &r2.unbalanced_ratio, sizeof(double)), 0);
   EXPECT_TRUE(same_bits(r1.energy, r2.energy));
   ASSERT_EQ(r1.energy.size(), 120u);
+}
+
+// 2 to 7 blocks (here 900 discs, 4 blocks): an ordered list, two threads that keep the
+// plain scatter's order (pair_load_buffers.hpp). The same bits on 1 and 2 threads, with the
+// discs in grid order (few deferred particles) and shuffled (almost all of half 1 deferred).
+TEST(Threads, OrderedListHasThePlainScattersBitsOnTwoThreads) {
+  auto law = make_contact_law(
+      {{"law", "linear_frictional"}, {"kn", 1e6}, {"ks", 5e5}, {"friction", 0.5}, {"damping_ratio", 0.05}}, "test");
+  const ExplicitOptions options{.local_damping = 0.3, .time_step = 5e-6, .skin = 5e-5, .record_energy = true};
+  for (const Assembly& start : {random_packing(30, 8), shuffled(random_packing(30, 8), 6)}) {
+    ASSERT_EQ(segment_count(start.particles.size()), 1u);
+    Assembly probe = detected(start);
+    PairLoadBuffers buffers;
+    buffers.prepare(probe.contacts, probe.particles.size());
+    ASSERT_TRUE(buffers.ordered);
+    ASSERT_EQ(buffers.segments, 2u);
+    const auto deferred = std::count(buffers.deferred.begin(), buffers.deferred.end(), std::uint8_t{1});
+    EXPECT_GT(deferred, 10);
+    Assembly one = start, two = start;
+    const ExplicitReport r1 = run(one, *law, options, 1, 120);
+    const ExplicitReport r2 = run(two, *law, options, 2, 120);
+    EXPECT_GT(r1.rebuilds, 1u);
+    expect_same_bits(one, two);
+    EXPECT_EQ(std::memcmp(&r1.unbalanced_ratio, &r2.unbalanced_ratio, sizeof(double)), 0);
+    EXPECT_TRUE(same_bits(r1.energy, r2.energy));
+  }
 }
 
 // A solver called from inside someone else's parallel region (one solver per thread, as
