@@ -78,8 +78,32 @@ class ContactLawModel : public ContactLaw {
         for (std::size_t block = first_block; block < last_block; ++block)
           w.block_statistics[block] = pair_range<Full, Small, Periodic, Velocity, true>(
               in, contacts, trial.data(), out, w.block_pair_start[block], w.block_pair_start[block + 1], end, slot,
-              w.ordered && !plain ? &w : nullptr, late_slot);
+              nullptr, late_slot);
       };
+      if (w.split_ordered()) {  // one of the caller's team of two: this thread's half
+        // Half 0 is the pairs below split_pair, half 1 the rest; the block that the split
+        // cuts is shared (its half-1 part into split_statistics unless the split is aligned).
+        const std::size_t j = w.split_block;
+        const bool aligned = w.split_aligned();
+        std::uint32_t slot = 0, late_slot = 0;
+        const auto range = [&](std::size_t k_begin, std::size_t k_end, std::size_t end) {
+          return pair_range<Full, Small, Periodic, Velocity, true>(in, contacts, trial.data(), out, k_begin, k_end, end,
+                                                                   slot, &w, late_slot);
+        };
+        if (thread_number() == 0) {
+          for (std::size_t block = 0; block < j; ++block)
+            w.block_statistics[block] = range(w.block_pair_start[block], w.block_pair_start[block + 1], w.split);
+          if (!aligned) w.block_statistics[j] = range(w.block_pair_start[j], w.split_pair, w.split);
+        } else {
+          const PairStatistics part = range(w.split_pair, w.block_pair_start[j + 1], particles);
+          if (aligned) w.block_statistics[j] = part;
+          else w.split_statistics = part;
+          for (std::size_t block = j + 1; block < w.blocks; ++block)
+            w.block_statistics[block] = range(w.block_pair_start[block], w.block_pair_start[block + 1], particles);
+        }
+        out.gather_pending = true;
+        return;
+      }
       if (w.team_size > 0) {  // one of the caller's team: this thread's segments only
         const auto [first, last] =
             w.thread_segments(w.team_size > 1 ? static_cast<std::size_t>(thread_number()) : 0,
@@ -160,22 +184,22 @@ class ContactLawModel : public ContactLaw {
     const std::uint32_t* first = contacts.first.data();
     const std::uint32_t* second = contacts.second.data();
     const ContactState* committed = contacts.state.data();
-    const double* x = in.x.data();
-    const double* y = in.y.data();
-    const double* ux = in.displacement_x.data();
-    const double* uy = in.displacement_y.data();
-    const double* ix = in.increment_x.data();
-    const double* iy = in.increment_y.data();
-    const double* ir = in.increment_rotation.data();
-    const double* vx = in.velocity_x.data();
-    const double* vy = in.velocity_y.data();
-    const double* w = in.angular_velocity.data();
-    const double* radius = in.radius.data();
-    const double* mass = in.mass.data();
+    const double* __restrict x = in.x.data();
+    const double* __restrict y = in.y.data();
+    const double* __restrict ux = in.displacement_x.data();
+    const double* __restrict uy = in.displacement_y.data();
+    const double* __restrict ix = in.increment_x.data();
+    const double* __restrict iy = in.increment_y.data();
+    const double* __restrict ir = in.increment_rotation.data();
+    const double* __restrict vx = in.velocity_x.data();
+    const double* __restrict vy = in.velocity_y.data();
+    const double* __restrict w = in.angular_velocity.data();
+    const double* __restrict radius = in.radius.data();
+    const double* __restrict mass = in.mass.data();
     const double scale = in.increment_scale;
-    double* fx = out.force_x.data();
-    double* fy = out.force_y.data();
-    double* moment = out.moment.data();
+    double* __restrict fx = out.force_x.data();
+    double* __restrict fy = out.force_y.data();
+    double* __restrict moment = out.moment.data();
     PairLoad* cross_load = Buffered ? out.buffers->cross_load.data() : nullptr;
     std::uint32_t slot = next_slot;
     const PeriodicBox box = in.box != nullptr ? *in.box : PeriodicBox{};

@@ -2,6 +2,8 @@
 
 #include <spdlog/fmt/fmt.h>
 #include <algorithm>
+#include <array>
+#include <chrono>
 #include <cmath>
 #include <limits>
 #include <memory>
@@ -130,6 +132,8 @@ ExplicitSolver::ExplicitSolver(const ContactLaw& law, ExplicitOptions options)
     throw Error(fmt::format("explicit solver: time_step must be >= 0, got {:g}", o.time_step));
   if (!(o.time_step_safety > 0.0 && o.time_step_safety <= 1.0))
     throw Error("explicit solver: time_step_safety must be in (0, 1]");
+  if (!(o.thread_share >= 0.0 && o.thread_share < 1.0))
+    throw Error(fmt::format("explicit solver: thread_share must be in [0, 1) (0: measured), got {:g}", o.thread_share));
   if (!(o.skin >= 0.0)) throw Error("explicit solver: skin must be >= 0");
   if (!(o.unbalanced_tolerance > 0.0)) throw Error("explicit solver: unbalanced_tolerance must be > 0");
   if (o.check_interval == 0) throw Error("explicit solver: check_interval must be > 0");
@@ -148,6 +152,22 @@ ExplicitReport ExplicitSolver::advance(Assembly& assembly, std::size_t steps) {
   const DetectionSettings settings{.range_factor = law_->range_factor(),
                                    .skin = options_.skin > 0.0 ? options_.skin : 0.2 * mean_radius(p)};
   ExplicitReport report;
+  // The pair work of a team of two is split by the threads' measured speeds (docs/dem.md
+  // §16), except where a step needs the one-thread bits of the per-block statistics: an
+  // ordered list then has its halves at the block boundary (split_aligned()). The team
+  // stops every share_interval steps so that the split follows the cores' speeds; calls of
+  // fewer steps (a relaxation's) keep the even split: too short to measure, and the last
+  // step's re-split would cost more than it gains.
+  const bool measure_share = options_.thread_share == 0.0;
+  constexpr std::size_t share_interval = 256;
+  const auto prepare_buffers = [&](bool statistics_step) {
+    const bool uneven = thread_count() >= 2 && !in_parallel() && (!measure_share || steps >= share_interval);
+    buffers_.prepare(assembly.contacts, n,
+                     uneven ? std::optional<double>(measure_share ? measured_share_ : options_.thread_share)
+                            : std::nullopt);
+    if ((options_.record_energy || statistics_step) && !buffers_.split_aligned()) buffers_.prepare(assembly.contacts, n);
+  };
+  std::size_t step = 0;
   const auto rebuild = [&] {
     if (box != nullptr)
       for_each_block(block_count(n), [&](std::size_t block) {
@@ -155,7 +175,7 @@ ExplicitReport ExplicitSolver::advance(Assembly& assembly, std::size_t steps) {
         for (std::size_t i = begin; i < end; ++i) box->wrap(p.x[i], p.y[i]);
       });
     detect_contacts(p.x, p.y, p.radius, box, settings, assembly.contacts);
-    buffers_.prepare(assembly.contacts, n);
+    prepare_buffers(step + 1 == steps);
     ++report.rebuilds;
   };
   if (assembly.contacts.settings.range_factor != settings.range_factor ||
@@ -163,7 +183,7 @@ ExplicitReport ExplicitSolver::advance(Assembly& assembly, std::size_t steps) {
       assembly.contacts.needs_rebuild(p.x, p.y, p.radius, box))
     rebuild();
   else  // the caller may have changed the list since the last call
-    buffers_.prepare(assembly.contacts, n);
+    prepare_buffers(steps == 1);
 
   // Time step and (possibly scaled) inverse inertia; the row sums only for the scaling.
   std::vector<double> translation, rotation;
@@ -233,39 +253,59 @@ ExplicitReport ExplicitSolver::advance(Assembly& assembly, std::size_t steps) {
   const auto integrate = [&](std::size_t block, bool gather, bool statistics) {
     const auto [begin, end] = block_range(block, n);
     if (gather) buffers_.gather(p.force_x, p.force_y, p.moment, block);
+    // Raw, non-aliasing pointers: through the vectors the compiler must assume that every
+    // store may change every array and reloads the values (and the vectors' data pointers)
+    // after each store.
+    double* __restrict x = p.x.data();
+    double* __restrict y = p.y.data();
+    double* __restrict rotation = p.rotation.data();
+    double* __restrict velocity_x = p.velocity_x.data();
+    double* __restrict velocity_y = p.velocity_y.data();
+    double* __restrict angular_velocity = p.angular_velocity.data();
+    double* __restrict force_x = p.force_x.data();
+    double* __restrict force_y = p.force_y.data();
+    double* __restrict moment = p.moment.data();
+    const double* __restrict mass = p.mass.data();
+    const double* __restrict inertia = p.inertia.data();
+    const double* __restrict inverse_mass = inverse_mass_.data();
+    const double* __restrict inverse_inertia = inverse_inertia_.data();
+    const std::uint8_t* __restrict driven = p.driven.data();
+    const bool record_energy = options_.record_energy;
     BlockSums sums;
     for (std::size_t i = begin; i < end; ++i) {
-      if (p.driven[i]) {
-        p.force_x[i] = p.force_y[i] = p.moment[i] = 0.0;  // for the next step's accumulation
-        p.x[i] += dt * p.velocity_x[i];
-        p.y[i] += dt * p.velocity_y[i];
-        p.rotation[i] += dt * p.angular_velocity[i];
-        sums.max_speed2 = std::max(sums.max_speed2, p.velocity_x[i] * p.velocity_x[i] + p.velocity_y[i] * p.velocity_y[i]);
+      if (driven[i]) {
+        force_x[i] = force_y[i] = moment[i] = 0.0;  // for the next step's accumulation
+        x[i] += dt * velocity_x[i];
+        y[i] += dt * velocity_y[i];
+        rotation[i] += dt * angular_velocity[i];
+        sums.max_speed2 = std::max(sums.max_speed2, velocity_x[i] * velocity_x[i] + velocity_y[i] * velocity_y[i]);
         continue;
       }
-      const double fx = p.force_x[i], fy = p.force_y[i], m = p.moment[i];
-      p.force_x[i] = p.force_y[i] = p.moment[i] = 0.0;  // for the next step's accumulation
-      if (options_.record_energy) {  // velocity at the full step, v_n = v_{n-1/2} + a_n dt/2
-        const double vx = p.velocity_x[i] + 0.5 * dt * fx * inverse_mass_[i];
-        const double vy = p.velocity_y[i] + 0.5 * dt * fy * inverse_mass_[i];
-        const double w = p.angular_velocity[i] + 0.5 * dt * m * inverse_inertia_[i];
-        sums.kinetic += 0.5 * (p.mass[i] * (vx * vx + vy * vy) + p.inertia[i] * w * w);
+      const double fx = force_x[i], fy = force_y[i], m = moment[i];
+      force_x[i] = force_y[i] = moment[i] = 0.0;  // for the next step's accumulation
+      if (record_energy) {  // velocity at the full step, v_n = v_{n-1/2} + a_n dt/2
+        const double vx = velocity_x[i] + 0.5 * dt * fx * inverse_mass[i];
+        const double vy = velocity_y[i] + 0.5 * dt * fy * inverse_mass[i];
+        const double w = angular_velocity[i] + 0.5 * dt * m * inverse_inertia[i];
+        sums.kinetic += 0.5 * (mass[i] * (vx * vx + vy * vy) + inertia[i] * w * w);
       }
       if (statistics) sums.resultant += std::sqrt(fx * fx + fy * fy);
       ++sums.free_count;
       double dfx = fx, dfy = fy, dm = m;
       if (alpha > 0.0) {
-        dfx -= alpha * std::abs(fx) * sign(p.velocity_x[i]);
-        dfy -= alpha * std::abs(fy) * sign(p.velocity_y[i]);
-        dm -= alpha * std::abs(m) * sign(p.angular_velocity[i]);
+        dfx -= alpha * std::abs(fx) * sign(velocity_x[i]);
+        dfy -= alpha * std::abs(fy) * sign(velocity_y[i]);
+        dm -= alpha * std::abs(m) * sign(angular_velocity[i]);
       }
-      p.velocity_x[i] += dt * dfx * inverse_mass_[i];
-      p.velocity_y[i] += dt * dfy * inverse_mass_[i];
-      p.angular_velocity[i] += dt * dm * inverse_inertia_[i];
-      p.x[i] += dt * p.velocity_x[i];
-      p.y[i] += dt * p.velocity_y[i];
-      p.rotation[i] += dt * p.angular_velocity[i];
-      sums.max_speed2 = std::max(sums.max_speed2, p.velocity_x[i] * p.velocity_x[i] + p.velocity_y[i] * p.velocity_y[i]);
+      const double vx = velocity_x[i] + dt * dfx * inverse_mass[i];
+      const double vy = velocity_y[i] + dt * dfy * inverse_mass[i];
+      velocity_x[i] = vx;
+      velocity_y[i] = vy;
+      angular_velocity[i] += dt * dm * inverse_inertia[i];
+      x[i] += dt * vx;
+      y[i] += dt * vy;
+      rotation[i] += dt * angular_velocity[i];
+      sums.max_speed2 = std::max(sums.max_speed2, vx * vx + vy * vy);
     }
     block_sums[block] = sums;
   };
@@ -276,8 +316,14 @@ ExplicitReport ExplicitSolver::advance(Assembly& assembly, std::size_t steps) {
   // thread's segments, a barrier, the gather and integration of its segments' blocks, a
   // barrier; then every thread forms the same sums (block order) and takes the same
   // decisions. One thread runs the very same code (the bits do not depend on the team).
-  std::size_t step = 0;
   if (options_.record_energy) report.energy.reserve(steps);  // nothing may throw in the team
+  // Pair phase seconds per thread of a team of two (own cache lines), for update_share.
+  using Clock = std::chrono::steady_clock;
+  struct alignas(64) Seconds {
+    double value = 0.0;
+  };
+  std::array<Seconds, 2> pair_seconds{};
+  std::size_t measured_steps = 0;
   const auto run_steps = [&](int team, StepBarrier* barrier) {
     const bool buffered = buffers_.matches(assembly.contacts, n);
     const std::size_t thread = team > 1 ? static_cast<std::size_t>(thread_number()) : 0;
@@ -286,9 +332,13 @@ ExplicitReport ExplicitSolver::advance(Assembly& assembly, std::size_t steps) {
     const std::size_t first_block = buffered && first_segment < last_segment ? buffers_.segment_blocks(first_segment).first : 0;
     const std::size_t last_block =
         buffered ? (first_segment < last_segment ? buffers_.segment_blocks(last_segment - 1).second : 0) : blocks;
+    const std::size_t entry_step = step;
+    const bool timed = team == 2 && measure_share && steps >= share_interval;  // for update_share
     std::size_t local_step = step;
     double local_measure = measure;
     for (;;) {
+      // The last step sums the statistics: with the one-thread bits (see prepare_buffers).
+      if (local_step + 1 == steps && !buffers_.split_aligned()) break;
       // The contact states are consistent with the positions at entry (scale 0); afterwards
       // the increment is the last position update v_{n-1/2} dt.
       // The unbalanced ratio (a sqrt per contact and per particle) only at the last step.
@@ -299,7 +349,9 @@ ExplicitReport ExplicitSolver::advance(Assembly& assembly, std::size_t steps) {
       out.defer_gather = true;
       out.want_energy = options_.record_energy;
       out.want_force_sum = statistics;
+      const auto pair_start = timed ? Clock::now() : Clock::time_point{};
       law_->compute(in, assembly.contacts, assembly.contacts.state, out);
+      if (timed) pair_seconds[thread].value += std::chrono::duration<double>(Clock::now() - pair_start).count();
       if (team > 1) barrier->arrive_and_wait();
       PairStatistics pairs;
       if (buffered) {
@@ -308,6 +360,10 @@ ExplicitReport ExplicitSolver::advance(Assembly& assembly, std::size_t steps) {
           pairs.touching += s.touching;
           pairs.sum_force += s.sum_force;
           pairs.energy += s.energy;
+        }
+        if (!buffers_.split_aligned()) {  // the counts only (steps without the float sums)
+          pairs.active += buffers_.split_statistics.active;
+          pairs.touching += buffers_.split_statistics.touching;
         }
       } else {
         pairs = {out.active, out.touching, out.sum_force_magnitude, out.energy};
@@ -338,11 +394,30 @@ ExplicitReport ExplicitSolver::advance(Assembly& assembly, std::size_t steps) {
       ++local_step;
       local_measure += 2.0 * std::sqrt(max_speed2) * dt;
       if (local_step == steps || local_measure >= skin) break;
+      if (timed && local_step - entry_step >= share_interval) break;  // to re-split
     }
+    if (timed && thread == 0) measured_steps += local_step - entry_step;
     if (thread == 0) {
       step = local_step;
       measure = local_measure;
     }
+  };
+  // Thread 0's share from the pair phase times: speed = pairs / seconds per thread.
+  const auto update_share = [&] {
+    if (measured_steps < share_interval / 2) return;
+    const double pairs0 = static_cast<double>(buffers_.ordered ? buffers_.split_pair
+                                                               : buffers_.block_pair_start[buffers_.segment_blocks(buffers_.segment_split).first]);
+    const double pairs1 = static_cast<double>(assembly.contacts.size()) - pairs0;
+    if (pairs0 > 0.0 && pairs1 > 0.0 && pair_seconds[0].value > 0.0 && pair_seconds[1].value > 0.0) {
+      const double speed0 = pairs0 / pair_seconds[0].value, speed1 = pairs1 / pair_seconds[1].value;
+      const double share = std::clamp(speed0 / (speed0 + speed1), 0.2, 0.8);
+      if (std::abs(share - measured_share_) > 0.02) {
+        measured_share_ = share;
+        prepare_buffers(step + 1 == steps);
+      }
+    }
+    measured_steps = 0;
+    pair_seconds[0].value = pair_seconds[1].value = 0.0;
   };
   while (step < steps) {
     if (step > 0 && measure >= skin) {
@@ -352,6 +427,7 @@ ExplicitReport ExplicitSolver::advance(Assembly& assembly, std::size_t steps) {
         measure = 0.0;
       }
     }
+    if (step + 1 == steps && !buffers_.split_aligned()) buffers_.prepare(assembly.contacts, n);
     const bool buffered = buffers_.matches(assembly.contacts, n);
     const int team = buffered && !in_parallel()
                          ? static_cast<int>(std::min<std::size_t>(static_cast<std::size_t>(thread_count()), buffers_.segments))
@@ -375,6 +451,7 @@ ExplicitReport ExplicitSolver::advance(Assembly& assembly, std::size_t steps) {
       run_steps(1, nullptr);
     }
     buffers_.team_size = 0;
+    if (measure_share) update_share();
   }
   if (steps > 0) {  // commit the states to the final positions
     if (assembly.contacts.needs_rebuild(p.x, p.y, p.radius, box)) rebuild();

@@ -46,6 +46,9 @@ struct ExplicitOptions {
   std::size_t max_steps = 1000000;   ///< relax() gives up after this many steps
   std::size_t check_interval = 50;   ///< relax() tests the ratio every this many steps
   bool record_energy = false;        ///< advance(): total energy at every step (tests)
+  /// Thread 0's share of the pair work on a team of two; 0: measured from the threads' pair
+  /// phase times (docs/dem.md §16: this VM's cores differ in speed). No effect on the bits.
+  double thread_share = 0.0;
 };
 
 struct ExplicitReport {
@@ -108,6 +111,9 @@ class ExplicitSolver {
   std::vector<double> inverse_mass_, inverse_inertia_;
   std::vector<double> zero_;
   PairLoadBuffers buffers_;  ///< threaded force evaluation, prepared for assembly.contacts
+  /// Thread 0's share of the pairs on a team of two, learnt from the pair phase times; kept
+  /// across calls (a relaxation is many short calls).
+  double measured_share_ = 0.5;
   mutable Readout readout_;
 };
 

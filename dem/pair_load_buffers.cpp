@@ -1,10 +1,14 @@
 #include "dem/pair_load_buffers.hpp"
 
+#include <algorithm>
+#include <cmath>
+
 #include "dem/parallel_blocks.hpp"
 
 namespace polargrain::dem {
 
-void PairLoadBuffers::prepare(const ContactList& contacts, std::size_t particle_count) {
+void PairLoadBuffers::prepare(const ContactList& contacts, std::size_t particle_count,
+                              std::optional<double> thread0_share) {
   const std::size_t n = contacts.size();
   pairs = n;
   particles = particle_count;
@@ -28,15 +32,42 @@ void PairLoadBuffers::prepare(const ContactList& contacts, std::size_t particle_
       block_pair_start[block] = static_cast<std::uint32_t>(k);
     }
   }
+  const auto share = [&](double s) { return std::clamp(s, 0.0, 1.0); };
+  segment_split = segments / 2;
+  if (!ordered && thread0_share && segments >= 2)
+    segment_split = std::clamp<std::size_t>(static_cast<std::size_t>(std::lround(share(*thread0_share) * static_cast<double>(segments))),
+                                            1, segments - 1);
+  split = split_block = 0;
+  split_pair = 0;
+  split_statistics = {};
+  if (ordered) {
+    split = aligned_split();
+    if (thread0_share && n > 0) {
+      const auto k = std::min(n - 1, static_cast<std::size_t>(std::lround(share(*thread0_share) * static_cast<double>(n))));
+      split = std::clamp<std::size_t>(contacts.first[k], 1, particle_count - 1);
+    }
+    split_pair = static_cast<std::uint32_t>(std::lower_bound(contacts.first.begin(), contacts.first.end(), split) -
+                                            contacts.first.begin());
+    while (split_block + 1 < blocks && block_range(split_block + 1, particle_count).first <= split) ++split_block;
+  }
+  // Pairs [k_begin, k_end) of segment s, and the end of its particles: a cross pair has b
+  // beyond it. An ordered list's segments are its halves, cut at `split`.
+  struct SegmentPairs {
+    std::size_t k_begin, k_end, end;
+  };
+  const auto segment_pairs = [&](std::size_t s) -> SegmentPairs {
+    if (ordered) return s == 0 ? SegmentPairs{0, split_pair, split} : SegmentPairs{split_pair, n, particle_count};
+    const auto [first_block, last_block] = segment_blocks(s);
+    return {block_pair_start[first_block], block_pair_start[last_block], block_range(last_block - 1, particle_count).second};
+  };
   // Cross pairs: b beyond the end of a's segment. Slots in pair order, by segment.
   cross_start.assign(segments + 1, 0);
   cross_of.assign(particle_count + 1, 0);
   for (std::size_t s = 0; s < segments; ++s) {
-    const auto [first_block, last_block] = segment_blocks(s);
-    const std::size_t end = block_range(last_block - 1, particle_count).second;
+    const SegmentPairs range = segment_pairs(s);
     std::uint32_t count = 0;
-    for (std::size_t k = block_pair_start[first_block]; k < block_pair_start[last_block]; ++k)
-      if (contacts.second[k] >= end) {
+    for (std::size_t k = range.k_begin; k < range.k_end; ++k)
+      if (contacts.second[k] >= range.end) {
         ++count;
         ++cross_of[contacts.second[k] + 1];
       }
@@ -50,10 +81,9 @@ void PairLoadBuffers::prepare(const ContactList& contacts, std::size_t particle_
     std::vector<std::uint32_t> fill(cross_of.begin(), cross_of.end() - 1);
     std::uint32_t slot = 0;
     for (std::size_t s = 0; s < segments; ++s) {
-      const auto [first_block, last_block] = segment_blocks(s);
-      const std::size_t end = block_range(last_block - 1, particle_count).second;
-      for (std::size_t k = block_pair_start[first_block]; k < block_pair_start[last_block]; ++k)
-        if (contacts.second[k] >= end) cross_slots[fill[contacts.second[k]]++] = slot++;
+      const SegmentPairs range = segment_pairs(s);
+      for (std::size_t k = range.k_begin; k < range.k_end; ++k)
+        if (contacts.second[k] >= range.end) cross_slots[fill[contacts.second[k]]++] = slot++;
     }
   }
   cross_particles.clear();
@@ -72,14 +102,13 @@ void PairLoadBuffers::prepare(const ContactList& contacts, std::size_t particle_
     for (std::size_t i = 0; i < particle_count; ++i) deferred[i] = cross_of[i] != cross_of[i + 1];
     for (std::size_t k = 0; k < n; ++k) has_a_run[contacts.first[k]] = 1;
     // Late slots: half 1's pairs (a, i) with i deferred, in pair order.
-    const std::size_t half = block_pair_start[segment_blocks(1).first];
-    for (std::size_t k = half; k < n; ++k)
+    for (std::size_t k = split_pair; k < n; ++k)
       if (deferred[contacts.second[k]]) ++late_of[contacts.second[k] + 1];
     for (std::size_t i = 0; i < particle_count; ++i) late_of[i + 1] += late_of[i];
     late_slots.resize(late_of[particle_count]);
     std::vector<std::uint32_t> fill(late_of.begin(), late_of.end() - 1);
     std::uint32_t slot = 0;
-    for (std::size_t k = half; k < n; ++k)
+    for (std::size_t k = split_pair; k < n; ++k)
       if (deferred[contacts.second[k]]) late_slots[fill[contacts.second[k]]++] = slot++;
   }
   late_load.resize(late_slots.size());

@@ -23,6 +23,13 @@
 // initial - cross loads - late loads + a-side sum — the plain scatter's bits on two threads
 // (400-grain RVEs keep their keys). On one thread, or outside the explicit solver's team,
 // the two halves run as one plain scatter (no buffer).
+// Uneven cores (docs/dem.md §16): on a team of two the work can be split unevenly without
+// changing a bit. An ordered list's halves meet at any particle `split` (half 1 =
+// [split, particles); prepare(contacts, n, split)): the loads keep the plain scatter's
+// order for any split, and so do the pair counts; only the floating-point statistics
+// (sum of |f|, energy) are summed per block, so a split inside a block (split_statistics
+// holds half 1's part of it) is for steps that need neither. Other lists give thread 0
+// the segments [0, segment_split): a thread's segments and blocks are whole, nothing moves.
 //
 //   PairLoadBuffers buffers;
 //   buffers.prepare(contacts, particles.size());   // after every change of the pair list
@@ -35,11 +42,13 @@
 // (block_statistics, to be summed in block order) to the caller.
 #include <cstddef>
 #include <cstdint>
+#include <optional>
 #include <span>
 #include <utility>
 #include <vector>
 
 #include "dem/contact_detection.hpp"
+#include "dem/parallel_blocks.hpp"
 
 namespace polargrain::dem {
 
@@ -75,6 +84,14 @@ struct PairLoadBuffers {
   std::vector<std::uint32_t> late_of, late_slots;
   std::vector<PairLoad> late_load, a_load;
   std::vector<PairStatistics> block_statistics; ///< per block (team mode: for the caller)
+  /// Ordered lists: half 1 is [split, particles); its pairs are [split_pair, pairs) (a >=
+  /// split); split lies in block split_block. Unless split_aligned(), that block's pairs
+  /// below split_pair are in block_statistics[split_block] and the rest in split_statistics.
+  std::size_t split = 0, split_block = 0;
+  std::uint32_t split_pair = 0;
+  PairStatistics split_statistics;
+  /// Other lists on a team of two: thread 1's first segment.
+  std::size_t segment_split = 0;
   std::size_t pairs = 0, particles = 0;  ///< what the index was prepared for
   std::size_t blocks = 0, segments = 0;
   bool valid = false;            ///< prepared, and the list sorted with a < b < particles
@@ -85,7 +102,14 @@ struct PairLoadBuffers {
 
   /// Indexes `contacts` (O(pairs + particles)); a list that is not sorted by (a, b) leaves
   /// the buffers invalid and compute() then runs serially.
-  void prepare(const ContactList& contacts, std::size_t particle_count);
+  /// thread0_share: thread 0's share of the pairs on a team of two (ordered lists: split at
+  /// the a of that pair; other lists: segment_split the nearest whole segment); none: the
+  /// even split (ordered lists: aligned_split()).
+  void prepare(const ContactList& contacts, std::size_t particle_count,
+               std::optional<double> thread0_share = std::nullopt);
+  /// The split at a block boundary (blocks / 2), where the statistics are those of 1 thread.
+  std::size_t aligned_split() const { return block_range(blocks / 2, particles).first; }
+  bool split_aligned() const { return !ordered || split == aligned_split(); }
   /// Prepared for a list of this size and these particles (the caller re-prepares after
   /// every change of the list; the sizes only guard against forgetting it).
   bool matches(const ContactList& contacts, std::size_t particle_count) const {
@@ -97,6 +121,7 @@ struct PairLoadBuffers {
   }
   /// Segments [first, last) of thread `thread` of `team` (contiguous, balanced by count).
   std::pair<std::size_t, std::size_t> thread_segments(std::size_t thread, std::size_t team) const {
+    if (team == 2 && !ordered) return thread == 0 ? std::pair{std::size_t{0}, segment_split} : std::pair{segment_split, segments};
     return {thread * segments / team, (thread + 1) * segments / team};
   }
   /// An ordered list evaluated by the explicit solver's team of two (see above).

@@ -13,12 +13,15 @@ from scipy.spatial import cKDTree
 
 
 def blocks_and_segments(n):
-    """block_count and segment_count of dem/parallel_blocks.hpp."""
+    """block_count and segment_count of dem/parallel_blocks.hpp, and whether the list is
+    `ordered` (dem/pair_load_buffers.hpp: 2 to 7 blocks run as two halves on two threads)."""
     blocks = -(-n // 256)
     s = 1
     while 2 * s <= 16 and 2 * s * 4 <= blocks:
         s *= 2
-    return blocks, s
+    if s == 1 and 2 <= blocks < 8:
+        return blocks, 2, True
+    return blocks, s, False
 
 
 def read(path):
@@ -50,8 +53,15 @@ for path in sys.argv[1:]:
     d -= np.round(d / np.array([lx, ly])) * np.array([lx, ly])
     keep = np.hypot(d[:, 0], d[:, 1]) < r[a] + r[b] + skin
     a, b = a[keep], b[keep]
-    blocks, segments = blocks_and_segments(n)
+    blocks, segments, ordered = blocks_and_segments(n)
     block_of = np.searchsorted([(j * n) // blocks for j in range(blocks + 1)], np.arange(n), side='right') - 1
     segment_of = np.searchsorted([(s * blocks) // segments for s in range(segments + 1)], block_of, side='right') - 1
-    cross = int((segment_of[a] != segment_of[b]).sum())
-    print(f"{path}: particles {n} pairs {len(a)} blocks {blocks} segments {segments} cross {cross} ({cross / len(a):.1%})")
+    crossing = segment_of[a] != segment_of[b]
+    cross = int(crossing.sum())
+    # Pairs per segment (a's), and the particles that get loads from another segment's
+    # pairs (ordered lists: half 1's deferred particles).
+    per_segment = np.bincount(segment_of[a], minlength=segments)
+    receivers = np.unique(b[crossing]).size
+    print(f"{path}: particles {n} pairs {len(a)} blocks {blocks} segments {segments}{' (ordered)' if ordered else ''} "
+          f"cross {cross} ({cross / len(a):.1%}) pairs per segment {' '.join(map(str, per_segment))} "
+          f"particles with cross loads {receivers}")

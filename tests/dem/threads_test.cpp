@@ -13,6 +13,7 @@
 #include <thread>
 #include <vector>
 
+#include "core/error.hpp"
 #include "dem/contact_law_registry.hpp"
 #include "dem/explicit_solver.hpp"
 #include "dem/pair_load_buffers.hpp"
@@ -319,6 +320,45 @@ TEST(Threads, OrderedListHasThePlainScattersBitsOnTwoThreads) {
     EXPECT_EQ(std::memcmp(&r1.unbalanced_ratio, &r2.unbalanced_ratio, sizeof(double)), 0);
     EXPECT_TRUE(same_bits(r1.energy, r2.energy));
   }
+}
+
+// Uneven splits of the pair work on two threads (docs/dem.md §16: one of this VM's cores is
+// often 1.5x slower): an ordered list's halves cut inside a block, other lists' segments
+// 3 + 1 or 1 + 3; fixed shares and the measured one. The same bits as one thread, the same
+// mean touching count (the pair counts of a cut block are summed in two parts) and the
+// same unbalanced ratio (its float sums need the aligned split at the last step).
+TEST(Threads, UnevenSplitsOfThePairWorkKeepTheBits) {
+  auto law = make_contact_law({{"law", "linear_frictional"}, {"kn", 1e6}, {"ks", 5e5}, {"friction", 0.5}}, "test");
+  for (const Assembly& start : {random_packing(30, 8), shuffled(random_packing(30, 8), 6), random_packing(64, 5)}) {
+    const std::size_t n = start.particles.size();
+    Assembly probe = detected(start);
+    PairLoadBuffers buffers;
+    buffers.prepare(probe.contacts, n, 0.3);
+    if (buffers.ordered) {
+      EXPECT_FALSE(buffers.split_aligned());  // 900 discs, 4 blocks: the cut is inside block 1
+      EXPECT_LT(buffers.split, buffers.aligned_split());
+    } else {
+      ASSERT_EQ(buffers.segments, 4u);
+      EXPECT_EQ(buffers.segment_split, 1u);
+    }
+    const ExplicitOptions base{.local_damping = 0.3, .time_step = 5e-6, .skin = 5e-5};
+    Assembly reference = start;
+    const ExplicitReport r1 = run(reference, *law, base, 1, 300);  // measured: >= 256 steps
+    EXPECT_GT(r1.rebuilds, 1u);
+    for (const double share : {0.3, 0.7, 0.0}) {
+      SCOPED_TRACE(::testing::Message() << n << " discs, thread_share " << share);
+      ExplicitOptions options = base;
+      options.thread_share = share;
+      Assembly two = start;
+      const ExplicitReport r2 = run(two, *law, options, 2, 300);
+      expect_same_bits(reference, two);
+      EXPECT_EQ(r2.steps, 300u);
+      EXPECT_EQ(r1.rebuilds, r2.rebuilds);
+      EXPECT_EQ(std::memcmp(&r1.mean_touching, &r2.mean_touching, sizeof(double)), 0);
+      EXPECT_EQ(std::memcmp(&r1.unbalanced_ratio, &r2.unbalanced_ratio, sizeof(double)), 0);
+    }
+  }
+  EXPECT_THROW(ExplicitSolver(*law, {.thread_share = 1.0}), Error);
 }
 
 // A solver called from inside someone else's parallel region (one solver per thread, as
