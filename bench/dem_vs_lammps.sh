@@ -4,7 +4,8 @@
 #
 #   bench/dem_vs_lammps.sh                 # full comparison; last line: ratio X
 #   bench/dem_vs_lammps.sh --cores 2       # two cores each: LAMMPS on 2 MPI ranks, polargrain
-#                                          # on 2 OpenMP threads; last line: ratio X
+#                                          # on 2 OpenMP threads; last line: ratio X; also
+#                                          # each vCPU's speed at the start and the end
 #   bench/dem_vs_lammps.sh --lammps-only   # LAMMPS half only (no polargrain build, no ratio)
 #
 # Environment: BUILD_DIR (default <repo>/build-bench), REPEATS (timed runs per code and size,
@@ -126,6 +127,20 @@ lammps_run() {  # out data steps sample
     die "LAMMPS run failed; see $1"
 }
 is_less() { awk -v a="$1" -v b="$2" 'BEGIN{exit !(a < b)}'; }
+# --cores 2: the speed of each vCPU (polargrain on 1 thread pinned to it, 20 000 steps of the
+# 400-disc packing), at the start and at the end. On this VM the two often differ by ~1.5x
+# and swap over the day, and LAMMPS's ranks and polargrain's threads run at the pace they
+# are given (bench/RESULTS.md, round 2 stop 6): the line tells which machine a ratio is of.
+vcpu_speeds() {
+  local c out=""
+  for c in 0 1; do
+    out+=" cpu$c $(OMP_NUM_THREADS=1 taskset -c "$c" "$polargrain" --packing "$work/packing_400.txt" --steps 20000 \
+      --kn "$kn" --ks "$ks" --friction "$mu" --density "$rho" --dt "$dt" --damping-ratio 0 | awk '/^particles /{print $10}')"
+  done
+  echo "${out# }"
+}
+measure_vcpus=0
+(( cores > 1 && ! lammps_only && $(nproc) >= 2 )) && command -v taskset >/dev/null && measure_vcpus=1
 
 echo "machine: $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //'), $(. /etc/os-release; echo "$PRETTY_NAME")"
 echo "lammps: $lmp, $(grep -m1 -oE 'Simulator - .*' <<<"$lammps_help" | cut -c13- || true), $(dpkg-query -W -f='Debian ${Package} ${Version}' lammps 2>/dev/null || true)"
@@ -146,6 +161,7 @@ for n in "${sizes[@]}"; do
     die "LAMMPS packing generation failed for $n discs; see $work/make_packing_$n.log"
   "$decks/convert.py" dump-to-packing "$dump" "$packing"
   "$decks/convert.py" packing-to-data "$packing" "$data" "$rho"
+  (( n == 400 && measure_vcpus )) && vcpu_start=$(vcpu_speeds)
   # 2. independent static check
   read -r _ _ _ c0 _ p0 _ _ _ _ _ _ _ phi < <("$decks/packing_stress.py" "$packing" "$kn")
 
@@ -277,6 +293,8 @@ for code in lammps polargrain; do
     die "$code does not reproduce the numpy reference of its model (see above)"
 done
 echo "load average at end: $(cut -d' ' -f1-3 /proc/loadavg)"
+[[ -n ${vcpu_start:-} ]] &&
+  echo "vCPU speeds (polargrain, 1 thread pinned, 400 discs, contact updates/s): start $vcpu_start; end $(vcpu_speeds)"
 echo "logs and packings: $work"
 (( busy )) && warn "some timed runs had < 95 % of a core (busy machine): wall times are inflated, compare with care"
 
