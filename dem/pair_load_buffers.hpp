@@ -25,7 +25,7 @@
 // the two halves run as one plain scatter (no buffer).
 // Uneven cores (docs/dem.md §16): on a team of two the work can be split unevenly without
 // changing a bit. An ordered list's halves meet at any particle `split` (half 1 =
-// [split, particles); prepare(contacts, n, split)): the loads keep the plain scatter's
+// [split, particles), set by prepare(contacts, n, share)): the loads keep the plain scatter's
 // order for any split, and so do the pair counts; only the floating-point statistics
 // (sum of |f|, energy) are summed per block, so a split inside a block (split_statistics
 // holds half 1's part of it) is for steps that need neither. Other lists give thread 0
