@@ -71,53 +71,65 @@ class ContactLawModel : public ContactLaw {
       // An ordered list outside a team of two: its halves by the plain scatter (segment end
       // = all particles: no cross pair), nothing to gather.
       const bool plain = w.ordered && !w.split_ordered();
-      auto segment = [&](std::size_t s) {
+      const std::size_t all = particles;
+      auto segment = [&](std::size_t s, std::size_t drop_from) {
         const auto [first_block, last_block] = w.segment_blocks(s);
         const std::size_t end = plain ? particles : block_range(last_block - 1, particles).second;
-        std::uint32_t slot = w.cross_start[s], late_slot = 0;
+        std::uint32_t slot = w.cross_start[s];
         for (std::size_t block = first_block; block < last_block; ++block)
-          w.block_statistics[block] = pair_range<Full, Small, Periodic, Velocity, true>(
+          w.block_statistics[block] = pair_range<Full, Small, Periodic, Velocity, true, false>(
               in, contacts, trial.data(), out, w.block_pair_start[block], w.block_pair_start[block + 1], end, slot,
-              nullptr, late_slot);
+              drop_from);
+      };
+      // Thread 1 of a team of two: the b-side loads of the shared pairs, first (see
+      // pair_load_buffers.hpp).
+      const auto shared = [&] {
+        std::uint32_t no_slot = 0;
+        pair_range<Full, Small, Periodic, Velocity, true, true>(in, contacts, w.shared_state.data(), out, 0,
+                                                                w.shared_pairs.size(), all, no_slot, all);
       };
       if (w.split_ordered()) {  // one of the caller's team of two: this thread's half
         // Half 0 is the pairs below split_pair, half 1 the rest; the block that the split
         // cuts is shared (its half-1 part into split_statistics unless the split is aligned).
+        // Both halves scatter straight into the particle arrays: nothing to gather.
         const std::size_t j = w.split_block;
         const bool aligned = w.split_aligned();
-        std::uint32_t slot = 0, late_slot = 0;
+        std::uint32_t no_slot = 0;
+        // Thread 0: b >= split is thread 1's, so its loads are neither scattered nor stored.
         const auto range = [&](std::size_t k_begin, std::size_t k_end, std::size_t end) {
-          return pair_range<Full, Small, Periodic, Velocity, true>(in, contacts, trial.data(), out, k_begin, k_end, end,
-                                                                   slot, &w, late_slot);
+          return pair_range<Full, Small, Periodic, Velocity, true, false>(in, contacts, trial.data(), out, k_begin,
+                                                                          k_end, end, no_slot, end);
         };
         if (thread_number() == 0) {
           for (std::size_t block = 0; block < j; ++block)
             w.block_statistics[block] = range(w.block_pair_start[block], w.block_pair_start[block + 1], w.split);
           if (!aligned) w.block_statistics[j] = range(w.block_pair_start[j], w.split_pair, w.split);
         } else {
-          const PairStatistics part = range(w.split_pair, w.block_pair_start[j + 1], particles);
+          shared();
+          const PairStatistics part = range(w.split_pair, w.block_pair_start[j + 1], all);
           if (aligned) w.block_statistics[j] = part;
           else w.split_statistics = part;
           for (std::size_t block = j + 1; block < w.blocks; ++block)
-            w.block_statistics[block] = range(w.block_pair_start[block], w.block_pair_start[block + 1], particles);
+            w.block_statistics[block] = range(w.block_pair_start[block], w.block_pair_start[block + 1], all);
         }
-        out.gather_pending = true;
         return;
       }
       if (w.team_size > 0) {  // one of the caller's team: this thread's segments only
-        const auto [first, last] =
-            w.thread_segments(w.team_size > 1 ? static_cast<std::size_t>(thread_number()) : 0,
-                              static_cast<std::size_t>(w.team_size));
-        for (std::size_t s = first; s < last; ++s) segment(s);
+        const std::size_t thread = w.team_size > 1 ? static_cast<std::size_t>(thread_number()) : 0;
+        const auto [first, last] = w.thread_segments(thread, static_cast<std::size_t>(w.team_size));
+        // A team of two shares the pairs that join its threads; larger teams buffer them.
+        const bool pair_of_two = w.team_size == 2 && !plain;
+        if (pair_of_two && thread == 1) shared();
+        for (std::size_t s = first; s < last; ++s) segment(s, pair_of_two && thread == 0 ? w.thread1_begin() : all);
         out.gather_pending = !plain;
         return;
       }
       if (plain) {
-        for (std::size_t s = 0; s < w.segments; ++s) segment(s);
+        for (std::size_t s = 0; s < w.segments; ++s) segment(s, all);
         add(out, sum(w.block_statistics));
         return;
       }
-      for_each_segment(w.segments, segment);
+      for_each_segment(w.segments, [&](std::size_t s) { segment(s, all); });
       if (out.defer_gather) {
         out.gather_pending = true;
       } else {
@@ -139,8 +151,8 @@ class ContactLawModel : public ContactLaw {
         const auto limit = static_cast<std::uint32_t>(block_range(block, particles).second);
         end = std::max(begin, static_cast<std::size_t>(std::lower_bound(first, first + n, limit) - first));
       }
-      const Statistics s = pair_range<Full, Small, Periodic, Velocity, false>(in, contacts, trial.data(), out, begin,
-                                                                              end, particles, no_slot, nullptr, no_slot);
+      const Statistics s = pair_range<Full, Small, Periodic, Velocity, false, false>(
+          in, contacts, trial.data(), out, begin, end, particles, no_slot, particles);
       total = sum(std::span<const Statistics>(&s, 1), total);
       begin = end;
     }
@@ -169,21 +181,28 @@ class ContactLawModel : public ContactLaw {
   // the particle arrays, except (Buffered) for a cross pair (b >= segment_end, another
   // segment's particle): then it goes to the pair's slot, buffers->cross_load[slot++] (a
   // cross pair without force stores (+0, +0, -0), which leave every sum's bits unchanged:
-  // x - (+0) = x and x + (-0) = x, signed zeros included).
-  // With `split` (an ordered list over a team of two, pair_load_buffers.hpp) the loads on a
-  // deferred particle go to its late slots (b side, buffers->late_load[late_slot++]) and
-  // a_load (a side) instead.
-  template <bool Full, bool Small, bool Periodic, bool Velocity, bool Buffered>
+  // x - (+0) = x and x + (-0) = x, signed zeros included). A cross pair with b >= drop_from
+  // (thread 0 of a team of two, b thread 1's) keeps its load on b to itself: thread 1 forms
+  // it again (Shared). The plain scatter's branch has no test of its own for that: an
+  // ordered list's thread 0 passes segment_end = drop_from = split.
+  // Shared (thread 1 of a team of two, pair_load_buffers.hpp): [k_begin, k_end) index the
+  // shared pairs, `next` is thread 1's copy of their states (read and written in place), and
+  // only the load on b is formed: into the pair's slot (other lists) or straight into b
+  // (ordered lists); no a-side load and no statistics (the owner has them).
+  template <bool Full, bool Small, bool Periodic, bool Velocity, bool Buffered, bool Shared>
   Statistics pair_range(const ForceInput& in, const ContactList& contacts, ContactState* next, ForceOutput& out,
                         std::size_t k_begin, std::size_t k_end, std::size_t segment_end,
-                        std::uint32_t& next_slot, PairLoadBuffers* split, std::uint32_t& late_slot) const {
+                        std::uint32_t& next_slot, std::size_t drop_from) const {
     // A local copy of the law, and the sums in locals: the byte stores of the contact
     // flags may alias any memory, so parameters and sums reached through pointers would be
     // reloaded and stored back for every pair.
     const Law law = static_cast<const Law&>(*this);
+    const std::uint32_t* pair = Shared ? out.buffers->shared_pairs.data() : nullptr;
+    const std::uint32_t* shared_slot = Shared ? out.buffers->shared_slot.data() : nullptr;
+    const bool shared_to_slot = Shared && !out.buffers->shared_slot.empty();
     const std::uint32_t* first = contacts.first.data();
     const std::uint32_t* second = contacts.second.data();
-    const ContactState* committed = contacts.state.data();
+    const ContactState* committed = Shared ? next : contacts.state.data();
     const double* __restrict x = in.x.data();
     const double* __restrict y = in.y.data();
     const double* __restrict ux = in.displacement_x.data();
@@ -205,32 +224,42 @@ class ContactLawModel : public ContactLaw {
     const PeriodicBox box = in.box != nullptr ? *in.box : PeriodicBox{};
     std::size_t active = 0, touching = 0;
     double sum_force = 0.0, energy = 0.0;
-    const bool force_sum = out.want_force_sum;
-    const bool want_energy = out.want_energy;
+    const bool force_sum = out.want_force_sum && !Shared;
+    const bool want_energy = out.want_energy && !Shared;
     constexpr PairLoad no_load{0.0, 0.0, -0.0};
-    const std::uint8_t* deferred = Buffered && split != nullptr ? split->deferred.data() : nullptr;
-    PairLoad* late_load = deferred != nullptr ? split->late_load.data() : nullptr;
-    // A pair without force: only a cross pair has something to write (its slot).
-    const auto no_force = [&](std::uint32_t b) {
-      if constexpr (Buffered) {
-        if (b >= segment_end) cross_load[slot++] = no_load;
-        else if (deferred != nullptr && deferred[b]) late_load[late_slot++] = no_load;
+    // The load on b, or its absence (force = false): where it goes (see above).
+    const auto load_b = [&](std::size_t index, std::uint32_t b, bool force, const PairLoad& load) {
+      if constexpr (Shared) {
+        if (shared_to_slot) cross_load[shared_slot[index]] = force ? load : no_load;
+        else if (force) {
+          fx[b] -= load.force_x;
+          fy[b] -= load.force_y;
+          moment[b] += load.moment;
+        }
+      } else {
+        if (Buffered && b >= segment_end) {
+          if (b < drop_from) cross_load[slot] = force ? load : no_load;
+          ++slot;
+        } else if (force) {
+          fx[b] -= load.force_x;
+          fy[b] -= load.force_y;
+          moment[b] += load.moment;
+        }
       }
     };
 
     // Pairs are sorted by a (and b > a): the loads on a are summed in registers while a
     // repeats and written once, which halves the read-modify-write traffic on the
     // particle arrays.
-    std::uint32_t current = k_begin < k_end ? first[k_begin] : 0;
+    const auto pair_index = [&](std::size_t index) -> std::size_t { return Shared ? pair[index] : index; };
+    std::uint32_t current = k_begin < k_end ? first[pair_index(k_begin)] : 0;
     double sum_fx = 0.0, sum_fy = 0.0, sum_m = 0.0;
     const auto flush = [&] {
-      if (Buffered && deferred != nullptr && deferred[current]) {
-        split->a_load[current] = {sum_fx, sum_fy, sum_m};
-        return;
+      if constexpr (!Shared) {
+        fx[current] += sum_fx;
+        fy[current] += sum_fy;
+        moment[current] += sum_m;
       }
-      fx[current] += sum_fx;
-      fy[current] += sum_fy;
-      moment[current] += sum_m;
     };
     // a's own values, loaded once per run of a (the compiler cannot keep them: the flag
     // bytes stored per pair may alias them).
@@ -244,7 +273,9 @@ class ContactLawModel : public ContactLaw {
       dra = ir[current] * scale;
     };
     if (k_begin < k_end) load_a();
-    for (std::size_t k = k_begin; k < k_end; ++k) {
+    for (std::size_t index = k_begin; index < k_end; ++index) {
+      // k: the pair; state: its slot in `next` (Shared: thread 1's copies, by index).
+      const std::size_t k = pair_index(index), state = Shared ? index : k;
       const std::uint32_t a = first[k], b = second[k];
       if (a != current) {
         flush();
@@ -252,7 +283,7 @@ class ContactLawModel : public ContactLaw {
         current = a;
         load_a();
       }
-      ContactState s = committed[k];
+      ContactState s = committed[state];
       const double rb = radius[b];
       double dx = x[b] - xa, dy = y[b] - ya;
       double d, distance_change;
@@ -262,8 +293,8 @@ class ContactLawModel : public ContactLaw {
         dy /= d;
         distance_change = dx * (ux[b] - ux[a]) + dy * (uy[b] - uy[a]);
         if (!s.bonded && (s.reference_distance - ra - rb) + distance_change >= 0.0) {
-          release(s, next, committed, k);
-          no_force(b);
+          release(s, next, committed, state);
+          load_b(index, b, false, no_load);
           continue;
         }
       } else {
@@ -271,8 +302,8 @@ class ContactLawModel : public ContactLaw {
         const double d2 = dx * dx + dy * dy;
         const double reach = ra + rb;
         if (!s.bonded && d2 >= reach * reach) {
-          release(s, next, committed, k);
-          no_force(b);
+          release(s, next, committed, state);
+          load_b(index, b, false, no_load);
           continue;
         }
         d = std::sqrt(d2);
@@ -301,11 +332,11 @@ class ContactLawModel : public ContactLaw {
 
       ContactOutput q;
       double tangent[9];
-      law.evaluate(ci, s, q, Full && out.pairs != nullptr ? tangent : nullptr);
-      store(next[k], s);
+      law.evaluate(ci, s, q, Full && !Shared && out.pairs != nullptr ? tangent : nullptr);
+      store(next[state], s);
       if (ci.reference_gap + ci.distance_change < 0.0) ++touching;
       if (!s.active) {
-        no_force(b);
+        load_b(index, b, false, no_load);
         continue;
       }
       const double force_x = q.normal_force * nx + q.shear_force * tx;
@@ -313,19 +344,10 @@ class ContactLawModel : public ContactLaw {
       sum_fx += force_x;
       sum_fy += force_y;
       sum_m += arm_a * q.shear_force + q.rolling_moment;
-      const double moment_b = arm_b * q.shear_force - q.rolling_moment;
-      if (Buffered && b >= segment_end) {
-        cross_load[slot++] = {force_x, force_y, moment_b};
-      } else if (Buffered && deferred != nullptr && deferred[b]) {
-        late_load[late_slot++] = {force_x, force_y, moment_b};
-      } else {
-        fx[b] -= force_x;
-        fy[b] -= force_y;
-        moment[b] += moment_b;
-      }
+      load_b(index, b, true, {force_x, force_y, arm_b * q.shear_force - q.rolling_moment});
       ++active;
       if (force_sum) sum_force += std::sqrt(force_x * force_x + force_y * force_y);
-      if constexpr (Full) {
+      if constexpr (Full && !Shared) {
         if (out.pairs != nullptr) {
           PairResponse& p = (*out.pairs)[k];
           p.q = q;

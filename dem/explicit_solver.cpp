@@ -236,7 +236,7 @@ ExplicitReport ExplicitSolver::advance(Assembly& assembly, std::size_t steps) {
   // reaches the skin.
   const double skin = assembly.contacts.settings.skin;
   double measure = assembly.contacts.rebuild_measure(p.x, p.y, p.radius, box);
-  struct BlockSums {
+  struct alignas(64) BlockSums {  // a cache line per block, as PairStatistics
     double kinetic = 0.0, resultant = 0.0, max_speed2 = 0.0;
     std::size_t free_count = 0;
   };
@@ -250,8 +250,9 @@ ExplicitReport ExplicitSolver::advance(Assembly& assembly, std::size_t steps) {
 
   // Integration of the particles of one block, its cross loads gathered first (the loads
   // of this block's particles, then their motion while in cache).
-  const auto integrate = [&](std::size_t block, bool gather, bool statistics) {
-    const auto [begin, end] = block_range(block, n);
+  // Particles [begin, end) of `block`, their sums into `sums_out`.
+  const auto integrate = [&](std::size_t block, std::size_t begin, std::size_t end, bool gather, bool statistics,
+                             BlockSums& sums_out) {
     if (gather) buffers_.gather(p.force_x, p.force_y, p.moment, block);
     // Raw, non-aliasing pointers: through the vectors the compiler must assume that every
     // store may change every array and reloads the values (and the vectors' data pointers)
@@ -307,8 +308,14 @@ ExplicitReport ExplicitSolver::advance(Assembly& assembly, std::size_t steps) {
       rotation[i] += dt * angular_velocity[i];
       sums.max_speed2 = std::max(sums.max_speed2, vx * vx + vy * vy);
     }
-    block_sums[block] = sums;
+    sums_out = sums;
   };
+  // An ordered list's halves may meet elsewhere than at a block boundary (unless
+  // split_aligned()): then block split_block is cut, its part below the split is thread 0's
+  // (its sums in block_sums, even if empty) and the rest thread 1's (in split_sums). Only
+  // counts and maxima are read from a cut block: the float sums are needed at aligned
+  // splits only (see prepare_buffers).
+  BlockSums split_sums;
 
   // Steps [step, ...) until `steps` or until the bound of the skin measure reaches the skin
   // (then the exact measure, perhaps a rebuild, outside). With buffers the team of threads
@@ -353,8 +360,10 @@ ExplicitReport ExplicitSolver::advance(Assembly& assembly, std::size_t steps) {
       law_->compute(in, assembly.contacts, assembly.contacts.state, out);
       if (timed) pair_seconds[thread].value += std::chrono::duration<double>(Clock::now() - pair_start).count();
       if (team > 1) barrier->arrive_and_wait();
+      // Only thread 0 reports (reading the other thread's sums costs their cache lines); read
+      // before the integration: after the next barrier the pair phase overwrites them.
       PairStatistics pairs;
-      if (buffered) {
+      if (buffered && thread == 0) {
         for (const PairStatistics& s : buffers_.block_statistics) {
           pairs.active += s.active;
           pairs.touching += s.touching;
@@ -365,11 +374,26 @@ ExplicitReport ExplicitSolver::advance(Assembly& assembly, std::size_t steps) {
           pairs.active += buffers_.split_statistics.active;
           pairs.touching += buffers_.split_statistics.touching;
         }
-      } else {
+      } else if (!buffered) {
         pairs = {out.active, out.touching, out.sum_force_magnitude, out.energy};
       }
-      for (std::size_t block = first_block; block < last_block; ++block)
-        integrate(block, out.gather_pending, statistics);
+      // This thread's particles: those whose loads it formed (an ordered list: its half, cut
+      // at `split`), so that no particle's line changes cores within the step.
+      if (team == 2 && buffers_.ordered) {
+        const std::size_t split = buffers_.split, cut = buffers_.split_aligned() ? blocks : buffers_.split_block;
+        for (std::size_t block = 0; block < blocks; ++block) {
+          const auto [block_begin, block_end] = block_range(block, n);
+          const std::size_t begin = std::max(block_begin, thread == 0 ? 0 : split);
+          const std::size_t end = std::max(begin, std::min(block_end, thread == 0 ? split : n));
+          if (begin < end || (block == cut && thread == 0))
+            integrate(block, begin, end, false, statistics, block == cut && thread == 1 ? split_sums : block_sums[block]);
+        }
+      } else {
+        for (std::size_t block = first_block; block < last_block; ++block) {
+          const auto [begin, end] = block_range(block, n);
+          integrate(block, begin, end, out.gather_pending, statistics, block_sums[block]);
+        }
+      }
       if (team > 1) barrier->arrive_and_wait();
       // Sums per block, then in block order, so that the bits do not depend on the threads.
       double kinetic = 0.0, resultant = 0.0, max_speed2 = 0.0;
@@ -379,6 +403,10 @@ ExplicitReport ExplicitSolver::advance(Assembly& assembly, std::size_t steps) {
         resultant += sums.resultant;
         free_count += sums.free_count;
         max_speed2 = std::max(max_speed2, sums.max_speed2);
+      }
+      if (team == 2 && !buffers_.split_aligned()) {  // the cut block's second part
+        free_count += split_sums.free_count;
+        max_speed2 = std::max(max_speed2, split_sums.max_speed2);
       }
       if (thread == 0) {
         touching_total += pairs.touching;
@@ -407,10 +435,14 @@ ExplicitReport ExplicitSolver::advance(Assembly& assembly, std::size_t steps) {
     if (measured_steps < share_interval / 2) return;
     const double pairs0 = static_cast<double>(buffers_.ordered ? buffers_.split_pair
                                                                : buffers_.block_pair_start[buffers_.segment_blocks(buffers_.segment_split).first]);
-    const double pairs1 = static_cast<double>(assembly.contacts.size()) - pairs0;
+    // Thread 1 also evaluates the shared pairs (pair_load_buffers.hpp): equal times give
+    // thread 0 the share speed0 / (speed0 + speed1) of all pairs plus those.
+    const double pairs = static_cast<double>(assembly.contacts.size());
+    const double work = pairs + static_cast<double>(buffers_.shared_pairs.size());
+    const double pairs1 = work - pairs0;
     if (pairs0 > 0.0 && pairs1 > 0.0 && pair_seconds[0].value > 0.0 && pair_seconds[1].value > 0.0) {
       const double speed0 = pairs0 / pair_seconds[0].value, speed1 = pairs1 / pair_seconds[1].value;
-      const double share = std::clamp(speed0 / (speed0 + speed1), 0.2, 0.8);
+      const double share = std::clamp(speed0 / (speed0 + speed1) * work / pairs, 0.2, 0.8);
       if (std::abs(share - measured_share_) > 0.02) {
         measured_share_ = share;
         prepare_buffers(step + 1 == steps);
@@ -592,7 +624,7 @@ ExplicitReport ExplicitSolver::relax(RveState& rve) {
     law_->compute(in, rve.contacts, rve.contacts.state, last);
     rve.committed_x = rve.displacement_x;
     rve.committed_y = rve.displacement_y;
-    rve.committed_rotation = p.rotation;
+    rve.committed_rotation.assign(p.rotation.begin(), p.rotation.end());
     double resultant = 0.0;
     for (std::uint32_t i : rve.free_indices) resultant += std::sqrt(fx[i] * fx[i] + fy[i] * fy[i]);
     const double mean_contact = last.active > 0 ? last.sum_force_magnitude / static_cast<double>(last.active) : 0.0;

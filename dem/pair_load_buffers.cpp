@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "dem/cache_line_allocator.hpp"
 #include "dem/parallel_blocks.hpp"
 
 namespace polargrain::dem {
@@ -44,19 +45,24 @@ void PairLoadBuffers::prepare(const ContactList& contacts, std::size_t particle_
     split = aligned_split();
     if (thread0_share && n > 0) {
       const auto k = std::min(n - 1, static_cast<std::size_t>(std::lround(share(*thread0_share) * static_cast<double>(n))));
-      split = std::clamp<std::size_t>(contacts.first[k], 1, particle_count - 1);
+      // At a whole cache line of the particle arrays (particles.hpp), so that no line of
+      // them is written by both threads.
+      const std::size_t line = doubles_per_cache_line;
+      split = std::clamp<std::size_t>(contacts.first[k] / line * line, line, (particle_count - 1) / line * line);
     }
     split_pair = static_cast<std::uint32_t>(std::lower_bound(contacts.first.begin(), contacts.first.end(), split) -
                                             contacts.first.begin());
     while (split_block + 1 < blocks && block_range(split_block + 1, particle_count).first <= split) ++split_block;
   }
   // Pairs [k_begin, k_end) of segment s, and the end of its particles: a cross pair has b
-  // beyond it. An ordered list's segments are its halves, cut at `split`.
+  // beyond it. An ordered list's segments are its halves, cut at `split`, without cross
+  // pairs (its loads are scattered in the plain order; the pairs joining the halves are
+  // shared, below).
   struct SegmentPairs {
     std::size_t k_begin, k_end, end;
   };
   const auto segment_pairs = [&](std::size_t s) -> SegmentPairs {
-    if (ordered) return s == 0 ? SegmentPairs{0, split_pair, split} : SegmentPairs{split_pair, n, particle_count};
+    if (ordered) return s == 0 ? SegmentPairs{0, split_pair, particle_count} : SegmentPairs{split_pair, n, particle_count};
     const auto [first_block, last_block] = segment_blocks(s);
     return {block_pair_start[first_block], block_pair_start[last_block], block_range(last_block - 1, particle_count).second};
   };
@@ -94,25 +100,27 @@ void PairLoadBuffers::prepare(const ContactList& contacts, std::size_t particle_
       if (cross_of[i] != cross_of[i + 1]) cross_particles.push_back(static_cast<std::uint32_t>(i));
     cross_particle_start[block + 1] = static_cast<std::uint32_t>(cross_particles.size());
   }
-  deferred.assign(ordered ? particle_count : 0, 0);
-  has_a_run.assign(ordered ? particle_count : 0, 0);
-  late_of.assign(ordered ? particle_count + 1 : 0, 0);
-  late_slots.clear();
-  if (ordered) {
-    for (std::size_t i = 0; i < particle_count; ++i) deferred[i] = cross_of[i] != cross_of[i + 1];
-    for (std::size_t k = 0; k < n; ++k) has_a_run[contacts.first[k]] = 1;
-    // Late slots: half 1's pairs (a, i) with i deferred, in pair order.
-    for (std::size_t k = split_pair; k < n; ++k)
-      if (deferred[contacts.second[k]]) ++late_of[contacts.second[k] + 1];
-    for (std::size_t i = 0; i < particle_count; ++i) late_of[i + 1] += late_of[i];
-    late_slots.resize(late_of[particle_count]);
-    std::vector<std::uint32_t> fill(late_of.begin(), late_of.end() - 1);
+  // Shared pairs of a team of two, and (other lists) their slots: the cross pairs come in
+  // pair order, segment by segment, so a shared pair's slot is found by counting them.
+  shared_pairs.clear();
+  shared_slot.clear();
+  if (segments >= 2) {
+    const std::size_t boundary = thread1_begin();
     std::uint32_t slot = 0;
-    for (std::size_t k = split_pair; k < n; ++k)
-      if (deferred[contacts.second[k]]) late_slots[fill[contacts.second[k]]++] = slot++;
+    for (std::size_t s = 0; s < segments; ++s) {
+      const SegmentPairs range = segment_pairs(s);
+      for (std::size_t k = range.k_begin; k < range.k_end; ++k) {
+        const std::uint32_t a = contacts.first[k], b = contacts.second[k];
+        if (a < boundary && b >= boundary) {
+          shared_pairs.push_back(static_cast<std::uint32_t>(k));
+          if (!ordered) shared_slot.push_back(slot);
+        }
+        if (b >= range.end) ++slot;
+      }
+    }
   }
-  late_load.resize(late_slots.size());
-  a_load.resize(ordered ? particle_count : 0);
+  shared_state.resize(shared_pairs.size());
+  for (std::size_t j = 0; j < shared_pairs.size(); ++j) shared_state[j] = contacts.state[shared_pairs[j]];
   valid = true;
 }
 
@@ -127,19 +135,6 @@ void PairLoadBuffers::gather(std::span<double> force_x, std::span<double> force_
       fx -= load.force_x;
       fy -= load.force_y;
       m += load.moment;
-    }
-    if (split_ordered()) {  // i is deferred: its own half's b-side loads, then its a-side sum
-      for (std::uint32_t s = late_of[i]; s < late_of[i + 1]; ++s) {
-        const PairLoad& load = late_load[late_slots[s]];
-        fx -= load.force_x;
-        fy -= load.force_y;
-        m += load.moment;
-      }
-      if (has_a_run[i]) {
-        fx += a_load[i].force_x;
-        fy += a_load[i].force_y;
-        m += a_load[i].moment;
-      }
     }
     force_x[i] = fx;
     force_y[i] = fy;

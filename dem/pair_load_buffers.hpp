@@ -16,17 +16,22 @@
 // the order is the plain serial scatter's (no buffers at all):
 //   load[i] = initial - (b-side loads of all pairs (a, i), pair order) + (a-side sum of i)
 // From 2 to 7 blocks the list is `ordered`: two segments (halves of the blocks) for two
-// threads that keep that plain order. Half 0's particles get loads from half-0 pairs only
-// (a < b), in pair order: scattered directly. A particle of half 1 with cross loads (from
-// half-0 pairs, which come first in pair order) is `deferred`: half 1's b-side loads on it
-// go to late slots (pair order) and its a-side sum to a_load, and the gather forms
-// initial - cross loads - late loads + a-side sum — the plain scatter's bits on two threads
-// (400-grain RVEs keep their keys). On one thread, or outside the explicit solver's team,
+// threads that keep that plain order (400-grain RVEs keep their keys on two threads).
+// Shared pairs (a team of two, both kinds of list): a pair whose a is thread 0's and whose b
+// is thread 1's is evaluated by both threads. Thread 0, its owner, keeps its state, its load
+// on a and its statistics; thread 1 evaluates it again from a copy of its state
+// (shared_state: the same inputs and operations, so the same bits) for the load on b, which
+// it adds first (ordered: straight to b, as the plain scatter does: these pairs precede b's
+// own half's in pair order) or writes into the pair's slot (other lists, for its own gather).
+// No load then goes from one core to the other: on this VM a cache line takes 120-500 ns
+// between the vCPUs (bench/RESULTS.md, round 2 stop 7), and moving the loads cost more than
+// evaluating these few pairs twice. On one thread, or outside the explicit solver's team,
 // the two halves run as one plain scatter (no buffer).
 // Uneven cores (docs/dem.md §16): on a team of two the work can be split unevenly without
-// changing a bit. An ordered list's halves meet at any particle `split` (half 1 =
-// [split, particles), set by prepare(contacts, n, share)): the loads keep the plain scatter's
-// order for any split, and so do the pair counts; only the floating-point statistics
+// changing a bit. An ordered list's halves meet at a particle `split` (half 1 =
+// [split, particles), set by prepare(contacts, n, share): a multiple of 8, where the
+// cache lines of the particle arrays begin, or the aligned split); the loads keep the plain
+// scatter's order for any split, and so do the pair counts; only the floating-point statistics
 // (sum of |f|, energy) are summed per block, so a split inside a block (split_statistics
 // holds half 1's part of it) is for steps that need neither. Other lists give thread 0
 // the segments [0, segment_split): a thread's segments and blocks are whole, nothing moves.
@@ -56,8 +61,10 @@ struct PairLoad {
   double force_x = 0.0, force_y = 0.0, moment = 0.0;
 };
 
-/// Sums over one block's pairs (a in the block), added over the blocks in block order.
-struct PairStatistics {
+/// Sums over one block's pairs (a in the block), added over the blocks in block order. One
+/// cache line each: the threads of a team write their blocks' sums every step, and sums
+/// sharing a line would move it between the cores (~250-500 ns a time on this VM).
+struct alignas(64) PairStatistics {
   std::size_t active = 0, touching = 0;
   double sum_force = 0.0, energy = 0.0;
 };
@@ -75,14 +82,14 @@ struct PairLoadBuffers {
   /// cross_particles[cross_particle_start[j] .. cross_particle_start[j+1]).
   std::vector<std::uint32_t> cross_particles, cross_particle_start;
   std::vector<PairLoad> cross_load;             ///< per cross slot: the load on its b particle
-  /// Ordered lists (2 to 7 blocks, segments = 2; see above): deferred[i] = i has cross
-  /// loads; the late slots of deferred particle i are late_slots[late_of[i] .. late_of[i+1])
-  /// (pair order); a_load[i] is its a-side sum, added when has_a_run[i] (the plain scatter
-  /// adds it once per run of pairs (i, b), even a sum of zeros).
+  /// Ordered lists: 2 to 7 blocks, segments = 2 (see above).
   bool ordered = false;
-  std::vector<std::uint8_t> deferred, has_a_run;
-  std::vector<std::uint32_t> late_of, late_slots;
-  std::vector<PairLoad> late_load, a_load;
+  /// Shared pairs of a team of two (see above), increasing: a < thread1_begin() <= b; their
+  /// slots (other lists) and thread 1's copies of their states, taken by prepare() (the
+  /// explicit solver prepares at the start of every advance(), after any change a caller
+  /// made to the states; in its team both copies evolve alike).
+  std::vector<std::uint32_t> shared_pairs, shared_slot;
+  std::vector<ContactState> shared_state;
   std::vector<PairStatistics> block_statistics; ///< per block (team mode: for the caller)
   /// Ordered lists: half 1 is [split, particles); its pairs are [split_pair, pairs) (a >=
   /// split); split lies in block split_block. Unless split_aligned(), that block's pairs
@@ -126,8 +133,12 @@ struct PairLoadBuffers {
   }
   /// An ordered list evaluated by the explicit solver's team of two (see above).
   bool split_ordered() const { return ordered && team_size > 1; }
+  /// Thread 1's first particle on a team of two.
+  std::size_t thread1_begin() const {
+    return ordered ? split : block_range(segment_blocks(segment_split).first, particles).first;
+  }
   /// The gather phase for the particles of `block`: subtracts the cross pairs' b-side loads
-  /// in pair order (see above); split_ordered(): then the late loads and the a-side sums.
+  /// in pair order (see above).
   void gather(std::span<double> force_x, std::span<double> force_y, std::span<double> moment,
               std::size_t block) const;
 };

@@ -13,14 +13,17 @@
 #include <cstdint>
 #include <vector>
 
+#include "dem/cache_line_allocator.hpp"
+
 namespace polargrain::dem {
 
+// The arrays start on cache lines (cache_line_allocator.hpp: threads split them at whole lines).
 struct Particles {
-  std::vector<double> x, y, rotation;
-  std::vector<double> velocity_x, velocity_y, angular_velocity;
-  std::vector<double> radius, mass, inertia;
+  CacheLineVector<double> x, y, rotation;
+  CacheLineVector<double> velocity_x, velocity_y, angular_velocity;
+  CacheLineVector<double> radius, mass, inertia;
   std::vector<std::uint8_t> driven;
-  std::vector<double> force_x, force_y, moment;
+  CacheLineVector<double> force_x, force_y, moment;
 
   std::size_t size() const { return x.size(); }
   void reserve(std::size_t n);

@@ -206,7 +206,7 @@ QuasiStaticReport QuasiStaticSolver::solve(RveState& rve) {
   QuasiStaticWorkspace& ws = workspace_;
   ws.ux = rve.displacement_x;
   ws.uy = rve.displacement_y;
-  ws.rotation = rve.particles.rotation;
+  ws.rotation.assign(rve.particles.rotation.begin(), rve.particles.rotation.end());
   ws.base.first = rve.contacts.first;
   ws.base.second = rve.contacts.second;
   ws.base.state = rve.contacts.state;
@@ -214,7 +214,7 @@ QuasiStaticReport QuasiStaticSolver::solve(RveState& rve) {
   const RveEvaluation& e = ws.evaluation;
   rve.displacement_x = ws.ux;
   rve.displacement_y = ws.uy;
-  rve.particles.rotation = ws.rotation;
+  rve.particles.rotation.assign(ws.rotation.begin(), ws.rotation.end());
   for (std::size_t i = 0; i < n; ++i) {
     rve.particles.x[i] = rve.centroid.x() + rve.reference_x[i] + ws.ux[i];
     rve.particles.y[i] = rve.centroid.y() + rve.reference_y[i] + ws.uy[i];

@@ -67,8 +67,8 @@ std::shared_ptr<const RveDefinition> make_rve_definition(const RveState& referen
   d->options = options;
   d->reference_x = reference.reference_x;
   d->reference_y = reference.reference_y;
-  d->radius = reference.particles.radius;
-  d->mass = reference.particles.mass;
+  d->radius.assign(reference.particles.radius.begin(), reference.particles.radius.end());
+  d->mass.assign(reference.particles.mass.begin(), reference.particles.mass.end());
   d->centroid = reference.centroid;
   d->volume = reference.volume;
   d->driven_indices = reference.driven_indices;
@@ -160,7 +160,7 @@ RveState to_rve_state(const RveDefinition& d, const RveHistory& h) {
   }
   rve.committed_x = rve.displacement_x;
   rve.committed_y = rve.displacement_y;
-  rve.committed_rotation = rve.particles.rotation;
+  rve.committed_rotation.assign(rve.particles.rotation.begin(), rve.particles.rotation.end());
   return rve;
 }
 

@@ -59,7 +59,7 @@ for path in sys.argv[1:]:
     crossing = segment_of[a] != segment_of[b]
     cross = int(crossing.sum())
     # Pairs per segment (a's), and the particles that get loads from another segment's
-    # pairs (ordered lists: half 1's deferred particles).
+    # pairs (on a team of two with the even split: the b's of the shared pairs).
     per_segment = np.bincount(segment_of[a], minlength=segments)
     receivers = np.unique(b[crossing]).size
     print(f"{path}: particles {n} pairs {len(a)} blocks {blocks} segments {segments}{' (ordered)' if ordered else ''} "

@@ -54,9 +54,9 @@ Assembly random_packing(int side, std::uint32_t seed) {
   return a;
 }
 
-template <class T>
-bool same_bits(const std::vector<T>& a, const std::vector<T>& b) {
-  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(T)) == 0;
+template <class Vector>
+bool same_bits(const Vector& a, const Vector& b) {
+  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(a[0])) == 0;
 }
 
 void expect_same_bits(const Assembly& a, const Assembly& b) {
@@ -298,7 +298,7 @@ TEST(Threads, ShuffledPackingHasTheSameBitsOnOneAndTwoThreads) {
 
 // 2 to 7 blocks (here 900 discs, 4 blocks): an ordered list, two threads that keep the
 // plain scatter's order (pair_load_buffers.hpp). The same bits on 1 and 2 threads, with the
-// discs in grid order (few deferred particles) and shuffled (almost all of half 1 deferred).
+// discs in grid order (few pairs join the halves) and shuffled (most do).
 TEST(Threads, OrderedListHasThePlainScattersBitsOnTwoThreads) {
   auto law = make_contact_law(
       {{"law", "linear_frictional"}, {"kn", 1e6}, {"ks", 5e5}, {"friction", 0.5}, {"damping_ratio", 0.05}}, "test");
@@ -310,8 +310,7 @@ TEST(Threads, OrderedListHasThePlainScattersBitsOnTwoThreads) {
     buffers.prepare(probe.contacts, probe.particles.size());
     ASSERT_TRUE(buffers.ordered);
     ASSERT_EQ(buffers.segments, 2u);
-    const auto deferred = std::count(buffers.deferred.begin(), buffers.deferred.end(), std::uint8_t{1});
-    EXPECT_GT(deferred, 10);
+    EXPECT_GT(buffers.shared_pairs.size(), 10u);  // pairs that join the halves
     Assembly one = start, two = start;
     const ExplicitReport r1 = run(one, *law, options, 1, 120);
     const ExplicitReport r2 = run(two, *law, options, 2, 120);
@@ -319,6 +318,43 @@ TEST(Threads, OrderedListHasThePlainScattersBitsOnTwoThreads) {
     expect_same_bits(one, two);
     EXPECT_EQ(std::memcmp(&r1.unbalanced_ratio, &r2.unbalanced_ratio, sizeof(double)), 0);
     EXPECT_TRUE(same_bits(r1.energy, r2.energy));
+  }
+}
+
+// The pairs that join the two threads' particles are evaluated by both, thread 1 from its
+// own copy of their states (pair_load_buffers.hpp); the copy must follow the states a caller
+// changes between calls: here every shear spring is halved and a third of the contacts reset
+// between two advance() calls of the same solvers, on an ordered list (900 discs) and on a
+// shuffled 2 304-disc list (2 segments, most pairs shared).
+TEST(Threads, SharedPairsFollowTheStatesTheCallerChanges) {
+  auto law = make_contact_law({{"law", "linear_frictional"}, {"kn", 1e6}, {"ks", 5e5}, {"friction", 0.5}}, "test");
+  const ExplicitOptions options{.local_damping = 0.3, .time_step = 5e-6, .skin = 5e-5};
+  for (const Assembly& start : {random_packing(30, 8), shuffled(random_packing(48, 21), 4)}) {
+    SCOPED_TRACE(::testing::Message() << start.particles.size() << " discs");
+    Assembly probe = detected(start);
+    PairLoadBuffers buffers;
+    buffers.prepare(probe.contacts, probe.particles.size());
+    EXPECT_GT(buffers.shared_pairs.size(), 20u);
+    Assembly one = start, two = start;
+    const auto change_states = [](Assembly& a) {
+      for (std::size_t k = 0; k < a.contacts.size(); ++k) {
+        ContactState& s = a.contacts.state[k];
+        s.shear *= 0.5;
+        if (k % 3 == 0) s.shear = s.sliding = 0;
+      }
+    };
+    std::size_t sheared = 0;
+    for (const auto& [a, threads] : {std::pair<Assembly*, int>{&one, 1}, {&two, 2}}) {
+      Threads scope(threads);
+      ExplicitSolver solver(*law, options);
+      solver.advance(*a, 80);
+      sheared = static_cast<std::size_t>(std::count_if(a->contacts.state.begin(), a->contacts.state.end(),
+                                                       [](const ContactState& s) { return s.shear != 0.0; }));
+      change_states(*a);
+      solver.advance(*a, 80);
+    }
+    EXPECT_GT(sheared, 100u);  // there were springs to change
+    expect_same_bits(one, two);
   }
 }
 
