@@ -26,6 +26,17 @@ class Handle {
   herr_t (*close_)(hid_t);
 };
 
+// Creation properties of groups (H5P_GROUP_CREATE) or datasets (H5P_DATASET_CREATE) without
+// the creation and modification times HDF5 stores in a dataset's header by default: with them,
+// the same content written in another second gives another file, and stored RVEs are meant to
+// be byte for byte reproducible (tests/rve_generator/threads_test.cpp compares the files).
+// The caller owns (and closes) the property list.
+hid_t untimed(hid_t property_class) {
+  const hid_t properties = H5Pcreate(property_class);
+  if (properties >= 0) H5Pset_obj_track_times(properties, 0);
+  return properties;
+}
+
 void silence_hdf5_errors() {
   // HDF5 prints its own error stack to stderr by default; we report one line instead.
   static const bool silenced = [] {
@@ -92,7 +103,8 @@ void Hdf5File::create_group(const std::string& group) {
   if (exists(group)) return;
   Handle properties(H5Pcreate(H5P_LINK_CREATE), H5Pclose);
   H5Pset_create_intermediate_group(properties.get(), 1);
-  Handle g(H5Gcreate2(file_, group.c_str(), properties.get(), H5P_DEFAULT, H5P_DEFAULT), H5Gclose);
+  const Handle creation(untimed(H5P_GROUP_CREATE), H5Pclose);
+  Handle g(H5Gcreate2(file_, group.c_str(), properties.get(), creation.get(), H5P_DEFAULT), H5Gclose);
   if (!g.valid()) fail(group, "cannot create group");
 }
 
@@ -126,8 +138,8 @@ void Hdf5File::write_impl(const std::string& dataset, std::span<const T> data,
     fail(dataset, "cannot replace dataset");
   std::vector<hsize_t> shape(dims.begin(), dims.end());
   Handle space(H5Screate_simple(static_cast<int>(shape.size()), shape.data(), nullptr), H5Sclose);
-  Handle set(H5Dcreate2(file_, dataset.c_str(), type, space.get(), H5P_DEFAULT, H5P_DEFAULT,
-                        H5P_DEFAULT),
+  const Handle creation(untimed(H5P_DATASET_CREATE), H5Pclose);
+  Handle set(H5Dcreate2(file_, dataset.c_str(), type, space.get(), H5P_DEFAULT, creation.get(), H5P_DEFAULT),
              H5Dclose);
   if (!set.valid()) fail(dataset, "cannot create dataset");
   if (count > 0 && H5Dwrite(set.get(), type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data.data()) < 0)
@@ -184,8 +196,8 @@ void Hdf5File::write_strings(const std::string& dataset, std::span<const std::st
   H5Tset_cset(type.get(), H5T_CSET_UTF8);
   const hsize_t count = data.size();
   Handle space(H5Screate_simple(1, &count, nullptr), H5Sclose);
-  Handle set(H5Dcreate2(file_, dataset.c_str(), type.get(), space.get(), H5P_DEFAULT, H5P_DEFAULT,
-                        H5P_DEFAULT),
+  const Handle creation(untimed(H5P_DATASET_CREATE), H5Pclose);
+  Handle set(H5Dcreate2(file_, dataset.c_str(), type.get(), space.get(), H5P_DEFAULT, creation.get(), H5P_DEFAULT),
              H5Dclose);
   if (!set.valid()) fail(dataset, "cannot create dataset");
   std::vector<char> buffer(width * data.size(), '\0');

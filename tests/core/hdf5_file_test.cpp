@@ -1,5 +1,6 @@
 // HDF5 layer: exact round trips, attributes, listing, and errors on missing/corrupt files.
 #include <gtest/gtest.h>
+#include <hdf5.h>
 
 #include <filesystem>
 #include <fstream>
@@ -36,6 +37,30 @@ TEST(Hdf5File, RoundTripIsExact) {
   EXPECT_EQ(file.members("/rves"), (std::vector<std::string>{"abc", "def"}));
   EXPECT_TRUE(file.exists("/rves/abc/pairs"));
   EXPECT_FALSE(file.exists("/rves/xyz/pairs"));
+  std::filesystem::remove(path);
+}
+
+// No creation or modification time in the objects' headers (HDF5 stores them in datasets by
+// default): the same content written in another second must give the same bytes.
+TEST(Hdf5File, ObjectsCarryNoTimes) {
+  const auto path = temp("untimed.h5");
+  {
+    Hdf5File file(path, Hdf5File::Mode::create_truncate);
+    file.write("/rves/abc/positions", std::vector<double>{1.0, 2.0}, {2});
+    file.write("/rves/abc/pairs", std::vector<std::int64_t>{0, 1}, {1, 2});
+    file.write_strings("/rves/abc/names", std::vector<std::string>{"a", "bc"});
+    file.create_group("/rves/def/ghi");
+  }
+  const hid_t file = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  ASSERT_GE(file, 0);
+  for (const char* object : {"/rves", "/rves/abc", "/rves/abc/positions", "/rves/abc/pairs", "/rves/abc/names",
+                             "/rves/def", "/rves/def/ghi"}) {
+    H5O_info_t info;
+    ASSERT_GE(H5Oget_info_by_name2(file, object, &info, H5O_INFO_TIME, H5P_DEFAULT), 0) << object;
+    EXPECT_EQ(info.ctime, 0) << object;
+    EXPECT_EQ(info.mtime, 0) << object;
+  }
+  H5Fclose(file);
   std::filesystem::remove(path);
 }
 
