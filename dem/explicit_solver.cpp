@@ -236,7 +236,7 @@ ExplicitReport ExplicitSolver::advance(Assembly& assembly, std::size_t steps) {
   // reaches the skin.
   const double skin = assembly.contacts.settings.skin;
   double measure = assembly.contacts.rebuild_measure(p.x, p.y, p.radius, box);
-  struct alignas(64) BlockSums {  // a cache line per block, as PairStatistics
+  struct alignas(cache_line_bytes) BlockSums {  // a cache line per block, as PairStatistics
     double kinetic = 0.0, resultant = 0.0, max_speed2 = 0.0;
     std::size_t free_count = 0;
   };
@@ -326,7 +326,7 @@ ExplicitReport ExplicitSolver::advance(Assembly& assembly, std::size_t steps) {
   if (options_.record_energy) report.energy.reserve(steps);  // nothing may throw in the team
   // Pair phase seconds per thread of a team of two (own cache lines), for update_share.
   using Clock = std::chrono::steady_clock;
-  struct alignas(64) Seconds {
+  struct alignas(cache_line_bytes) Seconds {
     double value = 0.0;
   };
   std::array<Seconds, 2> pair_seconds{};

@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 
-#include "dem/cache_line_allocator.hpp"
 #include "dem/parallel_blocks.hpp"
 
 namespace polargrain::dem {

@@ -53,6 +53,7 @@
 #include <utility>
 #include <vector>
 
+#include "dem/cache_line_allocator.hpp"
 #include "dem/contact_detection.hpp"
 #include "dem/parallel_blocks.hpp"
 
@@ -65,7 +66,7 @@ struct PairLoad {
 /// Sums over one block's pairs (a in the block), added over the blocks in block order. One
 /// cache line each: the threads of a team write their blocks' sums every step, and sums
 /// sharing a line would move it between the cores (120-500 ns a time on this VM).
-struct alignas(64) PairStatistics {
+struct alignas(cache_line_bytes) PairStatistics {
   std::size_t active = 0, touching = 0;
   double sum_force = 0.0, energy = 0.0;
 };
