@@ -15,6 +15,7 @@ add_library(polargrain_dem
   rve_definition.cpp
   parallel_blocks.cpp
   pair_load_buffers.cpp
+  frictional_lanes.cpp
 )
 add_library(polargrain::dem ALIAS polargrain_dem)
 target_include_directories(polargrain_dem PUBLIC ${CMAKE_SOURCE_DIR})

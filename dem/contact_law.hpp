@@ -32,6 +32,15 @@ struct PairLoadBuffers;
 
 enum class Kinematics { large_displacement, small_displacement };
 
+/// What the pair loop reads of one particle, in one record: the explicit solver steps these
+/// records (its particle arrays are brought up to date when it needs them), so that a pair
+/// reads b's record instead of one value in each of six arrays, and the vector lanes gather
+/// from one base (large displacements only; see ForceInput::packed).
+struct PairParticle {
+  double x = 0.0, y = 0.0, radius = 0.0;
+  double velocity_x = 0.0, velocity_y = 0.0, angular_velocity = 0.0;
+};
+
 struct ForceInput {
   Kinematics kinematics = Kinematics::large_displacement;
   std::span<const double> x, y;  ///< large: current positions; small: reference positions X
@@ -44,6 +53,10 @@ struct ForceInput {
   std::span<const double> velocity_x, velocity_y, angular_velocity;
   std::span<const double> radius, mass;
   const PeriodicBox* box = nullptr;  ///< large_displacement only
+  /// Large displacements, when not empty: the positions, radii and velocities are read from
+  /// here instead of the spans above, and the increments are the velocities (times
+  /// increment_scale), as in explicit dynamics.
+  std::span<const PairParticle> packed;
 };
 
 /// Everything a solver or homogenization needs of one pair after an evaluation.

@@ -15,10 +15,14 @@
 // bonded nor overlapping carries no force and its history is reset.
 #include <algorithm>
 #include <cmath>
+#include <concepts>
+#include <cstdint>
+#include <optional>
 #include <span>
 #include <vector>
 
 #include "dem/contact_law.hpp"
+#include "dem/frictional_lanes.hpp"
 #include "dem/pair_load_buffers.hpp"
 #include "dem/parallel_blocks.hpp"
 
@@ -55,12 +59,69 @@ class ContactLawModel : public ContactLaw {
 
   using Statistics = PairStatistics;
 
+  // Where the load of a pair on its b goes, or its absence (force = false) (see pair_range).
+  template <bool Buffered, bool Shared>
+  struct LoadOnB {
+    static constexpr PairLoad none{0.0, 0.0, -0.0};
+    double* fx;
+    double* fy;
+    double* moment;
+    PairLoad* cross_load;
+    const std::uint32_t* shared_slot;
+    bool shared_to_slot;
+    std::size_t segment_end, drop_from;
+    std::uint32_t slot;  // the next cross slot
+    LoadOnB(ForceOutput& out, std::size_t segment_end_, std::size_t drop_from_, std::uint32_t first_slot)
+        : fx(out.force_x.data()),
+          fy(out.force_y.data()),
+          moment(out.moment.data()),
+          cross_load(Buffered ? out.buffers->cross_load.data() : nullptr),
+          shared_slot(Shared ? out.buffers->shared_slot.data() : nullptr),
+          shared_to_slot(Shared && !out.buffers->shared_slot.empty()),
+          segment_end(segment_end_),
+          drop_from(drop_from_),
+          slot(first_slot) {}
+    void operator()(std::size_t index, std::uint32_t b, bool force, const PairLoad& load) {
+      if constexpr (Shared) {
+        if (shared_to_slot) cross_load[shared_slot[index]] = force ? load : none;
+        else if (force) add(b, load);
+      } else {
+        if (Buffered && b >= segment_end) {
+          if (b < drop_from) cross_load[slot] = force ? load : none;
+          ++slot;
+        } else if (force) {
+          add(b, load);
+        }
+      }
+    }
+    void add(std::uint32_t b, const PairLoad& load) {
+      fx[b] -= load.force_x;
+      fy[b] -= load.force_y;
+      moment[b] += load.moment;
+    }
+    /// The sums of a's run of pairs onto a.
+    void add_to_a(std::uint32_t a, double sum_fx, double sum_fy, double sum_m) {
+      fx[a] += sum_fx;
+      fy[a] += sum_fy;
+      moment[a] += sum_m;
+    }
+  };
+
   // Blocks of particles_per_block particles, their pairs (a in the block) evaluated block by
   // block. Without buffers: serially in block order, loads scattered straight into the
   // particle arrays. With buffers: by segments (pair_load_buffers.hpp), on the threads or
   // serially, the cross pairs' b-side loads buffered and gathered per particle afterwards;
   // either way every sum has an order that does not depend on the threads.
   template <bool Full, bool Small, bool Periodic, bool Velocity>
+  void run(const ForceInput& in, const ContactList& contacts, std::span<ContactState> trial,
+           ForceOutput& out) const {
+    if constexpr (!Small) {
+      if (!in.packed.empty()) return run<Full, Small, Periodic, Velocity, true>(in, contacts, trial, out);
+    }
+    run<Full, Small, Periodic, Velocity, false>(in, contacts, trial, out);
+  }
+
+  template <bool Full, bool Small, bool Periodic, bool Velocity, bool Packed>
   void run(const ForceInput& in, const ContactList& contacts, std::span<ContactState> trial,
            ForceOutput& out) const {
     const std::size_t n = contacts.size(), particles = in.x.size();
@@ -77,7 +138,7 @@ class ContactLawModel : public ContactLaw {
         const std::size_t end = plain ? particles : block_range(last_block - 1, particles).second;
         std::uint32_t slot = w.cross_start[s];
         for (std::size_t block = first_block; block < last_block; ++block)
-          w.block_statistics[block] = pair_range<Full, Small, Periodic, Velocity, true, false>(
+          w.block_statistics[block] = pair_range<Full, Small, Periodic, Velocity, Packed, true, false>(
               in, contacts, trial.data(), out, w.block_pair_start[block], w.block_pair_start[block + 1], end, slot,
               drop_from);
       };
@@ -85,7 +146,7 @@ class ContactLawModel : public ContactLaw {
       // pair_load_buffers.hpp).
       const auto shared = [&] {
         std::uint32_t no_slot = 0;
-        pair_range<Full, Small, Periodic, Velocity, true, true>(in, contacts, w.shared_state.data(), out, 0,
+        pair_range<Full, Small, Periodic, Velocity, Packed, true, true>(in, contacts, w.shared_state.data(), out, 0,
                                                                 w.shared_pairs.size(), all, no_slot, all);
       };
       if (w.split_ordered()) {  // one of the caller's team of two: this thread's half
@@ -97,7 +158,7 @@ class ContactLawModel : public ContactLaw {
         std::uint32_t no_slot = 0;
         // Thread 0: b >= split is thread 1's, so its loads are neither scattered nor stored.
         const auto range = [&](std::size_t k_begin, std::size_t k_end, std::size_t end) {
-          return pair_range<Full, Small, Periodic, Velocity, true, false>(in, contacts, trial.data(), out, k_begin,
+          return pair_range<Full, Small, Periodic, Velocity, Packed, true, false>(in, contacts, trial.data(), out, k_begin,
                                                                           k_end, end, no_slot, end);
         };
         if (thread_number() == 0) {
@@ -151,7 +212,7 @@ class ContactLawModel : public ContactLaw {
         const auto limit = static_cast<std::uint32_t>(block_range(block, particles).second);
         end = std::max(begin, static_cast<std::size_t>(std::lower_bound(first, first + n, limit) - first));
       }
-      const Statistics s = pair_range<Full, Small, Periodic, Velocity, false, false>(
+      const Statistics s = pair_range<Full, Small, Periodic, Velocity, Packed, false, false>(
           in, contacts, trial.data(), out, begin, end, particles, no_slot, particles);
       total = sum(std::span<const Statistics>(&s, 1), total);
       begin = end;
@@ -189,17 +250,20 @@ class ContactLawModel : public ContactLaw {
   // shared pairs, `next` is thread 1's copy of their states (read and written in place), and
   // only the load on b is formed: into the pair's slot (other lists) or straight into b
   // (ordered lists); no a-side load and no statistics (the owner has them).
-  template <bool Full, bool Small, bool Periodic, bool Velocity, bool Buffered, bool Shared>
+  template <bool Full, bool Small, bool Periodic, bool Velocity, bool Packed, bool Buffered, bool Shared>
   Statistics pair_range(const ForceInput& in, const ContactList& contacts, ContactState* next, ForceOutput& out,
                         std::size_t k_begin, std::size_t k_end, std::size_t segment_end,
                         std::uint32_t& next_slot, std::size_t drop_from) const {
+    if constexpr (Packed && !Full && !Small && !Velocity && has_lanes) {
+      if (vector_lanes() && static_cast<const Law&>(*this).lane_law())
+        return lane_range<Periodic, Buffered, Shared>(in, contacts, next, out, k_begin, k_end, segment_end, next_slot,
+                                                      drop_from);
+    }
     // A local copy of the law, and the sums in locals: the byte stores of the contact
     // flags may alias any memory, so parameters and sums reached through pointers would be
     // reloaded and stored back for every pair.
     const Law law = static_cast<const Law&>(*this);
     const std::uint32_t* pair = Shared ? out.buffers->shared_pairs.data() : nullptr;
-    const std::uint32_t* shared_slot = Shared ? out.buffers->shared_slot.data() : nullptr;
-    const bool shared_to_slot = Shared && !out.buffers->shared_slot.empty();
     const std::uint32_t* first = contacts.first.data();
     const std::uint32_t* second = contacts.second.data();
     const ContactState* committed = Shared ? next : contacts.state.data();
@@ -215,38 +279,25 @@ class ContactLawModel : public ContactLaw {
     const double* __restrict w = in.angular_velocity.data();
     const double* __restrict radius = in.radius.data();
     const double* __restrict mass = in.mass.data();
+    const PairParticle* __restrict packed = Packed ? in.packed.data() : nullptr;
+    // A particle's values, from the packed copy (Packed) or the arrays.
+    const auto X = [&](std::size_t i) { if constexpr (Packed) return packed[i].x; else return x[i]; };
+    const auto Y = [&](std::size_t i) { if constexpr (Packed) return packed[i].y; else return y[i]; };
+    const auto R = [&](std::size_t i) { if constexpr (Packed) return packed[i].radius; else return radius[i]; };
+    const auto IX = [&](std::size_t i) { if constexpr (Packed) return packed[i].velocity_x; else return ix[i]; };
+    const auto IY = [&](std::size_t i) { if constexpr (Packed) return packed[i].velocity_y; else return iy[i]; };
+    const auto IR = [&](std::size_t i) { if constexpr (Packed) return packed[i].angular_velocity; else return ir[i]; };
+    const auto VX = [&](std::size_t i) { if constexpr (Packed) return packed[i].velocity_x; else return vx[i]; };
+    const auto VY = [&](std::size_t i) { if constexpr (Packed) return packed[i].velocity_y; else return vy[i]; };
+    const auto W = [&](std::size_t i) { if constexpr (Packed) return packed[i].angular_velocity; else return w[i]; };
     const double scale = in.increment_scale;
-    double* __restrict fx = out.force_x.data();
-    double* __restrict fy = out.force_y.data();
-    double* __restrict moment = out.moment.data();
-    PairLoad* cross_load = Buffered ? out.buffers->cross_load.data() : nullptr;
-    std::uint32_t slot = next_slot;
     const PeriodicBox box = in.box != nullptr ? *in.box : PeriodicBox{};
     std::size_t active = 0, touching = 0;
     double sum_force = 0.0, energy = 0.0;
     const bool force_sum = out.want_force_sum && !Shared;
     const bool want_energy = out.want_energy && !Shared;
-    constexpr PairLoad no_load{0.0, 0.0, -0.0};
-    // The load on b, or its absence (force = false): where it goes (see above).
-    const auto load_b = [&](std::size_t index, std::uint32_t b, bool force, const PairLoad& load) {
-      if constexpr (Shared) {
-        if (shared_to_slot) cross_load[shared_slot[index]] = force ? load : no_load;
-        else if (force) {
-          fx[b] -= load.force_x;
-          fy[b] -= load.force_y;
-          moment[b] += load.moment;
-        }
-      } else {
-        if (Buffered && b >= segment_end) {
-          if (b < drop_from) cross_load[slot] = force ? load : no_load;
-          ++slot;
-        } else if (force) {
-          fx[b] -= load.force_x;
-          fy[b] -= load.force_y;
-          moment[b] += load.moment;
-        }
-      }
-    };
+    constexpr PairLoad no_load = LoadOnB<Buffered, Shared>::none;
+    LoadOnB<Buffered, Shared> load_b(out, segment_end, drop_from, next_slot);
 
     // Pairs are sorted by a (and b > a): the loads on a are summed in registers while a
     // repeats and written once, which halves the read-modify-write traffic on the
@@ -255,22 +306,18 @@ class ContactLawModel : public ContactLaw {
     std::uint32_t current = k_begin < k_end ? first[pair_index(k_begin)] : 0;
     double sum_fx = 0.0, sum_fy = 0.0, sum_m = 0.0;
     const auto flush = [&] {
-      if constexpr (!Shared) {
-        fx[current] += sum_fx;
-        fy[current] += sum_fy;
-        moment[current] += sum_m;
-      }
+      if constexpr (!Shared) load_b.add_to_a(current, sum_fx, sum_fy, sum_m);
     };
     // a's own values, loaded once per run of a (the compiler cannot keep them: the flag
     // bytes stored per pair may alias them).
     double xa = 0.0, ya = 0.0, ra = 0.0, dxa = 0.0, dya = 0.0, dra = 0.0;
     const auto load_a = [&] {
-      xa = x[current];
-      ya = y[current];
-      ra = radius[current];
-      dxa = ix[current] * scale;
-      dya = iy[current] * scale;
-      dra = ir[current] * scale;
+      xa = X(current);
+      ya = Y(current);
+      ra = R(current);
+      dxa = IX(current) * scale;
+      dya = IY(current) * scale;
+      dra = IR(current) * scale;
     };
     if (k_begin < k_end) load_a();
     for (std::size_t index = k_begin; index < k_end; ++index) {
@@ -284,8 +331,8 @@ class ContactLawModel : public ContactLaw {
         load_a();
       }
       ContactState s = committed[state];
-      const double rb = radius[b];
-      double dx = x[b] - xa, dy = y[b] - ya;
+      const double rb = R(b);
+      double dx = X(b) - xa, dy = Y(b) - ya;
       double d, distance_change;
       if constexpr (Small) {
         d = std::sqrt(dx * dx + dy * dy);
@@ -318,13 +365,13 @@ class ContactLawModel : public ContactLaw {
       ContactInput ci;
       ci.distance_change = distance_change;
       ci.reference_gap = s.reference_distance - ra - rb;
-      const double dxb = ix[b] * scale, dyb = iy[b] * scale, drb = ir[b] * scale;
+      const double dxb = IX(b) * scale, dyb = IY(b) * scale, drb = IR(b) * scale;
       ci.shear_increment = tx * (dxb - dxa) + ty * (dyb - dya) - arm_a * dra - arm_b * drb;
       ci.rolling_increment = drb - dra;
       if constexpr (Velocity) {
-        const double rvx = vx[b] - vx[a], rvy = vy[b] - vy[a];
+        const double rvx = VX(b) - VX(a), rvy = VY(b) - VY(a);
         ci.normal_velocity = nx * rvx + ny * rvy;
-        ci.shear_velocity = tx * rvx + ty * rvy - arm_a * w[a] - arm_b * w[b];
+        ci.shear_velocity = tx * rvx + ty * rvy - arm_a * W(a) - arm_b * W(b);
       }
       ci.radius_a = ra;
       ci.radius_b = rb;
@@ -363,8 +410,88 @@ class ContactLawModel : public ContactLaw {
       }
     }
     if (k_begin < k_end) flush();
-    next_slot = slot;
+    next_slot = load_b.slot;
     return {active, touching, sum_force, energy};
+  }
+
+  // ---- The batched pair loop (laws with a lane_law(), explicit dynamics) ------------------
+  // The same pairs, operations and sums as pair_range, in two passes over batches of
+  // lane_count pairs: first every pair's kinematics and law in vector lanes
+  // (frictional_lanes.hpp), then, pair by pair in pair order, the states, statistics and
+  // loads exactly as pair_range forms them. Measured in bench/RESULTS.md ("The pair loop in
+  // vector lanes").
+  static constexpr bool has_lanes = requires(const Law& law) {
+    { law.lane_law() } -> std::same_as<std::optional<FrictionalLaneLaw>>;
+  };
+
+  template <bool Periodic, bool Buffered, bool Shared>
+  Statistics lane_range(const ForceInput& in, const ContactList& contacts, ContactState* next, ForceOutput& out,
+                        std::size_t k_begin, std::size_t k_end, std::size_t segment_end, std::uint32_t& next_slot,
+                        std::size_t drop_from) const {
+    const FrictionalLaneLaw law = *static_cast<const Law&>(*this).lane_law();
+    const std::uint32_t* pair = Shared ? out.buffers->shared_pairs.data() : nullptr;
+    const ContactState* committed = Shared ? next : contacts.state.data();
+    const PeriodicBox box = in.box != nullptr ? *in.box : PeriodicBox{};
+    const LaneInput lane_input{.first = contacts.first.data(),
+                               .second = contacts.second.data(),
+                               .pair = pair,
+                               .committed = committed,
+                               .packed = in.packed.data(),
+                               .scale = in.increment_scale,
+                               .periodic = Periodic,
+                               .length_x = box.length_x(),
+                               .length_y = box.length_y()};
+    LoadOnB<Buffered, Shared> load_b(out, segment_end, drop_from, next_slot);
+    const std::uint32_t* first = contacts.first.data();
+    const std::uint32_t* second = contacts.second.data();
+    std::size_t active = 0, touching = 0;
+    double sum_force = 0.0;
+    const bool force_sum = out.want_force_sum && !Shared;
+    std::uint32_t current = k_begin < k_end ? first[Shared ? pair[k_begin] : k_begin] : 0;
+    double sum_fx = 0.0, sum_fy = 0.0, sum_m = 0.0;
+    Lanes lanes;
+    for (std::size_t start = k_begin; start < k_end; start += lane_count) {
+      const std::size_t count = std::min(lane_count, k_end - start);
+      frictional_lanes_avx2(law, lane_input, start, count, lanes);
+      for (std::size_t j = 0; j < count; ++j) {
+        const std::size_t index = start + j, k = Shared ? pair[index] : index;
+        const std::uint32_t a = first[k], b = second[k];
+        if constexpr (!Shared) {
+          if (a != current) {
+            load_b.add_to_a(current, sum_fx, sum_fy, sum_m);
+            sum_fx = sum_fy = sum_m = 0.0;
+            current = a;
+          }
+        }
+        ContactState s = committed[index];
+        if (lanes.separated[j] != 0) {
+          release(s, next, committed, index);
+          load_b(index, b, false, LoadOnB<Buffered, Shared>::none);
+          continue;
+        }
+        s.shear = lanes.shear[j];
+        s.rolling = 0.0;
+        s.sliding = lanes.sliding[j] != 0;
+        s.rolling_sliding = 0;
+        s.active = lanes.active[j] != 0;
+        store(next[index], s);
+        touching += lanes.touching[j] != 0;
+        if (!s.active) {
+          load_b(index, b, false, LoadOnB<Buffered, Shared>::none);
+          continue;
+        }
+        const double force_x = lanes.force_x[j], force_y = lanes.force_y[j];
+        sum_fx += force_x;
+        sum_fy += force_y;
+        sum_m += lanes.moment_a[j];
+        load_b(index, b, true, {force_x, force_y, lanes.moment_b[j]});
+        ++active;
+        if (force_sum) sum_force += std::sqrt(force_x * force_x + force_y * force_y);
+      }
+    }
+    if (!Shared && k_begin < k_end) load_b.add_to_a(current, sum_fx, sum_fy, sum_m);
+    next_slot = load_b.slot;
+    return {active, touching, sum_force, 0.0};
   }
 
   // A separated pair: reset its history; skip the store when evaluating in place and the

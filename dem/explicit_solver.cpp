@@ -168,11 +168,34 @@ ExplicitReport ExplicitSolver::advance(Assembly& assembly, std::size_t steps) {
     if ((options_.record_energy || statistics_step) && !buffers_.split_aligned()) buffers_.prepare(assembly.contacts, n);
   };
   std::size_t step = 0;
-  const auto rebuild = [&] {
+  // The steps move the pair loop's records (packed_): the particle arrays' positions and
+  // velocities are brought up to date (unpack) before anything else reads them.
+  packed_.resize(n);
+  const auto pack = [&] {
+    for (std::size_t i = 0; i < n; ++i)
+      packed_[i] = {p.x[i], p.y[i], p.radius[i], p.velocity_x[i], p.velocity_y[i], p.angular_velocity[i]};
+  };
+  const auto unpack = [&] {
+    for (std::size_t i = 0; i < n; ++i) {
+      const PairParticle& r = packed_[i];
+      p.x[i] = r.x;
+      p.y[i] = r.y;
+      p.velocity_x[i] = r.velocity_x;
+      p.velocity_y[i] = r.velocity_y;
+      p.angular_velocity[i] = r.angular_velocity;
+    }
+  };
+  pack();
+  const auto rebuild = [&] {  // from the records; they follow the wrapped positions
+    unpack();
     if (box != nullptr)
       for_each_block(block_count(n), [&](std::size_t block) {
         const auto [begin, end] = block_range(block, n);
-        for (std::size_t i = begin; i < end; ++i) box->wrap(p.x[i], p.y[i]);
+        for (std::size_t i = begin; i < end; ++i) {
+          box->wrap(p.x[i], p.y[i]);
+          packed_[i].x = p.x[i];
+          packed_[i].y = p.y[i];
+        }
       });
     detect_contacts(p.x, p.y, p.radius, box, settings, assembly.contacts);
     prepare_buffers(step + 1 == steps);
@@ -228,6 +251,7 @@ ExplicitReport ExplicitSolver::advance(Assembly& assembly, std::size_t steps) {
     in.angular_velocity = p.angular_velocity;
     in.radius = p.radius;
     in.mass = p.mass;
+    in.packed = packed_;
     return in;
   };
 
@@ -257,12 +281,8 @@ ExplicitReport ExplicitSolver::advance(Assembly& assembly, std::size_t steps) {
     // Raw, non-aliasing pointers: through the vectors the compiler must assume that every
     // store may change every array and reloads the values (and the vectors' data pointers)
     // after each store.
-    double* __restrict x = p.x.data();
-    double* __restrict y = p.y.data();
+    PairParticle* __restrict particle = packed_.data();  // position and velocity
     double* __restrict rotation = p.rotation.data();
-    double* __restrict velocity_x = p.velocity_x.data();
-    double* __restrict velocity_y = p.velocity_y.data();
-    double* __restrict angular_velocity = p.angular_velocity.data();
     double* __restrict force_x = p.force_x.data();
     double* __restrict force_y = p.force_y.data();
     double* __restrict moment = p.moment.data();
@@ -274,38 +294,39 @@ ExplicitReport ExplicitSolver::advance(Assembly& assembly, std::size_t steps) {
     const bool record_energy = options_.record_energy;
     BlockSums sums;
     for (std::size_t i = begin; i < end; ++i) {
+      PairParticle& q = particle[i];
       if (driven[i]) {
         force_x[i] = force_y[i] = moment[i] = 0.0;  // for the next step's accumulation
-        x[i] += dt * velocity_x[i];
-        y[i] += dt * velocity_y[i];
-        rotation[i] += dt * angular_velocity[i];
-        sums.max_speed2 = std::max(sums.max_speed2, velocity_x[i] * velocity_x[i] + velocity_y[i] * velocity_y[i]);
+        q.x += dt * q.velocity_x;
+        q.y += dt * q.velocity_y;
+        rotation[i] += dt * q.angular_velocity;
+        sums.max_speed2 = std::max(sums.max_speed2, q.velocity_x * q.velocity_x + q.velocity_y * q.velocity_y);
         continue;
       }
       const double fx = force_x[i], fy = force_y[i], m = moment[i];
       force_x[i] = force_y[i] = moment[i] = 0.0;  // for the next step's accumulation
       if (record_energy) {  // velocity at the full step, v_n = v_{n-1/2} + a_n dt/2
-        const double vx = velocity_x[i] + 0.5 * dt * fx * inverse_mass[i];
-        const double vy = velocity_y[i] + 0.5 * dt * fy * inverse_mass[i];
-        const double w = angular_velocity[i] + 0.5 * dt * m * inverse_inertia[i];
+        const double vx = q.velocity_x + 0.5 * dt * fx * inverse_mass[i];
+        const double vy = q.velocity_y + 0.5 * dt * fy * inverse_mass[i];
+        const double w = q.angular_velocity + 0.5 * dt * m * inverse_inertia[i];
         sums.kinetic += 0.5 * (mass[i] * (vx * vx + vy * vy) + inertia[i] * w * w);
       }
       if (statistics) sums.resultant += std::sqrt(fx * fx + fy * fy);
       ++sums.free_count;
       double dfx = fx, dfy = fy, dm = m;
       if (alpha > 0.0) {
-        dfx -= alpha * std::abs(fx) * sign(velocity_x[i]);
-        dfy -= alpha * std::abs(fy) * sign(velocity_y[i]);
-        dm -= alpha * std::abs(m) * sign(angular_velocity[i]);
+        dfx -= alpha * std::abs(fx) * sign(q.velocity_x);
+        dfy -= alpha * std::abs(fy) * sign(q.velocity_y);
+        dm -= alpha * std::abs(m) * sign(q.angular_velocity);
       }
-      const double vx = velocity_x[i] + dt * dfx * inverse_mass[i];
-      const double vy = velocity_y[i] + dt * dfy * inverse_mass[i];
-      velocity_x[i] = vx;
-      velocity_y[i] = vy;
-      angular_velocity[i] += dt * dm * inverse_inertia[i];
-      x[i] += dt * vx;
-      y[i] += dt * vy;
-      rotation[i] += dt * angular_velocity[i];
+      const double vx = q.velocity_x + dt * dfx * inverse_mass[i];
+      const double vy = q.velocity_y + dt * dfy * inverse_mass[i];
+      q.velocity_x = vx;
+      q.velocity_y = vy;
+      q.angular_velocity += dt * dm * inverse_inertia[i];
+      q.x += dt * vx;
+      q.y += dt * vy;
+      rotation[i] += dt * q.angular_velocity;
       sums.max_speed2 = std::max(sums.max_speed2, vx * vx + vy * vy);
     }
     sums_out = sums;
@@ -453,6 +474,7 @@ ExplicitReport ExplicitSolver::advance(Assembly& assembly, std::size_t steps) {
   };
   while (step < steps) {
     if (step > 0 && measure >= skin) {
+      unpack();
       measure = assembly.contacts.rebuild_measure(p.x, p.y, p.radius, box);
       if (measure >= skin) {
         rebuild();
@@ -485,6 +507,7 @@ ExplicitReport ExplicitSolver::advance(Assembly& assembly, std::size_t steps) {
     buffers_.team_size = 0;
     if (measure_share) update_share();
   }
+  unpack();
   if (steps > 0) {  // commit the states to the final positions
     if (assembly.contacts.needs_rebuild(p.x, p.y, p.radius, box)) rebuild();
     std::fill(p.force_x.begin(), p.force_x.end(), 0.0);

@@ -109,6 +109,8 @@ class ExplicitSolver {
   ExplicitOptions options_;
   // Workspace reused across calls (no allocation per step).
   std::vector<double> inverse_mass_, inverse_inertia_;
+  /// The pair loop's copy of the particles (ForceInput::packed), current through advance().
+  CacheLineVector<PairParticle> packed_;
   std::vector<double> zero_;
   PairLoadBuffers buffers_;  ///< threaded force evaluation, prepared for assembly.contacts
   /// Thread 0's share of the pairs on a team of two, learnt from the pair phase times; kept

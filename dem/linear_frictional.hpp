@@ -10,6 +10,7 @@
 #include <limits>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 
 #include "dem/contact_law_model.hpp"
@@ -111,6 +112,12 @@ class LinearFrictional final : public ContactLawModel<LinearFrictional> {
   Eigen::Vector3d stiffness_bound(const ContactState& state, double radius_a,
                                   double radius_b) const override;
   const FrictionalParameters& values() const { return parameters_; }
+  /// The parameters of the batched pair loop (frictional_lanes.hpp), which covers this law
+  /// without damping and rolling spring; otherwise none.
+  std::optional<FrictionalLaneLaw> lane_law() const {
+    if (parameters_.damping_ratio != 0.0 || parameters_.kr != 0.0) return std::nullopt;
+    return FrictionalLaneLaw{parameters_.kn, parameters_.ks, parameters_.friction};
+  }
 
   void evaluate(const ContactInput& in, ContactState& s, ContactOutput& q, double* tangent) const {
     frictional_response(parameters_, in, s, q, tangent);

@@ -16,6 +16,7 @@
 #include "core/error.hpp"
 #include "dem/contact_law_registry.hpp"
 #include "dem/explicit_solver.hpp"
+#include "dem/frictional_lanes.hpp"
 #include "dem/pair_load_buffers.hpp"
 #include "dem/parallel_blocks.hpp"
 #include "dem/step_barrier.hpp"
@@ -564,6 +565,45 @@ TEST(Threads, UnsortedListIsNotIndexed) {
   EXPECT_TRUE(buffers.valid);
   EXPECT_TRUE(buffers.matches(contacts, 3));
   EXPECT_FALSE(buffers.matches(contacts, 4));
+}
+
+// The batched pair loop (frictional_lanes.hpp: the linear frictional law without damping and
+// rolling spring, AVX2 lanes) has the bits of the branchy pair loop, on one and two threads,
+// on a split list (2 500 discs), an ordered one (400) and a shuffled one (most pairs shared).
+TEST(Threads, VectorLanesHaveTheBitsOfThePairLoop) {
+  if (!__builtin_cpu_supports("avx2")) GTEST_SKIP() << "no AVX2 on this CPU: the batched loop is not used";
+  auto law = make_contact_law({{"law", "linear_frictional"}, {"kn", 1e6}, {"ks", 5e5}, {"friction", 0.5}}, "test");
+  const ExplicitOptions options{.local_damping = 0.3, .time_step = 5e-6, .skin = 5e-5};
+  struct LanesScope {  // restores the default (on) whatever the test does
+    explicit LanesScope(bool on) { set_vector_lanes(on); }
+    ~LanesScope() { set_vector_lanes(true); }
+  };
+  for (const Assembly& start : {random_packing(50, 3), random_packing(20, 8), shuffled(random_packing(48, 21), 4)}) {
+    Assembly reference = start, one = start, two = start;
+    ExplicitReport r0;
+    {
+      LanesScope off(false);
+      r0 = run(reference, *law, options, 1, 150);
+    }
+    LanesScope on(true);
+    const ExplicitReport r1 = run(one, *law, options, 1, 150);
+    const ExplicitReport r2 = run(two, *law, options, 2, 150);
+    // Not trivial: rebuilds, sliding contacts and candidate pairs that do not touch.
+    EXPECT_GT(r0.rebuilds, 1u);
+    std::size_t sliding = 0, inactive = 0;
+    for (const ContactState& s : reference.contacts.state) {
+      sliding += s.sliding;
+      inactive += !s.active;
+    }
+    EXPECT_GT(sliding, 0u);
+    EXPECT_GT(inactive, 0u);
+    expect_same_bits(reference, one);
+    expect_same_bits(reference, two);
+    EXPECT_EQ(std::memcmp(&r0.unbalanced_ratio, &r1.unbalanced_ratio, sizeof(double)), 0);
+    EXPECT_EQ(std::memcmp(&r0.unbalanced_ratio, &r2.unbalanced_ratio, sizeof(double)), 0);
+    EXPECT_EQ(r0.mean_touching, r1.mean_touching);
+    EXPECT_EQ(r0.mean_touching, r2.mean_touching);
+  }
 }
 
 }  // namespace
