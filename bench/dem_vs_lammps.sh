@@ -184,11 +184,14 @@ for n in "${sizes[@]}"; do
           >"$pout" 2>&1; } 2>"$pout.time" || die "polargrain run failed for $n discs: $(tail -n1 "$pout")"
       line=$(grep -m1 '^particles ' "$pout") || die "no 'particles ... contact_updates_per_second' line in $pout"
       t=$(awk '{print $8}' <<<"$line")
+      # The cores polargrain used: small lists run on one thread when that was measured
+      # faster than the team (team_steps of steps on the team, docs/dem.md §16).
+      used=$(awk -v c="$cores" '{print ($12 == "" ? c : 1 + (c - 1) * $12 / $6)}' <<<"$line")
       if [[ -z $best_pg ]] || is_less "$t" "$best_pg"; then
-        best_pg=$t best_pg_line=$line best_pg_log=$pout
-        best_pg_cpu=$(awk -v c="$cores" '{printf "%.1f%%", 100 * ($2 + $3) / ($1 * c)}' "$pout.time")
+        best_pg=$t best_pg_line=$line best_pg_log=$pout best_pg_used=$used
+        best_pg_cpu=$(awk -v c="$used" '{printf "%.1f%%", 100 * ($2 + $3) / ($1 * c)}' "$pout.time")
       fi
-      is_less "$(awk -v c="$cores" '{print 100 * ($2 + $3) / ($1 * c)}' "$pout.time")" 95 && busy=1
+      is_less "$(awk -v c="$used" '{print 100 * ($2 + $3) / ($1 * c)}' "$pout.time")" 95 && busy=1
     fi
   done
 
@@ -198,11 +201,11 @@ for n in "${sizes[@]}"; do
   lmp_cpu_cu[$n]=$(awk -v c="$lc" -v s="$s" -v t="$best_lmp" -v f="$best_lmp_cpu" 'BEGIN{printf "%.4g", c * s / (t * f / 100)}')
   row=$(printf "%6d %7d %9s %8.3f %6s %10s" "$n" "$s" "$lc" "$best_lmp" "$best_lmp_cpu" "${lmp_cu[$n]}")
   if (( ! lammps_only )); then
-    read -r _ pn _ pc _ ps _ pt _ px <<<"$best_pg_line"
+    read -r _ pn _ pc _ ps _ pt _ px _ <<<"$best_pg_line"
     [[ $pn == "$n" && $ps == "$s" ]] || die "polargrain ran $pn particles for $ps steps, expected $n and $s ($best_pg_log)"
     pg_cu[$n]=$px
     pg_cpu_cu[$n]=$(awk -v x="$px" -v f="$best_pg_cpu" 'BEGIN{printf "%.4g", x / (f / 100)}')
-    row+=$(printf " %9s %8.3f %6s %10.4g %6.3f %9.3f" "$pc" "$pt" "$best_pg_cpu" "$px" \
+    row+=$(printf " %9s %8.3f %6s %5.2f %10.4g %6.3f %9.3f" "$pc" "$pt" "$best_pg_cpu" "$best_pg_used" "$px" \
       "$(awk -v a="$px" -v b="${lmp_cu[$n]}" 'BEGIN{print a / b}')" \
       "$(awk -v a="${pg_cpu_cu[$n]}" -v b="${lmp_cpu_cu[$n]}" 'BEGIN{print a / b}')")
   fi
@@ -245,9 +248,10 @@ done
 
 echo "throughput, $cores core(s) each (contacts: mean touching pairs; cpu: CPU share of the fastest run"
 echo "per core (LAMMPS: of a rank), below ~95 % the machine was busy and wall times are inflated; cpu_ratio: the ratio with each"
-echo "time multiplied by its CPU share, an estimate of the unloaded ratio)"
+echo "time multiplied by its CPU share, an estimate of the unloaded ratio; cores: the cores polargrain's run used, on"
+echo "average over its steps (a small list runs on one thread when that was measured faster than the team))"
 header=$(printf "%6s %7s %9s %8s %6s %10s" discs steps lmp_cont lmp_s cpu lmp_cu/s)
-(( lammps_only )) || header+=$(printf " %9s %8s %6s %10s %6s %9s" pg_cont pg_s cpu pg_cu/s ratio cpu_ratio)
+(( lammps_only )) || header+=$(printf " %9s %8s %6s %5s %10s %6s %9s" pg_cont pg_s cpu cores pg_cu/s ratio cpu_ratio)
 echo "$header"
 printf "%s\n" "${summary[@]}"
 echo

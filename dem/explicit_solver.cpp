@@ -251,6 +251,8 @@ ExplicitReport ExplicitSolver::advance(Assembly& assembly, std::size_t steps) {
     in.angular_velocity = p.angular_velocity;
     in.radius = p.radius;
     in.mass = p.mass;
+    // The positions and velocities are the records' (the arrays above lag during the steps
+    // and give the sizes only: every law is a ContactLawModel, which reads the records).
     in.packed = packed_;
     return in;
   };
@@ -352,6 +354,9 @@ ExplicitReport ExplicitSolver::advance(Assembly& assembly, std::size_t steps) {
   };
   std::array<Seconds, 2> pair_seconds{};
   std::size_t measured_steps = 0;
+  // Steps [step, stop_at) at most (the timing of the team choice, below).
+  std::size_t stop_at = steps;
+  bool ran_one_thread = false;  // the last chunk
   const auto run_steps = [&](int team, StepBarrier* barrier) {
     const bool buffered = buffers_.matches(assembly.contacts, n);
     const std::size_t thread = team > 1 ? static_cast<std::size_t>(thread_number()) : 0;
@@ -391,7 +396,7 @@ ExplicitReport ExplicitSolver::advance(Assembly& assembly, std::size_t steps) {
           pairs.sum_force += s.sum_force;
           pairs.energy += s.energy;
         }
-        if (!buffers_.split_aligned()) {  // the counts only (steps without the float sums)
+        if (team == 2 && !buffers_.split_aligned()) {  // the counts only (steps without the float sums)
           pairs.active += buffers_.split_statistics.active;
           pairs.touching += buffers_.split_statistics.touching;
         }
@@ -442,7 +447,7 @@ ExplicitReport ExplicitSolver::advance(Assembly& assembly, std::size_t steps) {
       }
       ++local_step;
       local_measure += 2.0 * std::sqrt(max_speed2) * dt;
-      if (local_step == steps || local_measure >= skin) break;
+      if (local_step == stop_at || local_measure >= skin) break;
       if (timed && local_step - entry_step >= share_interval) break;  // to re-split
     }
     if (timed && thread == 0) measured_steps += local_step - entry_step;
@@ -483,9 +488,28 @@ ExplicitReport ExplicitSolver::advance(Assembly& assembly, std::size_t steps) {
     }
     if (step + 1 == steps && !buffers_.split_aligned()) buffers_.prepare(assembly.contacts, n);
     const bool buffered = buffers_.matches(assembly.contacts, n);
-    const int team = buffered && !in_parallel()
-                         ? static_cast<int>(std::min<std::size_t>(static_cast<std::size_t>(thread_count()), buffers_.segments))
-                         : 1;
+    int team = buffered && !in_parallel()
+                   ? static_cast<int>(std::min<std::size_t>(static_cast<std::size_t>(thread_count()), buffers_.segments))
+                   : 1;
+    // An ordered list is small (at most 7 blocks of particles): on two cores that exchange
+    // cache lines slowly, one thread runs it faster than a team (bench/RESULTS.md, round 2
+    // stop 8). So chunks of share_interval steps are timed on the team and on one thread in
+    // turn (one thread first), and the faster runs the next retime_steps steps; the bits are
+    // the same either way.
+    using Phase = TeamChoice::Phase;
+    constexpr std::size_t retime_steps = 128 * share_interval;
+    TeamChoice& choice = team_choice_;
+    const bool choosing = team == 2 && buffers_.ordered && measure_share && steps - step >= share_interval;
+    stop_at = steps;
+    if (choosing) {
+      if (choice.phase != Phase::decided) stop_at = step + share_interval;
+      if (choice.phase == Phase::time_one_thread || (choice.phase == Phase::decided && choice.one_thread)) team = 1;
+    }
+    // Thread 1's copies of the shared pairs' states did not follow one-thread steps.
+    if (team == 2 && ran_one_thread) buffers_.copy_shared_states(assembly.contacts);
+    ran_one_thread = team == 1;
+    const std::size_t chunk_begin = step;
+    const auto chunk_start = Clock::now();
     if (team > 1) {
       buffers_.team_size = team;
       // The team actually granted may be smaller (OMP_DYNAMIC, limits): then one thread.
@@ -505,6 +529,22 @@ ExplicitReport ExplicitSolver::advance(Assembly& assembly, std::size_t steps) {
       run_steps(1, nullptr);
     }
     buffers_.team_size = 0;
+    if (team > 1) report.team_steps += step - chunk_begin;
+    // (a chunk that a skin check cut short is timed again)
+    if (choosing && (choice.phase == Phase::decided || step - chunk_begin >= share_interval / 2)) {
+      const double seconds_per_step = std::chrono::duration<double>(Clock::now() - chunk_start).count() /
+                                      static_cast<double>(step - chunk_begin);
+      if (choice.phase == Phase::time_one_thread) {
+        choice.one_thread_seconds_per_step = seconds_per_step;
+        choice.phase = Phase::time_team;
+      } else if (choice.phase == Phase::time_team) {
+        choice.one_thread = choice.one_thread_seconds_per_step < seconds_per_step;
+        choice.phase = Phase::decided;
+        choice.steps_since_timing = 0;
+      } else if ((choice.steps_since_timing += step - chunk_begin) >= retime_steps) {
+        choice.phase = Phase::time_one_thread;
+      }
+    }
     if (measure_share) update_share();
   }
   unpack();
@@ -537,6 +577,7 @@ ExplicitReport ExplicitSolver::relax(Assembly& assembly) {
     touching += r.mean_touching * static_cast<double>(r.steps);
     total.steps += r.steps;
     total.rebuilds += r.rebuilds;
+    total.team_steps += r.team_steps;
     total.time_step = r.time_step;
     total.unbalanced_ratio = r.unbalanced_ratio;
     total.kinetic_energy = r.kinetic_energy;

@@ -58,6 +58,7 @@ struct ExplicitReport {
   double kinetic_energy = 0.0;     ///< physical masses, at the last step [J/m]
   double mean_touching = 0.0;      ///< mean number of overlapping pairs per step
   std::size_t rebuilds = 0;        ///< neighbour-list rebuilds
+  std::size_t team_steps = 0;      ///< steps run by a team of threads (the rest on one)
   bool converged = false;          ///< relax(): ratio below tolerance
   std::vector<double> energy;      ///< record_energy: kinetic + elastic at steps 0..n-1 [J/m]
 };
@@ -109,13 +110,22 @@ class ExplicitSolver {
   ExplicitOptions options_;
   // Workspace reused across calls (no allocation per step).
   std::vector<double> inverse_mass_, inverse_inertia_;
-  /// The pair loop's copy of the particles (ForceInput::packed), current through advance().
+  /// The particles' positions and velocities while advance() steps them (ForceInput::packed;
+  /// the particle arrays are updated from them whenever something else reads those).
   CacheLineVector<PairParticle> packed_;
   std::vector<double> zero_;
   PairLoadBuffers buffers_;  ///< threaded force evaluation, prepared for assembly.contacts
   /// Thread 0's share of the pairs on a team of two, learnt from the pair phase times; kept
   /// across calls (a relaxation is many short calls).
   double measured_share_ = 0.5;
+  /// Ordered lists (2 to 7 blocks) on two threads: a team or one thread, whichever was
+  /// measured faster (advance(), docs/dem.md §16 "Team or one thread"); kept across calls.
+  struct TeamChoice {
+    enum class Phase { time_one_thread, time_team, decided } phase = Phase::time_one_thread;
+    double one_thread_seconds_per_step = 0.0;
+    bool one_thread = false;
+    std::size_t steps_since_timing = 0;
+  } team_choice_;
   mutable Readout readout_;
 };
 

@@ -118,9 +118,13 @@ void PairLoadBuffers::prepare(const ContactList& contacts, std::size_t particle_
       }
     }
   }
+  copy_shared_states(contacts);
+  valid = true;
+}
+
+void PairLoadBuffers::copy_shared_states(const ContactList& contacts) {
   shared_state.resize(shared_pairs.size());
   for (std::size_t j = 0; j < shared_pairs.size(); ++j) shared_state[j] = contacts.state[shared_pairs[j]];
-  valid = true;
 }
 
 void PairLoadBuffers::gather(std::span<double> force_x, std::span<double> force_y, std::span<double> moment,

@@ -116,6 +116,9 @@ struct PairLoadBuffers {
   /// even split (ordered lists: aligned_split()).
   void prepare(const ContactList& contacts, std::size_t particle_count,
                std::optional<double> thread0_share = std::nullopt);
+  /// Takes thread 1's copies of the shared pairs' states (prepare() does): after steps that
+  /// ran without the team.
+  void copy_shared_states(const ContactList& contacts);
   /// The split at a block boundary (blocks / 2), where the statistics are those of 1 thread.
   std::size_t aligned_split() const { return block_range(blocks / 2, particles).first; }
   bool split_aligned() const { return !ordered || split == aligned_split(); }

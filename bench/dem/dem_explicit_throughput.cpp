@@ -3,7 +3,8 @@
 // (the script sets 1, or 2 with --cores 2; docs/dem.md §16).
 //   dem_explicit_throughput --packing FILE --steps N --kn K --ks K --friction MU --density RHO
 //                           [--damping-ratio Z] [--dt DT]
-// prints: particles P contacts C steps S seconds T contact_updates_per_second X
+// prints: particles P contacts C steps S seconds T contact_updates_per_second X team_steps M
+// (M: the steps run by a team of threads; small lists may run on one, docs/dem.md §16)
 // with C the mean number of overlapping pairs per step and X = C S / T.
 #include <CLI/CLI.hpp>
 #include <chrono>
@@ -42,9 +43,9 @@ int main(int argc, char** argv) {
     const auto start = std::chrono::steady_clock::now();
     const ExplicitReport report = solver.advance(assembly, steps);
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    std::printf("particles %zu contacts %.1f steps %zu seconds %.6f contact_updates_per_second %.6g\n",
+    std::printf("particles %zu contacts %.1f steps %zu seconds %.6f contact_updates_per_second %.6g team_steps %zu\n",
                 assembly.particles.size(), report.mean_touching, report.steps, seconds,
-                report.mean_touching * static_cast<double>(report.steps) / seconds);
+                report.mean_touching * static_cast<double>(report.steps) / seconds, report.team_steps);
     return 0;
   });
 }

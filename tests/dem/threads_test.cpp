@@ -398,6 +398,49 @@ TEST(Threads, UnevenSplitsOfThePairWorkKeepTheBits) {
   EXPECT_THROW(ExplicitSolver(*law, {.thread_share = 1.0}), Error);
 }
 
+// On two threads an ordered list runs on the team or on one thread, whichever was timed
+// faster (advance(): a chunk on one thread, one on the team, then the faster, timed again
+// later); the bits are those of one thread whichever ran, across calls of one solver. (The
+// team's chunk follows one-thread steps, after which thread 1's copies of the shared pairs'
+// states must be taken again: without it this test fails.)
+TEST(Threads, TeamOrOneThreadKeepsTheBits) {
+  auto law = make_contact_law({{"law", "linear_frictional"}, {"kn", 1e6}, {"ks", 5e5}, {"friction", 0.5}}, "test");
+  const ExplicitOptions base{.local_damping = 0.3, .time_step = 5e-6};
+  struct Case {
+    Assembly start;
+    double skin;
+    int calls;
+    std::size_t steps;
+  };
+  // 900 and 400 discs: ordered lists; calls long enough for the timed chunks; a skin of a
+  // fifth of a radius (the benchmarks'), so that some checks of the skin rebuild nothing.
+  for (const Case& c : {Case{random_packing(30, 8), 5e-5, 2, 1200}, Case{random_packing(20, 8), 2e-4, 4, 4000}}) {
+    ExplicitOptions options = base;
+    options.skin = c.skin;
+    Assembly one = c.start, two = c.start;
+    std::vector<ExplicitReport> r1, r2;
+    {
+      Threads scope(1);
+      ExplicitSolver solver(*law, options);
+      for (int call = 0; call < c.calls; ++call) r1.push_back(solver.advance(one, c.steps));
+    }
+    {
+      Threads scope(2);
+      ExplicitSolver solver(*law, options);
+      for (int call = 0; call < c.calls; ++call) r2.push_back(solver.advance(two, c.steps));
+    }
+    std::size_t rebuilds = 0;
+    for (const ExplicitReport& r : r1) rebuilds += r.rebuilds;
+    EXPECT_GE(rebuilds, 2u);
+    expect_same_bits(one, two);
+    for (int call = 0; call < c.calls; ++call) {
+      EXPECT_EQ(r2[call].steps, c.steps);
+      EXPECT_EQ(r1[call].rebuilds, r2[call].rebuilds);
+      EXPECT_EQ(std::memcmp(&r1[call].unbalanced_ratio, &r2[call].unbalanced_ratio, sizeof(double)), 0);
+    }
+  }
+}
+
 // A solver called from inside someone else's parallel region (one solver per thread, as
 // the FEM's Gauss points do) runs on its own thread, with the bits of any other count.
 TEST(Threads, SolversInsideAParallelRegionHaveTheSameBits) {
