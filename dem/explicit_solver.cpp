@@ -186,8 +186,9 @@ ExplicitReport ExplicitSolver::advance(Assembly& assembly, std::size_t steps) {
     }
   };
   pack();
-  const auto rebuild = [&] {  // from the records; they follow the wrapped positions
-    unpack();
+  // (the particle arrays are current whenever it runs: at the start, and after the unpacks
+  // before the skin measure and at the end; the records follow the wrapped positions)
+  const auto rebuild = [&] {
     if (box != nullptr)
       for_each_block(block_count(n), [&](std::size_t block) {
         const auto [begin, end] = block_range(block, n);

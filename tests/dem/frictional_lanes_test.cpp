@@ -30,8 +30,8 @@ TEST(FrictionalLanes, LaneIsTheFrictionalResponse) {
   }
   std::size_t sliding = 0, sticking = 0, open = 0;
   for (std::size_t g = 0; g < gaps.size(); ++g)
+    for (const double shear : {shears[g % shears.size()], -0.0})  // -0.0 with every gap: the signed zeros
     for (const double increment : {0.0, -0.0, 3e-6, -3e-6, 1e-6 * u(rng)}) {
-      const double shear = shears[g % shears.size()];
       ContactInput in;
       in.reference_gap = 0.5 * gaps[g];
       in.distance_change = gaps[g] - in.reference_gap;
