@@ -100,6 +100,30 @@ database::IdentifiedModuli read_identification(const ConfigNode& m, const RveSou
 
 }  // namespace
 
+namespace database_model_detail {
+
+// The isotropic law of a periodic cell's fit with kappa = 0: Eringen's conditions without
+// kappa > 0 (the skew strain then carries no stress: positive semi-definite).
+Matrix7 decoupled_isotropic_matrix(const EringenConstants& e) {
+  if (!(e.mu > 0.0) || !(e.gamma > 0.0) || !(3.0 * e.lambda + 2.0 * e.mu > 0.0) || !std::isfinite(e.lambda))
+    throw Error(fmt::format("periodic isotropic fit needs mu > 0, gamma > 0, 3 lambda + 2 mu > 0 (got lambda {:g}, "
+                            "mu {:g}, gamma {:g})",
+                            e.lambda, e.mu, e.gamma));
+  namespace k = component;
+  Matrix7 D = Matrix7::Zero();
+  for (int a : {k::gamma11, k::gamma22, k::gamma33}) {
+    for (int b : {k::gamma11, k::gamma22, k::gamma33}) D(a, b) = e.lambda;
+    D(a, a) += 2.0 * e.mu;
+  }
+  for (int a : {k::gamma12, k::gamma21})
+    for (int b : {k::gamma12, k::gamma21}) D(a, b) = e.mu;
+  D(k::kappa31, k::kappa31) = e.gamma;
+  D(k::kappa32, k::kappa32) = e.gamma;
+  return D;
+}
+
+}  // namespace database_model_detail
+
 std::unique_ptr<ConstitutiveModel> DatabaseModel::full_from_config(const ConfigNode& m, const ModelContext& context) {
   return from_config(m, context, "full");
 }
@@ -115,11 +139,6 @@ std::unique_ptr<ConstitutiveModel> DatabaseModel::from_config(const ConfigNode& 
   const std::filesystem::path& directory = source.database;
   const std::string& rve = source.key;
   const std::string boundary = m.choice_or("boundary", "relaxed", rve_boundary_names);
-  // The periodic moduli have Eringen's kappa = 0 (N unset): their rotation does not couple to
-  // the displacement, and their gamma follows the cell (docs/identification.md §9).
-  if (boundary == to_string(RveBoundary::periodic))
-    m.fail("boundary", "periodic boundary: its moduli have kappa = 0 (N unset), no micropolar coupling; a "
-                       "micropolar material needs \"relaxed\" or \"affine\"");
   if (source.campaign && !has_moduli(source, boundary)) {
     // Validating a config (no Gauss points) must not start a campaign: the keys are read,
     // the moduli come when the run starts.
@@ -154,18 +173,27 @@ std::unique_ptr<ConstitutiveModel> DatabaseModel::from_config(const ConfigNode& 
                       {"G", shear_modulus(e)},
                       {"N", g.N},
                       {"l", g.l}});
+  // A periodic cell's kappa is 0 by its kinematics (docs/dem.md §18.7; the fit leaves
+  // round-off): its rotation decouples from the displacement, the couple-stress block gamma
+  // remains, and the FEM system is definite as long as the problem fixes theta3 somewhere
+  // (the symmetry planes do; without, the solver's factorization fails on the free rotation).
+  const bool periodic = boundary == to_string(RveBoundary::periodic);
+  if (periodic) description.update({{"kappa", 0.0}, {"N", 0.0}, {"G", e.mu}, {"l", std::sqrt(e.gamma / (4.0 * e.mu))},
+                                    {"note", "periodic cell: kappa = 0, theta3 decouples from u; fix theta3 on "
+                                             "a boundary"}});
+  const double length = periodic ? std::sqrt(e.gamma / (4.0 * e.mu)) : g.l;
   Matrix7 D;
   if (lookup == "full") {
     if (!moduli.D.allFinite()) m.fail("rve", "the stored D of RVE '" + rve + "' has non-finite entries");
     D = embed_in_plane_tangent(moduli.D);
   } else {
     try {
-      D = isotropic_elastic_matrix(e);
+      D = periodic ? database_model_detail::decoupled_isotropic_matrix(e) : isotropic_elastic_matrix(e);
     } catch (const Error& error) {
       m.fail("lookup", "the isotropic fit of RVE '" + rve + "' is not usable: " + error.what());
     }
   }
-  return std::make_unique<DatabaseModel>(D, context.gauss_points, std::move(description), lookup, g.l);
+  return std::make_unique<DatabaseModel>(D, context.gauss_points, std::move(description), lookup, length);
 }
 
 void DatabaseModel::update(std::span<const GeneralizedStrain> strains, std::span<GeneralizedStress> stresses,

@@ -269,5 +269,94 @@ TEST_F(LookupRun, NamingTheIdentificationPicksItAndTheSummaryNamesIt) {
   EXPECT_NE(message.find("delta 2e-06"), std::string::npos) << message;
 }
 
+// A periodic cell's moduli (docs/identification.md §8-§9): the cubic lattice's D with
+// c1212 = c1221 (kappa = 0: the skew strain carries no stress) and a couple-stress gamma; the
+// isotropic fit has kappa = 0. The FEM is definite as long as theta3 is fixed somewhere.
+struct PeriodicLookup : LookupRun {
+  static constexpr double c1111 = 8.2828e9, c1122 = 3.7172e9, c1212 = 4.2e9, gamma = 4.2e7;
+  static Eigen::Matrix<double, 6, 6> periodic_D(double skew = 0.0) {
+    Eigen::Matrix<double, 6, 6> D = Eigen::Matrix<double, 6, 6>::Zero();
+    D(0, 0) = D(1, 1) = c1111;
+    D(0, 1) = D(1, 0) = c1122;
+    D(2, 2) = D(3, 3) = c1212 + skew;
+    D(2, 3) = D(3, 2) = c1212;
+    D(4, 4) = D(5, 5) = gamma;
+    return D;
+  }
+  static EringenConstants periodic_fit() { return {.lambda = 2.7586e9, .mu = 3.2414e9, .kappa = 0.0, .gamma = gamma}; }
+  std::string store() {
+    key = testing::store_test_moduli(dir / "db", periodic_D(), periodic_fit(), "periodic");
+    return key;
+  }
+  std::string lookup(const std::string& which) const {
+    return R"({"model":"database","database":")" + (dir / "db").string() + R"(","rve":")" + key +
+           R"(","boundary":"periodic","lookup":")" + which + R"("})";
+  }
+  // The hole-free square [0, 0.5]^2 pulled by t = 1e6 Pa on the right (a uniform uniaxial
+  // stress), its apparent modulus t W / u of the loaded edge.
+  RunResult run_hole_free(const std::string& material, const std::string& label) {
+    const std::string text = R"({"material": )" + material + R"(,
+      "mesh": {"generator": "rectangle", "width": 0.5, "height": 0.5, "nx": 4, "ny": 4},
+      "boundary_conditions": {"left": {"u1": 0, "theta3": 0}, "bottom": {"u2": 0, "theta3": 0}},
+      "loading": {"traction": {"right": [1e6, 0]}},
+      "probes": [{"type": "apparent_modulus", "boundary": "right"}],
+      "output": {"dir": ")" + (dir / label).string() + R"(", "vtu": false, "hdf5": false}})";
+    return run_problem(parse_config(text, (dir / "square.json").string()));
+  }
+  std::string key;
+};
+
+// The full lookup of a periodic D is that D: equal to micropolar_linear fed the same D, but
+// for the skew stiffness micropolar_linear needs to be definite (1 Pa on c1212 against 4.2e9:
+// a 1e-9 effect, far below the 1e-7 asserted; without it micropolar_linear refuses the D).
+TEST_F(PeriodicLookup, FullLookupIsMicropolarLinearWithTheSameD) {
+  store();
+  const RunResult full = run(lookup("full"), "full");
+  const Matrix7 D = embed_in_plane_tangent(periodic_D(1.0));
+  nlohmann::json rows = nlohmann::json::array();
+  for (int i = 0; i < 7; ++i) {
+    rows.push_back(nlohmann::json::array());
+    for (int j = 0; j < 7; ++j) rows.back().push_back(i == 2 && j == 2 ? 1.0 : D(i, j));  // gamma33 row: 1 Pa
+  }
+  const RunResult linear = run(nlohmann::json({{"model", "micropolar_linear"}, {"D", rows}}).dump(), "linear");
+  ASSERT_TRUE(full.converged());
+  ASSERT_TRUE(linear.converged());
+  EXPECT_EQ(full.summary["material"]["boundary"], "periodic");
+  EXPECT_EQ(full.summary["material"]["kappa"], 0.0);
+  EXPECT_NEAR(full.summary["material"]["l"].get<double>(), std::sqrt(gamma / (4 * 3.2414e9)), 1e-15);
+  const double scale = linear.last.d.cwiseAbs().maxCoeff();
+  EXPECT_LE((full.last.d - linear.last.d).cwiseAbs().maxCoeff(), 1e-7 * scale);
+  EXPECT_NEAR(full.summary["Kc"].get<double>(), linear.summary["Kc"].get<double>(), 1e-7);
+}
+
+// Hole-free uniaxial stress: the full lookup's apparent modulus is c1111 - c1122^2 / c1111,
+// the isotropic one's (kappa = 0) the plane-strain 4 mu (lambda + mu) / (lambda + 2 mu).
+TEST_F(PeriodicLookup, HoleFreeApparentModulusIsTheClosedForm) {
+  store();
+  const RunResult full = run_hole_free(lookup("full"), "full");
+  const RunResult iso = run_hole_free(lookup("isotropic"), "iso");
+  const double full_closed = c1111 - c1122 * c1122 / c1111;
+  const EringenConstants e = periodic_fit();
+  const double iso_closed = 4 * e.mu * (e.lambda + e.mu) / (e.lambda + 2 * e.mu);
+  EXPECT_NEAR(full.summary["probes"]["apparent_modulus"]["value"].get<double>(), full_closed, 1e-9 * full_closed);
+  EXPECT_NEAR(iso.summary["probes"]["apparent_modulus"]["value"].get<double>(), iso_closed, 1e-9 * iso_closed);
+}
+
+// Without a theta3 support the rotation of kappa = 0 is free: the solver refuses in one line
+// naming the rotation.
+TEST_F(PeriodicLookup, FreeRotationIsAOneLineError) {
+  store();
+  std::string text = hole_config(lookup("full"), dir / "free");
+  for (const char* bc : {R"(, "theta3": 0})", R"(, "theta3": 0})"}) text.replace(text.find(bc), std::string(bc).size(), "}");
+  try {
+    run_problem(parse_config(text, (dir / "free.json").string()));
+    ADD_FAILURE() << "a free rotation solved";
+  } catch (const Error& error) {
+    const std::string m = error.what();
+    EXPECT_EQ(m.find('\n'), std::string::npos) << m;
+    EXPECT_NE(m.find("rotation"), std::string::npos) << m;
+  }
+}
+
 }  // namespace
 }  // namespace polargrain::fem_driver
