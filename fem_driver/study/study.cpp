@@ -16,6 +16,7 @@
 #include "database/database.hpp"
 #include "fem_driver/compare/compare.hpp"
 #include "fem_driver/io/output_staging.hpp"
+#include "fem_driver/mesh/mesh_generators.hpp"
 #include "fem_driver/problems/hole_closed_form.hpp"
 #include "fem_driver/study/campaign_filler.hpp"
 #include "fem_driver/study/python_script.hpp"
@@ -97,22 +98,63 @@ rve_sampler::CampaignSummary identify(const StudyConfig& c, const std::filesyste
   return rve_sampler::run_campaign(campaign, options);
 }
 
-std::string case_label(double grain_radius, const std::string& boundary) {
-  return fmt::format("R{:g}_{}", grain_radius, boundary);
+std::string case_label(double grain_radius, const std::string& boundary, const std::string& hole) {
+  return fmt::format("R{:g}_{}{}", grain_radius, boundary, hole.empty() ? "" : "_" + hole);
 }
 
-// Stage 3, one case: `fem_driver compare` over the study's modes for one RVE and boundary.
-StudyCase run_case(const StudyConfig& c, const IdentifiedSet& set, const std::filesystem::path& dir) {
+// Where the study's sections start at grain radius R: the stepped outline's top face (the
+// DNS's hole top), or on the circular hole the first cell face at or above r (so that the
+// DNS, which rounds to cell faces, measures the same segment).
+double section_start(const StudyConfig& c, const StudyMesh& mesh, double R) {
+  if (mesh.stepped)
+    return stepped_hole_cells({.half_width = c.half_width, .hole_radius = c.hole_radius, .grain_radius = R}).hole_top;
+  return 2.0 * R * std::ceil(c.hole_radius / (2.0 * R) - 1e-9);
+}
+
+// The problem's probes and the study's sections on x = 0 from `top`.
+nlohmann::json case_probes(const StudyConfig& c, double R, double top) {
+  nlohmann::json probes = c.problem.value("probes", nlohmann::json::array());
+  for (const StudySection& s : c.sections) {
+    const double to = s.to_edge ? c.half_width : top + (s.cells > 0 ? 2.0 * R * s.cells : s.width);
+    if (!(to <= c.half_width * (1.0 + 1e-12)))
+      throw Error(fmt::format("{}: sections: '{}' at R = {:g} ends at y = {:g}, beyond the plate's edge {:g}", c.file,
+                              s.name, R, to, c.half_width));
+    probes.push_back({{"type", "section_stress"},
+                      {"name", s.name},
+                      {"from", {0.0, top}},
+                      {"to", {0.0, std::min(to, c.half_width)}},
+                      {"traction_boundary", "right"}});
+  }
+  return probes;
+}
+
+// Stage 3, one case: `fem_driver compare` over the study's modes for one RVE, boundary and
+// mesh; the dns mode is compare's (fem_driver/compare/dns_mode.hpp) at the RVE's R with the
+// generator's lattice and law (scaled to R as the generator scales it).
+StudyCase run_case(const StudyConfig& c, const IdentifiedSet& set, const StudyMesh& mesh,
+                   const std::filesystem::path& dir) {
   StudyCase out;
   out.rve_key = set.rve_key;
   out.boundary = set.moduli.boundary;
   out.grain_radius = set.grain_radius;
-  out.label = case_label(set.grain_radius, out.boundary);
+  out.hole = mesh.label;
+  out.label = case_label(set.grain_radius, out.boundary, mesh.label);
+  out.hole_top = section_start(c, mesh, set.grain_radius);
   nlohmann::json config = c.problem;
+  config["mesh"] = mesh.mesh;
+  if (mesh.stepped) config["mesh"]["grain_radius"] = set.grain_radius;
+  if (!c.sections.empty()) config["probes"] = case_probes(c, set.grain_radius, out.hole_top);
   config["output"] = {{"dir", (dir / out.label).string()}, {"vtu", c.vtu}, {"hdf5", c.hdf5}};
+  nlohmann::json modes = nlohmann::json::array();
+  for (const std::string& mode : c.modes)
+    modes.push_back(mode != "dns" ? nlohmann::json(mode)
+                                  : nlohmann::json{{"label", "dns"},
+                                                   {"dns",
+                                                    {{"radius", set.grain_radius},
+                                                     {"rve_generator", absolute_path(c.generator).string()}}}});
   config["compare"] = {
       {"rve", {{"database", absolute_path(c.database).string()}, {"rve", set.rve_key}, {"boundary", out.boundary}}},
-      {"modes", c.modes},
+      {"modes", modes},
       {"reference", c.modes.front()}};
   const std::filesystem::path report = dir / out.label / "report.json";
   std::filesystem::remove(report);  // so that a report after an error is this run's
@@ -144,40 +186,42 @@ void run_cases_and_write_outputs(StudyResult& result, const std::vector<rve_gene
   const StudyConfig& c = result.config;
   const std::filesystem::path cases = dir / "cases";
   std::filesystem::create_directories(cases);
-  const std::size_t n_cases = rves.size() * c.boundaries.size();
+  const std::size_t n_cases = rves.size() * c.boundaries.size() * c.meshes.size();
   for (const rve_generator::Rve& r : rves)
-    for (const std::string& boundary : c.boundaries) {
-      const auto set = std::find_if(result.identified.begin(), result.identified.end(), [&](const IdentifiedSet& s) {
-        return s.rve_key == r.key && s.moduli.boundary == boundary;
-      });
-      StudyCase sc = run_case(c, *set, cases);
-      const EngineeringConstants& e = set->moduli.engineering;
-      const double closed = hole_kc_closed_form(e, c.hole_radius);
-      std::string line;
-      for (const std::string& mode : c.modes) {
-        const nlohmann::json m = sc.report["modes"].value(mode, nlohmann::json::object());
-        KcRow row{.mode = mode,
-                  .boundary = boundary,
-                  .case_label = sc.label,
-                  .grain_radius = set->grain_radius,
-                  .l = e.l,
-                  .r_over_l = c.hole_radius / e.l,
-                  .nu = e.nu,
-                  .N = e.N,
-                  .Kc = number_or_nan(m.value("Kc", nlohmann::json())),
-                  .Kc_closed_form = closed,
-                  .iterations = m.value("iterations", 0),
-                  .wall_seconds = m.value("wall_seconds", 0.0),
-                  .converged = m.value("converged", false),
-                  .probe_values = m.value("probe_values", nlohmann::json::object())};
-        (mode == "dem" ? result.timings.live_fem : result.timings.lookup_fem) += row.wall_seconds;
-        line += fmt::format(", {} {:.4f} ({} it, {:.2f} s)", mode, row.Kc, row.iterations, row.wall_seconds);
-        result.rows.push_back(std::move(row));
+    for (const std::string& boundary : c.boundaries)
+      for (const StudyMesh& mesh : c.meshes) {
+        const auto set = std::find_if(result.identified.begin(), result.identified.end(),
+                                      [&](const IdentifiedSet& s) { return s.rve_key == r.key && s.moduli.boundary == boundary; });
+        StudyCase sc = run_case(c, *set, mesh, cases);
+        const EngineeringConstants& e = set->moduli.engineering;
+        const double closed = study_kc_closed_form(e, c.hole_radius);
+        std::string line;
+        for (const std::string& mode : c.modes) {
+          const nlohmann::json m = sc.report["modes"].value(mode, nlohmann::json::object());
+          KcRow row{.mode = mode,
+                    .boundary = boundary,
+                    .case_label = sc.label,
+                    .hole = mesh.label,
+                    .grain_radius = set->grain_radius,
+                    .l = e.l,
+                    .r_over_l = c.hole_radius / e.l,
+                    .nu = e.nu,
+                    .N = e.N,
+                    .Kc = number_or_nan(m.value("Kc", nlohmann::json())),
+                    .Kc_closed_form = closed,
+                    .iterations = m.value("iterations", 0),
+                    .wall_seconds = m.value("wall_seconds", 0.0),
+                    .converged = m.value("converged", false),
+                    .probe_values = m.value("probe_values", nlohmann::json::object())};
+          (mode == "dem" ? result.timings.live_fem : mode == "dns" ? result.timings.dns : result.timings.lookup_fem) +=
+              row.wall_seconds;
+          line += fmt::format(", {} {:.4f} ({} it, {:.2f} s)", mode, row.Kc, row.iterations, row.wall_seconds);
+          result.rows.push_back(std::move(row));
+        }
+        log::info("study: case {}/{} {}: r/l {:.3g}, closed form {:.4f}{}{}", result.cases.size() + 1, n_cases, sc.label,
+                  c.hole_radius / e.l, closed, line, sc.converged ? "" : " -- NOT CONVERGED");
+        result.cases.push_back(std::move(sc));
       }
-      log::info("study: case {}/{} {}: r/l {:.3g}, closed form {:.4f}{}{}", result.cases.size() + 1, n_cases, sc.label,
-                c.hole_radius / e.l, closed, line, sc.converged ? "" : " -- NOT CONVERGED");
-      result.cases.push_back(std::move(sc));
-    }
 
   // 4. Tables, CSV, plot (the report follows once the timings are complete).
   const auto stage = Clock::now();
@@ -306,9 +350,9 @@ StudyResult run_study(const ConfigDocument& doc) {
   if (!c.table1_readings.empty()) read_table1_stage(result, generated.rves);
   run_cases_in_staging(result, generated.rves, start);
   log::info("study: outputs in {:.2f} s; total {:.1f} s (generation {:.2f}, identification {:.2f}, lookup FEM {:.2f}, "
-            "live FEM {:.2f})",
+            "live FEM {:.2f}, DNS {:.2f})",
             result.timings.outputs, result.timings.total, result.timings.generation, result.timings.identification,
-            result.timings.lookup_fem, result.timings.live_fem);
+            result.timings.lookup_fem, result.timings.live_fem, result.timings.dns);
   return result;
 }
 
@@ -331,6 +375,7 @@ nlohmann::json StudyResult::to_json() const {
   j["hole_radius"] = config.hole_radius;
   j["timings"] = {{"generation_seconds", timings.generation}, {"identification_seconds", timings.identification},
                   {"lookup_fem_seconds", timings.lookup_fem}, {"live_fem_seconds", timings.live_fem},
+                  {"dns_seconds", timings.dns},
                   {"outputs_seconds", timings.outputs},       {"wall_seconds", timings.total}};
   j["cases"] = nlohmann::json::array();
   for (const StudyCase& c : cases) {
@@ -340,6 +385,8 @@ nlohmann::json StudyResult::to_json() const {
     j["cases"].push_back({{"label", c.label},
                           {"rve", c.rve_key},
                           {"boundary", c.boundary},
+                          {"hole", c.hole},
+                          {"sections_from", c.hole_top},
                           {"R", c.grain_radius},
                           {"converged", c.converged},
                           {"failure", c.failure},

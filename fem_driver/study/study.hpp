@@ -6,9 +6,9 @@
 //      exactly these content keys);
 //   2. identify them with the jobs of `campaign` (rve_sampler's campaign runner) into
 //      `database` (jobs already stored are reused, so a rerun computes none);
-//   3. for every RVE and boundary mode, solve the hole problem in each mode (fem_driver
-//      compare: live DEM, database full D, database isotropic fit) into
-//      <output.dir>/cases/<R..._boundary>/;
+//   3. for every RVE, boundary mode and mesh, solve the hole problem in each mode (fem_driver
+//      compare: live DEM, database full D, database isotropic fit, the grain-by-grain DNS of
+//      the same specimen at the RVE's R) into <output.dir>/cases/<R..._boundary[_mesh]>/;
 //   4. write table1.json / table1.md, kc_vs_rl.csv, kc_closed_form.csv, kc_vs_rl.png (via
 //      tools/plot_kc_vs_rl.py), study.json and report.md (fem_driver/study/study_report.hpp).
 // One progress line per stage and per case (spdlog, info level).
@@ -34,9 +34,10 @@ struct IdentifiedSet {
 
 /// One hole-problem solve: one RVE, one boundary mode, one constitutive mode.
 struct KcRow {
-  std::string mode;      ///< dem | database_full | database_isotropic
-  std::string boundary;  ///< relaxed | affine
+  std::string mode;      ///< dem | database_full | database_isotropic | dns
+  std::string boundary;  ///< relaxed | affine | periodic
   std::string case_label;
+  std::string hole;  ///< the mesh's label in `meshes` (empty for problem.mesh)
   double grain_radius = 0.0;    ///< R [m]
   double l = 0.0;               ///< identified isotropic l [m]
   double r_over_l = 0.0;        ///< hole radius / l
@@ -53,9 +54,11 @@ struct KcRow {
 
 /// One case: an RVE and a boundary mode, every constitutive mode (a `fem_driver compare` run).
 struct StudyCase {
-  std::string label;  ///< folder name under cases/, e.g. "R0.05_relaxed"
+  std::string label;  ///< folder name under cases/, e.g. "R0.05_relaxed" ("R0.01_periodic_stepped" with meshes)
   std::string rve_key;
   std::string boundary;
+  std::string hole;       ///< the mesh's label in `meshes` (empty for problem.mesh)
+  double hole_top = 0.0;  ///< where the study's sections start [m] (StudySection)
   double grain_radius = 0.0;
   bool converged = false;
   std::string failure;    ///< why not, when not
@@ -64,14 +67,15 @@ struct StudyCase {
 };
 
 struct StudyTimings {
-  double generation = 0.0, identification = 0.0, lookup_fem = 0.0, live_fem = 0.0, outputs = 0.0, total = 0.0;
+  double generation = 0.0, identification = 0.0, lookup_fem = 0.0, live_fem = 0.0, dns = 0.0, outputs = 0.0,
+         total = 0.0;
 };
 
 struct StudyResult {
   StudyConfig config;
   std::vector<IdentifiedSet> identified;  ///< RVE-major (generator order), relaxed before affine
   std::vector<Table1Reading> readings;    ///< of the RVE of the paper's grain radius (table1_readings)
-  std::vector<StudyCase> cases;           ///< RVE-major, in the order of config.boundaries
+  std::vector<StudyCase> cases;           ///< RVE-major, in the order of config.boundaries, then meshes
   std::vector<KcRow> rows;                ///< case-major, in the order of config.modes
   long long rves = 0;
   bool rve_file_reused = false;

@@ -17,7 +17,7 @@ namespace polargrain::fem_driver {
 
 namespace {
 
-constexpr std::array<std::string_view, 3> mode_names = {"dem", "database_full", "database_isotropic"};
+constexpr std::array<std::string_view, 4> mode_names = {"dem", "database_full", "database_isotropic", "dns"};
 
 std::filesystem::path resolved(const std::filesystem::path& p, const std::filesystem::path& folder) {
   return (p.is_relative() ? folder / p : p).lexically_normal();
@@ -70,19 +70,54 @@ StudyConfig parse_study_config(const ConfigDocument& doc) {
   c.boundaries = distinct_choices(root, "boundaries", rve_boundary_names, c.boundaries);
   c.modes = distinct_choices(root, "modes", mode_names, c.modes);
 
+  c.dns = std::find(c.modes.begin(), c.modes.end(), "dns") != c.modes.end();
+
   const ConfigNode problem = root.child("problem");
   c.problem = problem.raw_self();
   if (!c.problem.is_object()) root.fail("problem", "must be an object (mesh, boundary_conditions, loading, solver)");
   for (const char* key : {"material", "output", "compare"})
     if (c.problem.contains(key))
       problem.fail(key, "is set by the study (each case's material and output folder); remove it");
-  const auto& mesh = c.problem.value("mesh", nlohmann::json::object());
-  if (!mesh.is_object() || mesh.value("generator", std::string("plate_with_hole")) != "plate_with_hole")
-    problem.fail("mesh", "the study needs mesh.generator = \"plate_with_hole\" (Kc at the hole)");
-  {
-    // The problem as a fem_driver config with a placeholder material: bad mesh, load or
-    // solver keys fail here, before anything is generated or identified.
+  if (const auto meshes = root.optional_child("meshes")) {
+    if (c.problem.contains("mesh")) problem.fail("mesh", "the study's `meshes` replace it; remove one of the two");
+    for (const std::string& label : meshes->keys()) c.meshes.push_back({label, meshes->raw(label)});
+    if (c.meshes.empty()) root.fail("meshes", "must name at least one mesh");
+  } else {
+    c.meshes.push_back({"", c.problem.value("mesh", nlohmann::json::object())});
+  }
+  if (root.has("sections")) {
+    std::set<std::string> seen;
+    for (const ConfigNode& item : root.array("sections")) {
+      StudySection s{.name = item.string("name")};
+      if (!seen.insert(s.name).second) item.fail("name", "'" + s.name + "' is listed twice");
+      const int given = int(item.has("cells")) + int(item.has("width")) + int(item.has("to_edge"));
+      if (given != 1) item.fail_here("give exactly one of cells, width, to_edge");
+      if (item.has("cells")) s.cells = static_cast<int>(item.integer("cells", {.at_least = 1, .at_most = 1e6}));
+      if (item.has("width")) s.width = item.number("width", Positive);
+      if (item.has("to_edge")) {
+        s.to_edge = item.boolean("to_edge");
+        if (!s.to_edge) item.fail("to_edge", "must be true (or give cells or width)");
+      }
+      item.require_all_read();
+      c.sections.push_back(s);
+    }
+  }
+  for (std::size_t i = 0; i < c.meshes.size(); ++i) {
+    StudyMesh& m = c.meshes[i];
+    const std::string where = m.label.empty() ? std::string("problem.mesh") : "meshes." + m.label;
+    if (!m.mesh.is_object()) root.fail(where, "must be an object");
+    const std::string generator = m.mesh.value("generator", std::string("plate_with_hole"));
+    if (generator != "plate_with_hole" && generator != "stepped_hole_plate")
+      root.fail(where, "the study needs generator \"plate_with_hole\" or \"stepped_hole_plate\" (the hole problem)");
+    m.stepped = generator == "stepped_hole_plate";
+    if (m.stepped && m.mesh.contains("grain_radius"))
+      root.fail(where + ".grain_radius", "is set by the study to each case's grain radius R; remove it");
+    // The problem as a fem_driver config with a placeholder material (and, for the stepped
+    // mesh, a placeholder R of 25 cells per half width): bad mesh, load or solver keys fail
+    // here, before anything is generated or identified.
     nlohmann::json check = c.problem;
+    check["mesh"] = m.mesh;
+    if (m.stepped) check["mesh"]["grain_radius"] = m.mesh.value("half_width", 0.5) / 50.0;
     const EringenConstants table1 = to_eringen(paper_table1());
     check["material"] = {{"model", "micropolar_elastic"},
                          {"lambda", table1.lambda},
@@ -90,9 +125,16 @@ StudyConfig parse_study_config(const ConfigDocument& doc) {
                          {"kappa", table1.kappa},
                          {"gamma", table1.gamma}};
     check["output"] = {{"dir", (c.output_dir / "cases").string()}};
-    const FemConfig parsed = parse_fem_config(ConfigDocument(doc.file() + " (problem)", check));
-    c.hole_radius = parsed.mesh.plate_with_hole.hole_radius;
-    c.half_width = parsed.mesh.plate_with_hole.half_width;
+    const FemConfig parsed = parse_fem_config(ConfigDocument(doc.file() + " (" + where + ")", check));
+    const double hole = m.stepped ? parsed.mesh.stepped_hole_plate.hole_radius : parsed.mesh.plate_with_hole.hole_radius;
+    const double half = m.stepped ? parsed.mesh.stepped_hole_plate.half_width : parsed.mesh.plate_with_hole.half_width;
+    if (i == 0) {
+      c.hole_radius = hole;
+      c.half_width = half;
+    } else if (hole != c.hole_radius || half != c.half_width) {
+      root.fail(where, fmt::format("every mesh has the first one's hole_radius {:g} and half_width {:g} (got {:g}, {:g})",
+                                   c.hole_radius, c.half_width, hole, half));
+    }
   }
 
   {
@@ -126,6 +168,11 @@ StudyConfig parse_study_config(const ConfigDocument& doc) {
   if (const auto plot = root.optional_child("plot")) {
     c.python = plot->string_or("python", c.python.string());
     c.plot_script = resolved(plot->string("script"), folder);
+    if (plot->has("probes_script")) {
+      c.probes_plot_script = resolved(plot->string("probes_script"), folder);
+      if (!std::filesystem::is_regular_file(c.probes_plot_script))
+        plot->fail("probes_script", "no such plot script " + c.probes_plot_script.string());
+    }
     plot->require_all_read();
   } else {
     root.fail("plot", "required: {\"script\": \"../../tools/plot_kc_vs_rl.py\"} (and optionally \"python\")");

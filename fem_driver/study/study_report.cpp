@@ -36,7 +36,7 @@ std::vector<const IdentifiedSet*> sets_of(const StudyResult& r, const std::strin
 
 std::vector<std::string> identified_boundaries(const StudyResult& r) {
   std::vector<std::string> out;
-  for (const char* b : {"relaxed", "affine"})
+  for (const char* b : {"relaxed", "affine", "periodic"})
     if (!sets_of(r, b).empty()) out.push_back(b);
   return out;
 }
@@ -191,7 +191,7 @@ void write_closed_form_curve(const StudyResult& r, const std::filesystem::path& 
       EngineeringConstants scaled = e;
       scaled.l = r.config.hole_radius / r_over_l;
       out << fmt::format("{},{:.17g},{:.17g},{:.17g},{:.17g}\n", name, e.nu, e.N, r_over_l,
-                         hole_kc_closed_form(scaled, r.config.hole_radius));
+                         study_kc_closed_form(scaled, r.config.hole_radius));
     }
   out.commit();
 }
@@ -221,6 +221,124 @@ void write_probe_table(const StudyResult& r, std::ostream& out) {
   }
 }
 
+// The DNS's probe columns: the study's sections in their order, then the others sorted.
+std::vector<std::string> dns_columns(const StudyResult& r) {
+  std::set<std::string> all;
+  for (const KcRow& row : r.rows)
+    if (row.mode == "dns")
+      for (const auto& [column, value] : row.probe_values.items())
+        if (value.is_number()) all.insert(column);
+  std::vector<std::string> out;
+  for (const StudySection& s : r.config.sections)
+    if (all.erase(s.name)) out.push_back(s.name);
+  out.insert(out.end(), all.begin(), all.end());
+  return out;
+}
+
+std::vector<double> case_radii(const StudyResult& r) {
+  std::vector<double> out;
+  for (const StudyCase& sc : r.cases)
+    if (std::find(out.begin(), out.end(), sc.grain_radius) == out.end()) out.push_back(sc.grain_radius);
+  return out;
+}
+
+const StudyCase* find_case(const StudyResult& r, double R, const std::string& boundary, const std::string& hole) {
+  for (const StudyCase& sc : r.cases)
+    if (sc.grain_radius == R && sc.boundary == boundary && sc.hole == hole) return &sc;
+  return nullptr;
+}
+
+double probe_of(const StudyResult& r, const StudyCase* sc, const std::string& mode, const std::string& column) {
+  if (!sc) return nan;
+  const KcRow* row = find_row(r, sc->label, mode);
+  if (!row || !row->converged) return nan;
+  const nlohmann::json v = row->probe_values.value(column, nlohmann::json());
+  return v.is_number() ? v.get<double>() : nan;
+}
+
+// The DNS of the case (R, hole): every boundary's case runs the same DNS; the first one's.
+double dns_probe(const StudyResult& r, double R, const std::string& hole, const std::string& column) {
+  for (const std::string& b : r.config.boundaries)
+    if (const StudyCase* sc = find_case(r, R, b, hole)) return probe_of(r, sc, "dns", column);
+  return nan;
+}
+
+// probes_vs_R.csv: one row per case, mode and DNS probe column, beside the DNS's value.
+void write_probes_csv(const StudyResult& r, const std::filesystem::path& path) {
+  AtomicOfstream out(path);
+  out << "hole,R,boundary,mode,l,sections_from,probe,value,dns,relative\n";
+  const std::vector<std::string> columns = dns_columns(r);
+  for (const StudyCase& sc : r.cases)
+    for (const std::string& mode : r.config.modes) {
+      const KcRow* row = find_row(r, sc.label, mode);
+      for (const std::string& column : columns) {
+        const double v = probe_of(r, &sc, mode, column), d = probe_of(r, &sc, "dns", column);
+        out << fmt::format("{},{:.17g},{},{},{:.17g},{:.17g},{},{:.17g},{:.17g},{:.17g}\n",
+                           sc.hole.empty() ? "plate" : sc.hole, sc.grain_radius, sc.boundary, mode,
+                           row ? row->l : nan, sc.hole_top, column, v, d, (v - d) / d);
+      }
+    }
+  out.commit();
+}
+
+// Per DNS probe and mesh: R rows, the DNS beside every continuum mode and boundary (value
+// and relative difference to the DNS), and the identified l of each boundary.
+void write_dns_tables_md(const StudyResult& r, std::ostream& out) {
+  const StudyConfig& c = r.config;
+  const std::vector<std::string> columns = dns_columns(r);
+  const std::vector<double> radii = case_radii(r);
+  std::vector<std::string> continua;
+  for (const std::string& m : c.modes)
+    if (m != "dns") continua.push_back(m);
+  out << "\n## The DNS against the continua\n\nThe grain-by-grain plate of the same lattice and law at each R "
+         "(compare's dns mode, docs/fem/compare_study.md §1.1) beside every continuum mode and RVE boundary; each "
+         "cell is the value and (in brackets) its difference relative to the DNS. The study's sections run on x = 0 "
+         "from `from` (the stepped outline's top face, or on the circular hole the first cell face at or above r) "
+         "over their cells or width: the DNS measures the same segment. Data: "
+      << link("probes_vs_R.csv") << (c.probes_plot_script.empty() ? "" : "; plot: ![probes against R](probes_vs_R.png)")
+      << ".\n\nIdentified l [m] (l/R) per boundary: the isotropic fit's, the same for the full lookup "
+         "(whose D carries its couple-stress block):\n\n| R [m] |";
+  for (const std::string& b : c.boundaries) out << ' ' << b << " |";
+  out << "\n|---|";
+  for (std::size_t i = 0; i < c.boundaries.size(); ++i) out << "---|";
+  out << '\n';
+  for (double R : radii) {
+    out << "| " << num(R, "{:g}") << " |";
+    for (const std::string& b : c.boundaries) {
+      const auto s = std::find_if(r.identified.begin(), r.identified.end(), [&](const IdentifiedSet& x) {
+        return x.grain_radius == R && x.moduli.boundary == b;
+      });
+      out << ' '
+          << (s == r.identified.end() ? std::string("–")
+                                      : num(s->moduli.engineering.l, "{:.4g}") + " (" +
+                                            num(s->moduli.engineering.l / R, "{:.3g}") + ")")
+          << " |";
+    }
+    out << '\n';
+  }
+  for (const std::string& column : columns)
+    for (const StudyMesh& mesh : c.meshes) {
+      out << "\n### " << column << (mesh.label.empty() ? "" : " — " + mesh.label + " hole") << "\n\n| R [m] | from [m] | DNS |";
+      for (const std::string& b : c.boundaries)
+        for (const std::string& m : continua) out << ' ' << m << " " << b << " |";
+      out << "\n|---|---|---|";
+      for (std::size_t i = 0; i < c.boundaries.size() * continua.size(); ++i) out << "---|";
+      out << '\n';
+      for (double R : radii) {
+        const double dns = dns_probe(r, R, mesh.label, column);
+        const StudyCase* first = find_case(r, R, c.boundaries.front(), mesh.label);
+        out << "| " << num(R, "{:g}") << " | " << (first ? num(first->hole_top, "{:g}") : "–") << " | "
+            << num(dns, "{:.6g}") << " |";
+        for (const std::string& b : c.boundaries)
+          for (const std::string& m : continua) {
+            const double v = probe_of(r, find_case(r, R, b, mesh.label), m, column);
+            out << ' ' << num(v, "{:.6g}") << " (" << num(100.0 * (v - dns) / dns, "{:+.2f}") << " %) |";
+          }
+        out << '\n';
+      }
+    }
+}
+
 /// The title, the outputs and the stages with their wall times.
 void write_stages_md(const StudyResult& r, std::ostream& out) {
   const StudyConfig& c = r.config;
@@ -235,7 +353,9 @@ void write_stages_md(const StudyResult& r, std::ostream& out) {
 
   const long long live_runs = static_cast<long long>(
       std::count_if(r.rows.begin(), r.rows.end(), [](const KcRow& row) { return row.mode == "dem"; }));
-  const long long lookup_runs = static_cast<long long>(r.rows.size()) - live_runs;
+  const long long dns_runs = static_cast<long long>(
+      std::count_if(r.rows.begin(), r.rows.end(), [](const KcRow& row) { return row.mode == "dns"; }));
+  const long long lookup_runs = static_cast<long long>(r.rows.size()) - live_runs - dns_runs;
   out << "## Stages\n\n| stage | what | wall [s] |\n|---|---|---|\n"
       << "| generation | " << r.rves << " RVE(s) from `" << c.generator.string() << "` into `rves.h5` ("
       << (r.rve_file_reused ? "reused: same content keys" : "written") << ") | " << num(t.generation, "{:.2f}")
@@ -246,6 +366,8 @@ void write_stages_md(const StudyResult& r, std::ostream& out) {
       << num(t.lookup_fem, "{:.2f}") << " |\n"
       << "| live FEM | " << live_runs << " run(s), an RVE at every Gauss point | " << num(t.live_fem, "{:.2f}")
       << " |\n"
+      << "| DNS | " << std::count_if(r.rows.begin(), r.rows.end(), [](const KcRow& row) { return row.mode == "dns"; })
+      << " run(s), the grain-by-grain plate of each case | " << num(t.dns, "{:.2f}") << " |\n"
       << "| outputs | tables, CSV, plot | " << num(t.outputs, "{:.2f}") << " |\n"
       << "| total | | " << num(t.total, "{:.1f}") << " |\n\n";
 }
@@ -281,7 +403,8 @@ void write_kc_table_md(const StudyResult& r, std::ostream& out) {
         const nlohmann::json& d = sc.report.value("differences", nlohmann::json::object());
         return d.contains(mode) && d[mode].is_object() ? d[mode]["sigma"]["L2"].get<double>() : nan;
       };
-      out << "| " << num(sc.grain_radius, "{:g}") << " | " << num(any.l, "{:.4e}") << " | "
+      out << "| " << num(sc.grain_radius, "{:g}") << (sc.hole.empty() ? "" : " " + sc.hole) << " | "
+          << num(any.l, "{:.4e}") << " | "
           << num(any.r_over_l, "{:.4g}") << " | " << num(any.nu, "{:.4f}") << " | " << num(any.N, "{:.4f}") << " | "
           << num(any.Kc_closed_form, "{:.4f}") << " | " << num(dem, "{:.4f}") << " | " << num(full, "{:.4f}") << " | "
           << num(iso, "{:.4f}") << " | " << num(iso - any.Kc_closed_form, "{:+.4f}") << " | "
@@ -289,7 +412,7 @@ void write_kc_table_md(const StudyResult& r, std::ostream& out) {
           << num(sigma_l2("database_full"), "{:.1e}") << " | " << num(sigma_l2("database_isotropic"), "{:.1e}") << " | "
           << link("cases/" + sc.label + "/report.md");
       for (const std::string& mode : c.modes)
-        out << ", [" << mode << "](cases/" << sc.label << "/" << mode << "/solution.pvd)";
+        if (mode != "dns") out << ", [" << mode << "](cases/" << sc.label << "/" << mode << "/solution.pvd)";
       out << (sc.converged ? "" : " **not converged: " + sc.failure + "**") << " |\n";
     }
   }
@@ -342,7 +465,8 @@ void write_paper_comparison_md(const StudyResult& r, std::ostream& out) {
     const IdentifiedSet* s = at_paper_radius(r, boundary);
     if (!s) continue;
     any_paper_radius = true;
-    const std::string label = fmt::format("R{:g}_{}", s->grain_radius, boundary);
+    const std::string& hole = c.meshes.front().label;
+    const std::string label = fmt::format("R{:g}_{}{}", s->grain_radius, boundary, hole.empty() ? "" : "_" + hole);
     for (const std::string& mode : c.modes)
       out << boundary << " " << mode << " " << num(kc_of(r, label, mode), "{:.4f}") << " ("
           << num(kc_of(r, label, mode) - paper_fig6_kc, "{:+.3f}") << "), ";
@@ -361,13 +485,23 @@ void write_report_md(const StudyResult& r, const std::filesystem::path& path) {
   AtomicOfstream out(path);
   write_stages_md(r, out);
   write_kc_table_md(r, out);
-  write_probe_table(r, out);
+  if (r.config.dns)
+    write_dns_tables_md(r, out);
+  else
+    write_probe_table(r, out);
   write_gaps_md(r, out);
   write_paper_comparison_md(r, out);
   out.commit();
 }
 
 }  // namespace
+
+double study_kc_closed_form(const EngineeringConstants& e, double hole_radius) {
+  // kappa = 0 (a periodic cell's fit, N = 0 or unset): the rotation decouples and the stress
+  // is the classical one, Kirsch's Kc = 3.
+  if (!(e.N > 0.0)) return 3.0;
+  return hole_kc_closed_form(e, hole_radius);
+}
 
 nlohmann::json scaling_spread(const StudyResult& r) {
   nlohmann::json out = nlohmann::json::object();
@@ -426,6 +560,13 @@ void write_study_outputs(const StudyResult& r, const std::filesystem::path& dir)
   write_table1_md(r, dir / "table1.md");
   write_kc_csv(r, dir / "kc_vs_rl.csv");
   write_closed_form_curve(r, dir / "kc_closed_form.csv");
+  if (r.config.dns) {
+    write_probes_csv(r, dir / "probes_vs_R.csv");
+    if (!r.config.probes_plot_script.empty())
+      run_python_script(r.config.python, r.config.probes_plot_script,
+                        {"--rows", (dir / "probes_vs_R.csv").string(), "--title", r.config.name, "--out",
+                         (dir / "probes_vs_R.png").string()});
+  }
   const Table1Constants paper = paper_table1();
   run_python_script(r.config.python, r.config.plot_script,
                     {"--rows", (dir / "kc_vs_rl.csv").string(), "--curves", (dir / "kc_closed_form.csv").string(),
@@ -442,7 +583,8 @@ void write_study_report(const StudyResult& r, const std::filesystem::path& dir) 
 bool is_study_output(const std::string& name) {
   static const std::set<std::string, std::less<>> names = {"study.json",   "report.md",    "table1.json",
                                                            "table1.md",    "kc_vs_rl.csv", "kc_closed_form.csv",
-                                                           "kc_vs_rl.png", "cases"};
+                                                           "kc_vs_rl.png", "cases",        "probes_vs_R.csv",
+                                                           "probes_vs_R.png"};
   return names.contains(name);
 }
 

@@ -7,6 +7,8 @@
 //                            wall_seconds,boundary,converged,case (one row per case and mode)
 //   kc_closed_form.csv       the closed form against r/l for each identified set and Table 1
 //   kc_vs_rl.png             tools/plot_kc_vs_rl.py over the two CSV files
+//   probes_vs_R.csv, .png    with a dns mode: every DNS probe per case and mode beside the
+//                            DNS's value (plot.probes_script, e.g. tools/plot_dns_vs_continuum.py)
 //   study.json, report.md    what ran, jobs computed vs reused, timings, every gap in numbers
 #include <filesystem>
 #include <nlohmann/json.hpp>
@@ -15,6 +17,10 @@
 #include "fem_driver/study/study.hpp"
 
 namespace polargrain::fem_driver {
+
+/// The infinite plate's Kc of an identified isotropic set (hole_closed_form.hpp), 3 (Kirsch)
+/// when N is 0 or unset (a periodic cell's kappa = 0: the rotation decouples).
+double study_kc_closed_form(const EngineeringConstants& e, double hole_radius);
 
 /// Relative spread (max - min) / |mean| of nu, N and l/R over the radii, per boundary mode:
 /// {"relaxed": {"nu": ..., "N": ..., "l_over_R": ..., "radii": n}, ...}.
