@@ -30,7 +30,7 @@ std::optional<Eigen::Vector2d> natural_coordinates(const ElementCoordinates& x, 
     const Eigen::Vector2d step = J.inverse() * residual;
     xi -= step;
     if (!xi.allFinite() || xi.cwiseAbs().maxCoeff() > 1e3) return std::nullopt;
-    if (step.cwiseAbs().maxCoeff() < 1e-13) return xi;
+    if (step.cwiseAbs().maxCoeff() < 1e-12) return xi;
   }
   return std::nullopt;
 }

@@ -397,6 +397,10 @@ nlohmann::json StudyResult::to_json() const {
   j["outputs"] = {{"table1", "table1.json"}, {"table1_md", "table1.md"},
                   {"csv", "kc_vs_rl.csv"},   {"closed_form_curve", "kc_closed_form.csv"},
                   {"plot", "kc_vs_rl.png"},  {"report", "report.md"}};
+  if (config.dns) {
+    j["outputs"]["probes_csv"] = "probes_vs_R.csv";
+    if (!config.probes_plot_script.empty()) j["outputs"]["probes_plot"] = "probes_vs_R.png";
+  }
   j["run_record"] = run_record(config.resolved);
   return j;
 }

@@ -37,7 +37,7 @@ struct KcRow {
   std::string mode;      ///< dem | database_full | database_isotropic | dns
   std::string boundary;  ///< relaxed | affine | periodic
   std::string case_label;
-  std::string hole;  ///< the mesh's label in `meshes` (empty for problem.mesh)
+  std::string hole{};  ///< the mesh's label in `meshes` (empty for problem.mesh)
   double grain_radius = 0.0;    ///< R [m]
   double l = 0.0;               ///< identified isotropic l [m]
   double r_over_l = 0.0;        ///< hole radius / l

@@ -318,6 +318,9 @@ void write_dns_tables_md(const StudyResult& r, std::ostream& out) {
   }
   for (const std::string& column : columns)
     for (const StudyMesh& mesh : c.meshes) {
+      // A window's components (<name>.sigma..) are in probes_vs_R.csv; its value (sigma11) is here.
+      if (const auto dot = column.rfind('.'); dot != std::string::npos && column.compare(dot + 1, 5, "sigma") == 0)
+        continue;
       out << "\n### " << column << (mesh.label.empty() ? "" : " — " + mesh.label + " hole") << "\n\n| R [m] | from [m] | DNS |";
       for (const std::string& b : c.boundaries)
         for (const std::string& m : continua) out << ' ' << m << " " << b << " |";

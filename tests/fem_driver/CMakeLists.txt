@@ -27,7 +27,7 @@ endif()
 
 # `fem_driver study` end to end (its own binary: it runs the executable and Python).
 polargrain_add_test(fem_study_tests
-  SOURCES study_test.cpp
+  SOURCES study_test.cpp study_dns_test.cpp
   LIBRARIES polargrain::fem_driver
   LABELS cli SLOW_TESTS [[^Study\.ReducedStudyEndToEnd]])
 add_dependencies(fem_study_tests fem_driver)
