@@ -79,7 +79,7 @@ StudyConfig parse_study_config(const ConfigDocument& doc) {
     if (c.problem.contains(key))
       problem.fail(key, "is set by the study (each case's material and output folder); remove it");
   if (const auto meshes = root.optional_child("meshes")) {
-    if (c.problem.contains("mesh")) problem.fail("mesh", "the study's `meshes` replace it; remove one of the two");
+    if (c.problem.contains("mesh") && !c.problem["mesh"].is_null()) problem.fail("mesh", "the study's `meshes` replace it; remove one of the two");
     for (const std::string& label : meshes->keys()) c.meshes.push_back({label, meshes->raw(label)});
     if (c.meshes.empty()) root.fail("meshes", "must name at least one mesh");
   } else {

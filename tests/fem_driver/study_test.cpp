@@ -431,8 +431,15 @@ TEST(Study, BadInputIsOneLineNamingTheKey) {
       {" --set 'modes=[]'", "modes: must list at least one entry"},
       {" --set 'problem.material={\"model\":\"dem\"}'", "problem.material: is set by the study"},
       {" --set problem.mesh.n_radial=-3", "mesh.n_radial"},
-      {" --set problem.mesh.generator=rectangle", "problem.mesh: the study needs mesh.generator = \"plate_with_hole\""},
+      {" --set problem.mesh.generator=rectangle", "problem.mesh: the study needs generator \"plate_with_hole\" or \"stepped_hole_plate\""},
       {" --set generator=missing.json", "generator: no such rve_generator config"},
+      // the DNS study's keys: a stepped mesh's grain_radius is the study's, a section gives
+      // one extent, meshes replace problem.mesh
+      {" --set 'meshes={\"s\":{\"generator\":\"stepped_hole_plate\",\"half_width\":0.5,\"hole_radius\":0.05,"
+       "\"grain_radius\":0.01}}' --set problem.mesh=null",
+       "meshes.s.grain_radius: is set by the study to each case's grain radius R"},
+      {" --set 'sections=[{\"name\":\"a\",\"cells\":1,\"width\":0.02}]'", "sections[0]: give exactly one of cells"},
+      {" --set 'meshes={\"c\":{}}'", "problem.mesh: the study's `meshes` replace it"},
       // validated before rves.h5 is written: a campaign without a job the boundaries need, and
       // typos in the generator and the campaign the study refers to
       {" --set campaign=" + (t.dir / "relaxed_only.json").string(),
