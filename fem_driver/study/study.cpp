@@ -8,12 +8,14 @@
 #include <fstream>
 #include <limits>
 #include <map>
+#include <set>
 
 #include "core/error.hpp"
 #include "core/log.hpp"
 #include "core/run_record.hpp"
 #include "core/rve_boundary.hpp"
 #include "database/database.hpp"
+#include "database/ensemble_moduli.hpp"
 #include "fem_driver/compare/compare.hpp"
 #include "fem_driver/io/output_staging.hpp"
 #include "fem_driver/mesh/mesh_generators.hpp"
@@ -279,6 +281,37 @@ void read_identified_moduli(StudyResult& result, const std::vector<rve_generator
     }
 }
 
+// The ensembles among the study's RVEs (two realizations or more) and their moduli as a
+// sample per boundary: mean, standard deviation, 95 % confidence interval of the mean.
+void read_ensemble_moduli(StudyResult& result, const std::vector<rve_generator::Rve>& rves) {
+  const StudyConfig& c = result.config;
+  const database::Database store(c.database, database::Database::Mode::read_only);
+  std::set<std::string> keys;
+  for (const rve_generator::Rve& r : rves) keys.insert(r.key);
+  for (const database::Ensemble& ensemble : database::list_ensembles(store)) {
+    const auto in_study = std::count_if(ensemble.rve_keys.begin(), ensemble.rve_keys.end(),
+                                        [&](const std::string& k) { return keys.contains(k); });
+    if (in_study < 2) continue;
+    for (const std::string& boundary : c.boundaries) {
+      const database::EnsembleModuli e = database::ensemble_moduli(
+          store, ensemble, {.boundary = parse_rve_boundary(boundary, c.file + ": boundaries")});
+      nlohmann::json moduli = nlohmann::json::array();
+      for (const database::ModulusStatistics& m : e.moduli)
+        if (m.name.rfind('D', 0) != 0)  // the D entries are in rvedb moduli --ensemble
+          moduli.push_back({{"name", m.name},
+                            {"count", m.statistics.count},
+                            {"mean", m.statistics.mean},
+                            {"standard_deviation", m.statistics.standard_deviation},
+                            {"half_width_95", m.statistics.half_width_95}});
+      result.ensembles.push_back({{"ensemble", ensemble.key},
+                                  {"boundary", boundary},
+                                  {"realizations", e.identified.size()},
+                                  {"missing", e.missing.size()},
+                                  {"moduli", std::move(moduli)}});
+    }
+  }
+}
+
 // Table 1's readings (table1_readings config) on the RVE of Fig. 6's grain radius, when the
 // study makes one; their time counts as identification.
 void read_table1_stage(StudyResult& result, const std::vector<rve_generator::Rve>& rves) {
@@ -347,6 +380,7 @@ StudyResult run_study(const ConfigDocument& doc) {
   const Generated generated = run_generation_stage(result, rve_file);
   run_identification_stage(result, rve_file);
   read_identified_moduli(result, generated.rves, doc.file());
+  read_ensemble_moduli(result, generated.rves);
   if (!c.table1_readings.empty()) read_table1_stage(result, generated.rves);
   run_cases_in_staging(result, generated.rves, start);
   log::info("study: outputs in {:.2f} s; total {:.1f} s (generation {:.2f}, identification {:.2f}, lookup FEM {:.2f}, "
@@ -401,6 +435,7 @@ nlohmann::json StudyResult::to_json() const {
     j["outputs"]["probes_csv"] = "probes_vs_R.csv";
     if (!config.probes_plot_script.empty()) j["outputs"]["probes_plot"] = "probes_vs_R.png";
   }
+  j["ensembles"] = ensembles;
   j["run_record"] = run_record(config.resolved);
   return j;
 }

@@ -77,6 +77,11 @@ struct StudyResult {
   std::vector<Table1Reading> readings;    ///< of the RVE of the paper's grain radius (table1_readings)
   std::vector<StudyCase> cases;           ///< RVE-major, in the order of config.boundaries, then meshes
   std::vector<KcRow> rows;                ///< case-major, in the order of config.modes
+  /// Per ensemble of the study's RVEs with two realizations or more (a generator sweeping
+  /// packing.seed, as a campaign's `realizations` does) and boundary: {"ensemble", "boundary",
+  /// "realizations", "moduli": [{"name", "count", "mean", "standard_deviation", "half_width_95"}]}
+  /// (database/ensemble_moduli.hpp: the isotropic fit's and the cubic constants).
+  nlohmann::json ensembles = nlohmann::json::array();
   long long rves = 0;
   bool rve_file_reused = false;
   long long jobs_total = 0, jobs_run = 0, jobs_reused = 0;

@@ -375,6 +375,31 @@ void write_stages_md(const StudyResult& r, std::ostream& out) {
       << "| total | | " << num(t.total, "{:.1f}") << " |\n\n";
 }
 
+/// The ensembles' moduli: mean ± the 95 % confidence half-width of the mean per boundary.
+void write_ensembles_md(const StudyResult& r, std::ostream& out) {
+  if (r.ensembles.empty()) return;
+  out << "## Ensembles\n\nThe RVEs of one generator config that differ by their seed only are realizations of "
+         "one ensemble (database/ensemble_moduli.hpp, as `rvedb moduli --ensemble`): per modulus the mean over "
+         "the realizations, the sample standard deviation and the 95 % confidence interval of the mean "
+         "(t(0.975, n − 1) s / √n). Every realization is also a case below.\n";
+  for (const nlohmann::json& e : r.ensembles) {
+    out << "\n### Ensemble " << e["ensemble"].get<std::string>().substr(0, 12) << ", " << e["boundary"].get<std::string>()
+        << " boundary: " << e["realizations"].get<std::size_t>() << " realizations"
+        << (e["missing"].get<std::size_t>() > 0 ? fmt::format(" ({} without this identification)",
+                                                               e["missing"].get<std::size_t>())
+                                                 : std::string())
+        << "\n\n| modulus | n | mean ± 95 % CI | standard deviation | CI / mean |\n|---|---|---|---|---|\n";
+    for (const nlohmann::json& m : e["moduli"]) {
+      const auto number = [](const nlohmann::json& v) { return v.is_number() ? v.get<double>() : nan; };
+      const double mean = number(m["mean"]), half = number(m["half_width_95"]);
+      out << "| " << m["name"].get<std::string>() << " | " << m["count"].get<std::size_t>() << " | "
+          << num(mean, "{:.5g}") << " ± " << num(half, "{:.2g}") << " | " << num(number(m["standard_deviation"]), "{:.3g}")
+          << " | " << num(100.0 * std::abs(half / mean), "{:.2f}") << " % |\n";
+    }
+  }
+  out << '\n';
+}
+
 /// Per boundary mode, Kc of every mode against r/l beside the closed form, and the gaps.
 void write_kc_table_md(const StudyResult& r, std::ostream& out) {
   const StudyConfig& c = r.config;
@@ -487,6 +512,7 @@ void write_paper_comparison_md(const StudyResult& r, std::ostream& out) {
 void write_report_md(const StudyResult& r, const std::filesystem::path& path) {
   AtomicOfstream out(path);
   write_stages_md(r, out);
+  write_ensembles_md(r, out);
   write_kc_table_md(r, out);
   if (r.config.dns)
     write_dns_tables_md(r, out);

@@ -5,6 +5,8 @@
 // its top is a cell face) carries t W in the DNS and in both continua; the periodic cell's
 // full D gives the DNS's apparent modulus within 1.5 % (measured +0.4 … +0.9 %; the relaxed
 // RVE's D is 24 % low) on both holes; the DNS of a radius is the same specimen on both holes.
+// And a study over an ensemble of random realizations reports their moduli's mean and 95 %
+// confidence interval.
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -13,6 +15,8 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
+
+#include <spdlog/fmt/fmt.h>
 
 #include "core/config.hpp"
 #include "fem_driver/study/study.hpp"
@@ -112,6 +116,57 @@ TEST_F(ReducedDnsStudy, DnsBesideTheContinuaOnBothHoles) {
   const nlohmann::json study = nlohmann::json::parse(std::ifstream(out / "study.json"));
   EXPECT_GT(study["timings"]["dns_seconds"].get<double>(), 0.0);
   EXPECT_TRUE(study["cases"][0]["probes"]["dns"]["ligament"].is_number());
+}
+
+// A generator sweeping packing.seed (three 60-grain random packings, what a campaign's
+// `realizations: 3` makes) is an ensemble: the report shows each modulus's mean and 95 %
+// confidence interval over the realizations, recomputed here from the identified sets
+// (t(0.975, 2) = 4.302653).
+TEST_F(ReducedDnsStudy, EnsembleMeanAndConfidenceIntervalInTheReport) {
+  const fs::path source = POLARGRAIN_SOURCE_DIR;
+  nlohmann::json generator = load_config(source / "configs/rve/random_400.json").resolved();
+  generator["packing"]["n_grains"] = 60;
+  generator["sweep"] = {{"packing.seed", {1, 2, 3}}};
+  std::ofstream(dir / "random.json") << generator.dump(2);
+  const ConfigDocument shipped = load_config(source / "configs/studies/fig6_reduced.json");
+  nlohmann::json c = shipped.resolved();
+  c.erase("table1_readings");
+  c["output"] = {{"dir", (dir / "study").string()}, {"vtu", false}};
+  c["database"] = (dir / "database").string();
+  c["generator"] = (dir / "random.json").string();
+  c["boundaries"] = {"relaxed"};
+  c["modes"] = {"database_full"};
+  c["problem"]["mesh"].update({{"n_radial", 12}, {"n_circumferential", 8}, {"radial_growth", 1.3}});
+  const StudyResult r = run_study(ConfigDocument(shipped.file(), c));
+  ASSERT_TRUE(r.converged());
+  ASSERT_EQ(r.cases.size(), 3u);  // every realization is a case
+  ASSERT_EQ(r.ensembles.size(), 1u);
+  const nlohmann::json& e = r.ensembles[0];
+  EXPECT_EQ(e["boundary"], "relaxed");
+  EXPECT_EQ(e["realizations"], 3u);
+  std::vector<double> E;
+  for (const IdentifiedSet& s : r.identified)
+    if (s.moduli.boundary == "relaxed") E.push_back(s.moduli.engineering.E);
+  ASSERT_EQ(E.size(), 3u);
+  const double mean = (E[0] + E[1] + E[2]) / 3.0;
+  double ss = 0.0;
+  for (double x : E) ss += (x - mean) * (x - mean);
+  const double half_width = 4.302653 * std::sqrt(ss / 2.0) / std::sqrt(3.0);
+  ASSERT_GT(half_width, 1e-3 * mean);  // the realizations differ
+  bool found = false;
+  for (const nlohmann::json& m : e["moduli"])
+    if (m["name"] == "E") {
+      found = true;
+      EXPECT_NEAR(m["mean"].get<double>(), mean, 1e-12 * mean);
+      EXPECT_NEAR(m["half_width_95"].get<double>(), half_width, 1e-6 * half_width);
+    }
+  EXPECT_TRUE(found);
+  const std::string report = file_text(dir / "study/report.md");
+  EXPECT_NE(report.find("## Ensembles"), std::string::npos);
+  EXPECT_NE(report.find("relaxed boundary: 3 realizations"), std::string::npos);
+  EXPECT_NE(report.find(fmt::format("| E | 3 | {:.5g} ± {:.2g} |", mean, half_width)), std::string::npos) << report;
+  const nlohmann::json study = nlohmann::json::parse(std::ifstream(dir / "study/study.json"));
+  EXPECT_EQ(study["ensembles"].size(), 1u);
 }
 
 }  // namespace study_dns_test
