@@ -10,7 +10,9 @@
 //      compare: live DEM, database full D, database isotropic fit, the grain-by-grain DNS of
 //      the same specimen at the RVE's R) into <output.dir>/cases/<R..._boundary[_mesh]>/;
 //   4. write table1.json / table1.md, kc_vs_rl.csv, kc_closed_form.csv, kc_vs_rl.png (via
-//      tools/plot_kc_vs_rl.py), study.json and report.md (fem_driver/study/study_report.hpp).
+//      tools/plot_kc_vs_rl.py), with a dns mode probes_vs_R.csv / .png, study.json and
+//      report.md (fem_driver/study/study_report.hpp; ensembles of realizations with their
+//      moduli's mean and 95 % confidence interval).
 // One progress line per stage and per case (spdlog, info level).
 #include <filesystem>
 #include <nlohmann/json.hpp>
