@@ -399,6 +399,7 @@ const nlohmann::json& ConfigNode::raw(std::string_view key) const {
 }
 
 const nlohmann::json& ConfigNode::raw_self() const {
+  if (ConfigRecorder* r = active_recorder(file_)) r->note_verbatim(pointer_);
   log_->read.insert(pointer_ + "#whole");
   return *value_;
 }

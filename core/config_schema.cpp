@@ -122,6 +122,12 @@ void ConfigRecorder::note_self(const std::string& node, Kind kind, const NumberR
 
 void ConfigRecorder::note_map(const std::string& node) { object_at(node).map = true; }
 
+void ConfigRecorder::note_verbatim(const std::string& node) {
+  Object& object = object_at(node);
+  if (!object.verbatim) discovered_ = true;
+  object.verbatim = true;
+}
+
 void ConfigRecorder::note_failure(const std::string& node) {
   last_node_.clear();
   const std::string path = config_schema_detail::schema_path(node);
@@ -319,8 +325,11 @@ nlohmann::json ConfigRecorder::object_schema(const std::string& path) const {
     if (!p.optional && !p.fallback && every_run) required.push_back(key);
   }
   if (!properties.empty()) s["properties"] = properties;
-  if (!required.empty() && !object.open) s["required"] = required;
-  if (!object.map && !object.open) s["additionalProperties"] = false;
+  // An object read whole is checked by whatever takes it (the study's problem: a fem_driver
+  // run config); the keys read one by one keep their schemas.
+  const bool closed = !object.open && !object.verbatim;
+  if (!required.empty() && closed) s["required"] = required;
+  if (!object.map && closed) s["additionalProperties"] = false;
   if (values.empty()) return s;
   values.push_back(s);
   return {{"anyOf", values}};

@@ -75,6 +75,8 @@ class ConfigRecorder {
   void note_self(const std::string& node, Kind kind, const NumberRange* range = nullptr);
   /// keys() of `node`: an object keyed by names (boundary names), not by a fixed set.
   void note_map(const std::string& node);
+  /// raw_self() of `node`: the object is taken whole (validated elsewhere), any keys allowed.
+  void note_verbatim(const std::string& node);
   /// A failure (fail(), fail_here()) reported on the object at `node`.
   void note_failure(const std::string& node);
 
@@ -117,6 +119,7 @@ class ConfigRecorder {
     std::set<Kind> self_kinds;
     NumberRange self_range;
     bool map = false;
+    bool verbatim = false;
     bool open = false;
     int runs = 0;
     int completed_runs = 0;

@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <spdlog/spdlog.h>
 
+#include "core/atomic_file.hpp"
 #include "core/error.hpp"
 
 namespace polargrain {
@@ -33,11 +34,17 @@ class QuietLog {
 
 }  // namespace
 
-std::string config_schema_text(const ConfigReader& reader, const std::string& title, const nlohmann::json& seed) {
+std::string config_schema_text(const ConfigReader& reader, const std::string& title, const nlohmann::json& seed,
+                               const ProbeFiles& files) {
   namespace fs = std::filesystem;
   const fs::path previous = fs::current_path();
   const fs::path scratch = fs::temp_directory_path() / ("polargrain_schema_" + std::to_string(::getpid()));
   fs::create_directories(scratch);
+  for (const auto& [name, content] : files) {
+    const fs::path path = scratch / name;
+    if (path.has_parent_path()) fs::create_directories(path.parent_path());
+    write_file_atomically(path, content);
+  }
   nlohmann::json schema;
   {
     const QuietLog quiet;
@@ -59,13 +66,13 @@ std::string config_schema_text(const ConfigReader& reader, const std::string& ti
 }
 
 void add_config_tooling(CLI::App& app, const ConfigArguments& arguments, ConfigReader reader, std::string title,
-                        std::string tool, nlohmann::json seed) {
+                        std::string tool, nlohmann::json seed, ProbeFiles files) {
   app.add_flag_callback(
       "--schema",
-      [reader, title, tool, seed] {
+      [reader, title, tool, seed, files] {
         if (!reader)
           throw ConfigToolingError("--schema: not available for " + tool + " (docs/config.md §6 lists the tools)");
-        std::fputs(config_schema_text(reader, title, seed).c_str(), stdout);
+        std::fputs(config_schema_text(reader, title, seed, files).c_str(), stdout);
         throw CLI::Success();
       },
       "print the JSON Schema (draft 2020-12) of the configuration and exit");

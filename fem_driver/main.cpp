@@ -22,6 +22,7 @@
 #include "fem_driver/run/fem_run.hpp"
 #include "fem_driver/study/campaign_filler.hpp"
 #include "fem_driver/study/study.hpp"
+#include "fem_driver/study/study_config.hpp"
 
 namespace {
 
@@ -52,6 +53,52 @@ const char* const compare_schema_seeds = R"([
    "output": {"dir": "output"}},
   {"compare": {"modes": ["dem"], "rve": {"generator": "rve.json"}}, "output": {"dir": "output"}}
 ])";
+
+// The files the study's and the DNS's seeds name (written into the probe's folder): their
+// readers load them before reading on. Their own keys are their tools' schemas.
+const char* const probe_rve_generator = R"({
+  "output": "rves.h5",
+  "packing": {"type": "square_lattice", "radius": 0.05, "count": [5, 5]},
+  "material": {"law": "cohesive_bond", "interaction_radius_factor": 1.5, "kn": 4.0e9, "ks": 4.0e8,
+               "tensile_strength": 1.0e9, "shear_cohesion": 1.0e9, "friction": 0.5}
+})";
+const char* const probe_campaign = R"({
+  "name": "probe", "database": "database", "rves": [{"generator": "rve.json"}],
+  "jobs": [{"type": "perturbation", "delta": 1e-6, "sweep": {"boundary": ["relaxed", "affine", "periodic"]}}]
+})";
+const char* const probe_size_study = R"({
+  "output": "table1.json", "boundaries": ["relaxed"], "lattice": {"config": "rve.json", "sizes": [5]}
+})";
+
+// fem_driver study: a valid study over those files, its problem a valid hole problem.
+const char* const study_schema_seed = R"({
+  "output": {"dir": "output"}, "generator": "rve.json", "campaign": "campaign.json",
+  "boundaries": ["relaxed", "affine"], "modes": ["dem", "database_full", "database_isotropic"],
+  "problem": {"mesh": {"generator": "plate_with_hole", "half_width": 0.5, "hole_radius": 0.05, "n_radial": 4,
+                       "n_circumferential": 8, "allow_coarse_hole": true, "allow_thin_ligament": true},
+              "boundary_conditions": {"left": {"u1": 0.0, "theta3": 0.0}, "bottom": {"u2": 0.0, "theta3": 0.0}},
+              "loading": {"traction": {"right": [1.0e6, 0.0]}}},
+  "table1_readings": "size_study.json",
+  "plot": {"script": "plot.py"}
+})";
+
+// fem_driver dns: a lattice specimen of that generator config, with a window and a section
+// whose positions pass the reader's checks between keys.
+const char* const dns_schema_seed = R"({
+  "specimen": {"rve_generator": "rve.json", "half_width": 0.5, "hole_radius": 0.05},
+  "traction": 1.0e6, "section_widths": [0.1],
+  "windows": [{"point": [0.0, 0.1], "radius": 0.05}],
+  "sections": [{"name": "ligament", "from": 0.05, "to": 0.5}],
+  "output": {"dir": "output"}
+})";
+
+const polargrain::ProbeFiles& study_probe_files() {
+  static const polargrain::ProbeFiles files = {{"rve.json", probe_rve_generator},
+                                               {"campaign.json", probe_campaign},
+                                               {"size_study.json", probe_size_study},
+                                               {"plot.py", "# the probe's plot script: never run\n"}};
+  return files;
+}
 
 // The first word names a subcommand when it cannot be a config path: no such file, no
 // folder separator and no extension. Without this check `fem_driver run x.json` would be
@@ -103,14 +150,21 @@ struct FemDriverCommandLine {
         "study", "the paper's Table 1 and Fig. 6 from one config: generate and identify the RVEs, solve the hole "
                  "problem per RVE in every mode; writes table1.md, kc_vs_rl.csv/.png and report.md into output.dir");
     polargrain::add_config_arguments(*study, study_arguments);
-    // The study's reader checks that the files it names exist before it reads on: a probe
-    // cannot get past them, so its schema is not offered yet.
-    polargrain::add_config_tooling(*study, study_arguments, {}, "", "fem_driver study");
+    polargrain::add_config_tooling(
+        *study, study_arguments,
+        [](const polargrain::ConfigDocument& d) { (void)polargrain::fem_driver::parse_study_config(d); },
+        "fem_driver study configuration", "fem_driver study", nlohmann::json::parse(study_schema_seed),
+        study_probe_files());
     dns = app.add_subcommand("dns", "the plate with a hole grain by grain (docs/fem/dns.md): writes summary.json and "
                                     "grains.vtu into output.dir");
     polargrain::add_config_arguments(*dns, dns_arguments);
-    // The DNS reads its config inside run_dns (no reader of its own to probe yet).
-    polargrain::add_config_tooling(*dns, dns_arguments, {}, "", "fem_driver dns");
+    polargrain::add_config_tooling(
+        *dns, dns_arguments,
+        [](const polargrain::ConfigDocument& d) {
+          (void)polargrain::fem_driver::run_dns(d, polargrain::fem_driver::DnsExtent::read_config);
+        },
+        "fem_driver dns configuration", "fem_driver dns", nlohmann::json::parse(dns_schema_seed),
+        {{"rve.json", probe_rve_generator}});
     app.require_subcommand(0, 1);
   }
 };

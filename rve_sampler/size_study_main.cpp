@@ -16,6 +16,7 @@
 #include "core/config_tooling.hpp"
 #include "core/error.hpp"
 #include "core/log.hpp"
+#include "core/progress_reporter.hpp"
 #include "core/run_record.hpp"
 #include "core/wall_clock.hpp"
 #include "rve_generator/generator.hpp"
@@ -87,66 +88,100 @@ void print_table(const nlohmann::json& rows) {
   }
 }
 
+/// What a size study's config asks for: every key read and validated, nothing generated.
+struct SizeStudyPlan {
+  std::filesystem::path output;
+  rve_sampler::IdentificationSweep sweep;
+  std::filesystem::path lattice_config;  ///< empty: no lattices
+  std::vector<long long> lattice_sizes;
+  std::filesystem::path random_config;  ///< empty: no random packings
+  std::vector<long long> random_counts;
+};
+
+/// The study's reader (what --schema and --dump-config probe); the generator configs it names
+/// are read when their RVEs are generated.
+SizeStudyPlan read_size_study(const ConfigDocument& document) {
+  const ConfigNode root = document.root();
+  const std::filesystem::path base = std::filesystem::path(document.file()).parent_path();
+  SizeStudyPlan plan;
+  plan.output = root.string("output");
+  plan.sweep = rve_sampler::read_identification_sweep(root);
+  if (const auto lattice = root.optional_child("lattice")) {
+    plan.lattice_config = base / lattice->string("config");
+    const std::vector<ConfigNode> sizes = lattice->array("sizes");
+    if (sizes.empty()) lattice->fail("sizes", "must name at least one size (an empty list makes no rows)");
+    for (const ConfigNode& size : sizes)
+      plan.lattice_sizes.push_back(static_cast<long long>(size.as_number(NumberRange{.at_least = 3})));
+  }
+  if (const auto random = root.optional_child("random")) {
+    plan.random_config = base / random->string("config");
+    const std::vector<ConfigNode> counts = random->array("n_grains");
+    if (counts.empty()) random->fail("n_grains", "must name at least one count (an empty list makes no rows)");
+    for (const ConfigNode& count : counts)
+      plan.random_counts.push_back(static_cast<long long>(count.as_number(NumberRange{.at_least = 9})));
+  }
+  root.require_all_read();
+  if (plan.lattice_sizes.empty() && plan.random_counts.empty())
+    throw Error(document.file() + ": neither lattice nor random is given: the study would have no rows");
+  return plan;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{"RVE-size study of the identified micropolar moduli (docs/identification.md)"};
   ConfigArguments arguments;
   add_config_arguments(app, arguments);
-  // The study reads its config while it generates the RVEs (no reader of its own to probe yet).
-  add_config_tooling(app, arguments, {}, "", "rve_size_study");
+  // The probe starts from a study of every list (their entries are parsed as names, which a
+  // placeholder is not) and both RVE kinds.
+  add_config_tooling(
+      app, arguments, [](const ConfigDocument& d) { (void)read_size_study(d); }, "rve_size_study configuration",
+      "rve_size_study", nlohmann::json::parse(R"({
+        "output": "size_study.json", "boundaries": ["relaxed"], "couple_stress_forms": ["consistent"],
+        "curvature_maps": ["second_order"], "lattice": {"config": "lattice.json", "sizes": [5]},
+        "random": {"config": "random.json", "n_grains": [100]}})"));
   return guarded_main("rve_size_study", app, argc, argv, [&] {
     log::set_level(arguments.log_level);
     const ConfigDocument document = load_config(arguments.config_path, arguments.overrides);
-    const ConfigNode root = document.root();
-    const std::filesystem::path base = std::filesystem::path(arguments.config_path).parent_path();
-    const std::filesystem::path output = root.string("output");
-    const rve_sampler::IdentificationSweep sweep = rve_sampler::read_identification_sweep(root);
+    const SizeStudyPlan plan = read_size_study(document);
 
-    // Everything is generated (and every key validated) before the first identification.
+    // Everything is generated (and every generator key validated) before the first identification.
     std::vector<Variant> variants;
-    if (const auto lattice = root.optional_child("lattice")) {
-      const auto config = base / lattice->string("config");
-      const std::vector<ConfigNode> sizes = lattice->array("sizes");
-      if (sizes.empty()) lattice->fail("sizes", "must name at least one size (an empty list makes no rows)");
-      for (const ConfigNode& size : sizes) {
-        const auto n = static_cast<long long>(size.as_number(NumberRange{.at_least = 3}));
-        variants.push_back(generate(config, fmt::format("lattice_{}x{}", n, n), [n](nlohmann::json& p) {
-          p["count"] = {n, n};
-        }));
-      }
+    ProgressReporter generation("rve_size_study: generation",
+                                static_cast<long long>(plan.lattice_sizes.size() + plan.random_counts.size()), "RVEs");
+    for (const long long n : plan.lattice_sizes) {
+      variants.push_back(generate(plan.lattice_config, fmt::format("lattice_{}x{}", n, n), [n](nlohmann::json& p) {
+        p["count"] = {n, n};
+      }));
+      generation.update(static_cast<long long>(variants.size()));
     }
-    if (const auto random = root.optional_child("random")) {
-      const auto config = base / random->string("config");
-      const std::vector<ConfigNode> counts = random->array("n_grains");
-      if (counts.empty()) random->fail("n_grains", "must name at least one count (an empty list makes no rows)");
-      for (const ConfigNode& count : counts) {
-        const auto n = static_cast<long long>(count.as_number(NumberRange{.at_least = 9}));
-        variants.push_back(
-            generate(config, fmt::format("random_{}", n), [n](nlohmann::json& p) { p["n_grains"] = n; }));
-      }
+    for (const long long n : plan.random_counts) {
+      variants.push_back(
+          generate(plan.random_config, fmt::format("random_{}", n), [n](nlohmann::json& p) { p["n_grains"] = n; }));
+      generation.update(static_cast<long long>(variants.size()));
     }
-    root.require_all_read();
-    if (variants.empty())
-      throw Error(document.file() + ": neither lattice nor random is given: the study would have no rows");
 
     nlohmann::json rows = nlohmann::json::array();
-    const std::vector<rve_sampler::IdentificationOptions> identifications = sweep.variants();
+    const std::vector<rve_sampler::IdentificationOptions> identifications = plan.sweep.variants();
+    ProgressReporter identification("rve_size_study: identification",
+                                    static_cast<long long>(variants.size() * identifications.size()), "RVE modes");
     for (const Variant& v : variants)
       for (const rve_sampler::IdentificationOptions& o : identifications) {
         const auto start = std::chrono::steady_clock::now();
         const rve_sampler::Identification id = rve_sampler::identify(v.rve, o);
         rows.push_back(row(v, id, seconds_since(start)));
         log::info("{} {}: {}", v.label, to_string(o.boundary), id.converged ? "done" : id.reason);
+        identification.update(static_cast<long long>(rows.size()));
       }
+    identification.finish();
     print_table(rows);
-    nlohmann::json out = {{"rows", rows}, {"options", sweep.base.to_json()}, {"run", run_record(document.resolved())}};
+    nlohmann::json out = {{"rows", rows}, {"options", plan.sweep.base.to_json()}, {"run", run_record(document.resolved())}};
     out["options"].erase("boundary");
     out["options"].erase("couple_stress_form");
     out["options"].erase("curvature_map");
     // Through a temporary beside it: a failed write (a full disk) keeps the earlier output.
-    write_file_atomically(output, out.dump(2) + '\n', /*remove_on_signal=*/true);
-    log::info("wrote {} rows to {}", rows.size(), output.string());
+    write_file_atomically(plan.output, out.dump(2) + '\n', /*remove_on_signal=*/true);
+    log::info("wrote {} rows to {}", rows.size(), plan.output.string());
     return 0;
   });
 }

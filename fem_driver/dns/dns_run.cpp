@@ -114,7 +114,7 @@ double dns_cell_face(const GrainSpecimen& s, double v) {
 
 }  // namespace
 
-DnsRunResult run_dns(const ConfigDocument& document) {
+DnsRunResult run_dns(const ConfigDocument& document, DnsExtent extent) {
   const ConfigNode root = document.root();
   const SpecimenInput input = read_specimen(document, root.child("specimen"));
   const SpecimenSpec& spec = input.spec;
@@ -141,11 +141,12 @@ DnsRunResult run_dns(const ConfigDocument& document) {
     }
   const std::filesystem::path dir = root.child("output").string("dir");
   root.require_all_read();
+  if (extent == DnsExtent::read_config) return {};
 
   const auto start = std::chrono::steady_clock::now();
   const GrainSpecimen specimen = input.random ? make_random_specimen(spec, *input.random) : make_lattice_specimen(spec);
   const double build_seconds = seconds_since(start);
-  log::info("dns: {} grains, {} bonds", specimen.size(), specimen.bonds.size());
+  log::info("dns: {} grains, {} bonds (built in {:.3g} s)", specimen.size(), specimen.bonds.size(), build_seconds);
   const LinearDnsSolution d = solve_linear_dns(specimen, traction);
   nlohmann::json sections = nlohmann::json::array();
   const double top = hole_top_face(specimen);

@@ -31,6 +31,11 @@ struct DnsRunResult {
   nlohmann::json summary;
 };
 
-DnsRunResult run_dns(const ConfigDocument& document);
+/// How far run_dns goes: the whole run, or only reading and validating the config (the reader
+/// `fem_driver dns --schema` and `--dump-config` probe: every key is read before anything is built).
+enum class DnsExtent { run, read_config };
+
+/// With DnsExtent::read_config: returns an empty result after the config is read.
+DnsRunResult run_dns(const ConfigDocument& document, DnsExtent extent = DnsExtent::run);
 
 }  // namespace polargrain::fem_driver

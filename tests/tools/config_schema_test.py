@@ -4,7 +4,8 @@ with the built executables:
   - every tool's --schema is a valid draft 2020-12 schema, and every shipped config in
     configs/ validates against its tool's schema; a misspelt key, a wrong type and a value out
     of range are rejected by it;
-  - tools whose reader is not covered refuse --schema in one line with exit status 1;
+  - fem_driver study, fem_driver dns and rve_size_study: a misspelt key and a wrong type in
+    one of their shipped configs are rejected, and their --dump-config validates;
   - --dump-config prints the config with its defaults, valid against the schema and a fixed
     point (dumping the dump gives it back); a bad value is the reader's one-line error;
   - a fem_driver run writes run.log (info lines even under --log-level warn) and
@@ -22,19 +23,28 @@ import tempfile
 import jsonschema
 
 # Which tool reads the configs of each folder of configs/ (a config with a `compare` key is
-# fem_driver compare's). None: a tool whose reader --schema does not cover yet.
+# fem_driver compare's).
 TOOLS = {
     "rve": ["rve_generator"],
     "fem": ["fem_driver"],
     "campaigns": ["rve_sampler"],
-    "studies": None,
-    "dns": None,
-    "identification": None,  # rve_size_study's, but for the campaign below
+    "studies": ["fem_driver", "study"],
+    "dns": ["fem_driver", "dns"],
+    "identification": ["rve_size_study"],  # but for the campaign below
 }
 SPECIAL = {
     "identification/representativeness.json": ["rve_sampler"],
 }
-REFUSING = [["rve_size_study"], ["fem_driver", "dns"], ["fem_driver", "study"]]
+# For each tool read from configs/ by a reader of its own beside the run: a shipped config,
+# a misspelt key and a wrong type in it (a JSON path and the value put there).
+MISTAKES = [
+    (["fem_driver", "study"], "studies/fig6_reduced.json", [("modse", ["dem"]), ("plot.scirpt", "x.py")],
+     [("boundaries", "relaxed"), ("output.vtu", "yes")]),
+    (["fem_driver", "dns"], "dns/plate_cubic.json", [("specimen.hlaf_width", 0.5), ("tractoin", 1.0e6)],
+     [("traction", "1e6"), ("section_widths", 0.02)]),
+    (["rve_size_study"], "identification/size_study.json", [("lattice.szies", [5]), ("outptu", "x.json")],
+     [("lattice.sizes", 5), ("delta", "1e-6")]),
+]
 
 failures = []
 
@@ -97,7 +107,8 @@ def main():
                           + "; ".join(f"{'/'.join(map(str, e.path))}: {e.message}" for e in errors[:3]))
         validated += 1
     print(f"{validated} shipped configs validated")
-    check(validated >= 14, f"only {validated} configs validated (expected the 14 of rve/, fem/, campaigns/ and representativeness)")
+    expected = sum(1 for p in configs.rglob("*.json") if "meshes" not in p.parts)
+    check(validated == expected >= 22, f"{validated} configs validated of the {expected} shipped (expected 22 at least)")
 
     # 2. The schema rejects what the reader rejects.
     fem = json.loads((configs / "fem/hole_elastic.json").read_text())
@@ -124,12 +135,33 @@ def main():
         wrong = copy.deepcopy(rve); wrong["packing"]["radius"] = 0.0
         check(rejected(rve_schema, wrong), "rve schema accepts packing.radius = 0")
 
-    # 3. Tools not covered refuse in one line.
-    for tool in REFUSING:
-        result = run(args.bin, tool, "--schema")
-        check(result.returncode == 1 and "--schema: not available" in result.stderr
-              and len(result.stderr.strip().splitlines()) == 1 and result.stdout == "",
-              f"{' '.join(tool)} --schema: expected a one-line refusal, got {result.returncode}: {result.stderr!r}")
+    # 3. The study, the DNS and the size study: their schemas reject a misspelt key and a
+    # wrong type, and accept their --dump-config.
+    def put(document, dotted, value):
+        out = copy.deepcopy(document)
+        *parents, last = dotted.split(".")
+        at = out
+        for key in parents:
+            at = at[key]
+        at[last] = value
+        return out
+
+    for tool, name, typos, wrong_types in MISTAKES:
+        schema = schema_of(args.bin, tool)
+        if schema is None:
+            continue
+        document = json.loads((configs / name).read_text())
+        check(not rejected(schema, document), f"{' '.join(tool)} schema rejects {name}")
+        for dotted, value in typos + wrong_types:
+            check(rejected(schema, put(document, dotted, value)),
+                  f"{' '.join(tool)} schema accepts {name} with {dotted} = {value!r}")
+        result = run(args.bin, tool, "--dump-config", configs / name)
+        check(result.returncode == 0, f"{' '.join(tool)} --dump-config {name}: {result.stderr.strip()}")
+        if result.returncode == 0:
+            dumped = json.loads(result.stdout)
+            check(not rejected(schema, dumped), f"{' '.join(tool)}: the dump of {name} fails its schema")
+            check(dumped != document or tool == ["rve_size_study"],
+                  f"{' '.join(tool)} --dump-config {name} added no default")
 
     with tempfile.TemporaryDirectory() as scratch:
         scratch = pathlib.Path(scratch)
