@@ -19,6 +19,10 @@ constexpr const char* stress_units7 = "Pa,Pa,Pa,Pa,Pa,N/m,N/m";
 constexpr const char* columns6 = "gamma11,gamma22,gamma12,gamma21,kappa31,kappa32";
 constexpr const char* perturbation_table = "/perturbation";
 constexpr const char* paths_table = "/paths";
+// The unit of each column of /perturbation/moduli (moduli_scalars' order): lambda, mu, kappa,
+// E, G in Pa; gamma in N (a 2D couple modulus, per unit thickness); l in m; nu, N, l/R and
+// the fit residual dimensionless.
+constexpr const char* moduli_units = "Pa,Pa,Pa,N,Pa,-,-,m,Pa,-,-";
 
 struct ModuliScalar {
   const char* name;
@@ -85,6 +89,9 @@ struct JobColumns {
     file.write_strings(table + "/started", started);
     file.write_strings(table + "/finished", finished);
     file.write(table + "/wall_seconds", wall_seconds, {wall_seconds.size()});
+    file.write_attribute(table + "/wall_seconds", "unit", std::string("s"));
+    for (const char* name : {"/started", "/finished"})
+      file.write_attribute(table + name, "unit", std::string("UTC time, ISO 8601"));
   }
   void read(const Hdf5File& file, const std::string& table) {
     key = file.read_strings(table + "/key");
@@ -139,6 +146,9 @@ void write_perturbation_table(Hdf5File& file, std::span<const JobRecord* const> 
   file.write(t + "/has_condensed_tangent", has_condensed, {n});
   file.write(t + "/moduli", moduli, {n, moduli_scalars.size()});
   file.write_attribute(t + "/moduli", "columns", moduli_columns());
+  file.write_attribute(t + "/moduli", "units", moduli_units);
+  file.write_attribute(t + "/condensed_tangent", "columns", columns6);
+  file.write_attribute(t + "/condensed_tangent", "units", "Pa for gamma-gamma, Pa m for gamma-kappa, N for kappa-kappa");
   file.write_strings(t + "/cubic", cubic);
 }
 
@@ -204,6 +214,7 @@ void write_paths_table(Hdf5File& file, std::span<const JobRecord* const> jobs) {
   if (any_tangent) {
     file.write(t + "/D", D, {total, 7, 7});
     file.write_attribute(t + "/D", "columns", columns7);
+    file.write_attribute(t + "/D", "units", "Pa for gamma-gamma, Pa m for gamma-kappa, N for kappa-kappa");
   }
   file.create_group(t + "/micro_state");
   for (const auto& [name, values] : micro) file.write(t + "/micro_state/" + name, values, {total});
@@ -232,9 +243,11 @@ std::vector<std::int64_t> write_job_shard(const std::filesystem::path& path, std
   }
   Hdf5File file(path, Hdf5File::Mode::create_truncate);
   file.write_attribute("/", "format", job_shard_format);
-  file.write_attribute("/", "schema_version", static_cast<double>(schema_version));
+  // Counts as int64 (h5py reads ints); shards of earlier versions hold them as float64 and
+  // nothing here reads them back.
+  file.write_attribute("/", "schema_version", static_cast<std::int64_t>(schema_version));
   file.write_attribute("/", "conventions", conventions_version);
-  file.write_attribute("/", "n_jobs", static_cast<double>(jobs.size()));
+  file.write_attribute("/", "n_jobs", static_cast<std::int64_t>(jobs.size()));
   if (!perturbation.empty()) write_perturbation_table(file, perturbation);
   if (!paths.empty()) write_paths_table(file, paths);
   file.close();

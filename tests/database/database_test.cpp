@@ -624,3 +624,35 @@ TEST(Database, WriterOpenRebuildsTheIndexOnlyWhenStale) {
 
 }  // namespace
 }  // namespace polargrain::database
+
+namespace polargrain::database::testing {
+namespace {
+
+// A shard describes itself to h5py (counts int, strings UTF-8, units on the timed and
+// moduli columns), and a shard of the earlier form (counts float64, no units) still reads to
+// the same jobs (tests/database/check_job_shard_types.py makes it from a new one).
+TEST(Database, ShardCountsAreIntegersStringsUtf8AndOldShardsStillRead) {
+  const auto dir = scratch("shard_types");
+  const auto rve = cubic_rve(3);
+  const std::vector<JobRecord> batch{perturbation_job(1, rve.key), path_job(2, rve.key, 4)};
+  {
+    Database db(dir, Database::Mode::write);
+    db.store_rve(rve);
+    db.store_jobs(batch);
+  }
+  std::vector<fs::path> shards;
+  for (const auto& entry : fs::directory_iterator(dir / "shards" / "jobs")) shards.push_back(entry.path());
+  ASSERT_EQ(shards.size(), 1u);
+  const std::string script = std::string(POLARGRAIN_SOURCE_DIR) + "/tests/database/check_job_shard_types.py";
+  const auto python = [&](const char* mode) {
+    return std::system(("/usr/bin/python3 " + script + " " + mode + " '" + shards[0].string() + "'").c_str());
+  };
+  EXPECT_EQ(python("check"), 0);
+  ASSERT_EQ(python("age"), 0);
+  EXPECT_NE(python("check"), 0);  // the aged shard is of the old form
+  const Database db(dir, Database::Mode::read_only);
+  for (const auto& job : batch) expect_same_job(db.read_job(job.key), job);
+}
+
+}  // namespace
+}  // namespace polargrain::database::testing
