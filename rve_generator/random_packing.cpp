@@ -11,6 +11,7 @@
 
 #include "core/error.hpp"
 #include "core/log.hpp"
+#include "core/progress_reporter.hpp"
 #include "dem/laws/contact_law_registry.hpp"
 #include "dem/solvers/explicit_solver.hpp"
 #include "rve_generator/memory_estimate.hpp"
@@ -134,8 +135,13 @@ std::vector<double> draw_radii(const RandomPackingSettings& s, RandomStream& ran
 /// The packing being compacted: the assembly, its compaction law and solver, and the radius
 /// scale (current radii = scale x final radii).
 struct Compaction {
-  explicit Compaction(const RandomPackingSettings& s) : settings(s) {}
+  explicit Compaction(const RandomPackingSettings& s)
+      : settings(s), progress(fmt::format("random packing{}", s.n_grains ? fmt::format(" of {} grains", *s.n_grains) : ""),
+                              ProgressReporter::unknown_total, "steps") {
+    progress.set_terminal(false);  // packings of an ensemble compact side by side: lines, no bars
+  }
   const RandomPackingSettings& settings;
+  ProgressReporter progress;  ///< a line every few seconds of a long compaction
   Assembly assembly;
   std::vector<double> final_radii;
   double scale = 1.0;
@@ -155,6 +161,10 @@ struct Compaction {
     const auto report = solver->advance(assembly, n);
     steps += report.steps;
     last_unbalanced = report.unbalanced_ratio;
+    if (progress.due()) {
+      progress.set_detail(fmt::format("radius scale {:.4f}, unbalanced-force ratio {:.3g}", scale, last_unbalanced));
+      progress.update(static_cast<long long>(steps));
+    }
   }
   double pressure() const { return solver->stress(assembly).pressure; }
   /// The compaction law (ks = kn/2) with this friction and rolling stiffness; contact states
