@@ -73,15 +73,28 @@ void check_memory(const MemoryEstimate& m, const std::string& what, double avail
                             what, m.elements, m.dofs, format_bytes(m.bytes), format_bytes(available_bytes)));
 }
 
-double estimate_output_bytes(double nodes, double elements, double steps, bool vtu, bool hdf5) {
-  // VTU: displacement (3), rotation, 9 stress and 6 strain scalars, the point (3).
-  constexpr double vtu_bytes_per_node = 21 * 12.0;
-  constexpr double vtu_bytes_per_element = 4 * 2.0 + 2.0 + 2.0;  // connectivity, offset, type
+double estimate_output_bytes(double nodes, double elements, double steps, bool vtu, bool hdf5,
+                             vtk::Encoding encoding) {
+  // VTU: the point (3), displacement (3), rotation, 9 stress scalars, 6 strain scalars, the
+  // stress tensor (9) and couple stress (3) per node; 4 + 1 Int64 and a UInt8 per quad.
+  constexpr double vtu_numbers_per_node = 34.0;
+  constexpr double vtu_raw_bytes_per_node = 8.0 * vtu_numbers_per_node;
+  constexpr double vtu_raw_bytes_per_element = 5 * 8.0 + 1.0;
+  constexpr double zlib_share_of_point_bytes = 0.75;
+  constexpr double zlib_share_of_cell_bytes = 0.15;
+  constexpr double vtu_xml_bytes = 2700.0;  // the XML of the 23 arrays, either encoding
+  constexpr double ascii_bytes_per_number = 16.0;
+  constexpr double ascii_bytes_per_element = 4 * 5.0 + 6.0 + 2.0;
   // results.h5: d (3) and nodal strain and stress (7 + 7) per node; 4 Gauss points x 14.
   constexpr double hdf5_bytes_per_node = 17 * 8.0;
   constexpr double hdf5_bytes_per_element = 4 * 14 * 8.0;
   double per_step = 0.0;
-  if (vtu) per_step += vtu_bytes_per_node * nodes + vtu_bytes_per_element * elements;
+  if (vtu) per_step += vtu_xml_bytes;
+  if (vtu && encoding == vtk::Encoding::binary)
+    per_step += zlib_share_of_point_bytes * vtu_raw_bytes_per_node * nodes +
+                zlib_share_of_cell_bytes * vtu_raw_bytes_per_element * elements;
+  if (vtu && encoding == vtk::Encoding::ascii)
+    per_step += ascii_bytes_per_number * vtu_numbers_per_node * nodes + ascii_bytes_per_element * elements;
   if (hdf5) per_step += hdf5_bytes_per_node * nodes + hdf5_bytes_per_element * elements;
   return per_step * steps;
 }

@@ -10,6 +10,8 @@
 #include <filesystem>
 #include <string>
 
+#include "core/vtk_xml_writer.hpp"
+
 namespace polargrain::fem_driver {
 
 struct MemoryEstimate {
@@ -34,12 +36,14 @@ void check_memory(const MemoryEstimate& estimate, const std::string& what,
                   double available_bytes = physical_memory_bytes());
 
 /// Bytes the outputs of a run write (docs/fem/outputs_restart_mpi.md §7): per step a VTU
-/// (ASCII: 21 numbers per node at 12 bytes each with their separators, the connectivity of
-/// each element) and a results.h5 group (doubles: d and the nodal strain and stress per node,
-/// strain and stress at the 4 Gauss points per element). Below what is written (a VTU
-/// number takes 16 bytes on average on hole_elastic.json), so a run is refused only when its
-/// outputs cannot fit.
-double estimate_output_bytes(double nodes, double elements, double steps, bool vtu, bool hdf5);
+/// and a results.h5 group (doubles: d and the nodal strain and stress per node, strain and
+/// stress at the 4 Gauss points per element). The VTU holds per node its point and 31
+/// field values (272 bytes as Float64), per element its connectivity, offset and type
+/// (41 bytes): binary, those bytes times the share zlib leaves of them on the shipped
+/// configs (bench/RESULTS.md, "Output-size estimate of the binary VTU"); ASCII, 16
+/// characters per number. A run is refused only when its outputs cannot fit.
+double estimate_output_bytes(double nodes, double elements, double steps, bool vtu, bool hdf5,
+                             vtk::Encoding encoding = vtk::Encoding::binary);
 
 /// Bytes free for this user on the file system that holds `dir` (or its nearest existing
 /// parent); infinity when that cannot be told.

@@ -237,7 +237,7 @@ RunResult run_problem(const ConfigDocument& doc, const RunControl& control) {
                  config.mesh.file.string());
   check_output_space(estimate_output_bytes(static_cast<double>(mesh.node_count()),
                                            static_cast<double>(mesh.element_count()), config.loading.steps,
-                                           config.output.vtu, config.output.hdf5),
+                                           config.output.vtu, config.output.hdf5, config.output.vtu_encoding),
                      fmt::format("{}: loading.steps = {}", doc.file(), config.loading.steps), config.output.dir,
                      free_disk_bytes(config.output.dir));
   const LoadCase loads = make_load_case(config);

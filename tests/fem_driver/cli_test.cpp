@@ -13,6 +13,8 @@
 
 #include "core/hdf5_file.hpp"
 #include "core/micropolar_constants.hpp"
+#include "core/vtk_xml_writer.hpp"
+#include "fem_driver/assembly/memory_estimate.hpp"
 #include "hole_closed_form.hpp"
 
 namespace polargrain::fem_driver {
@@ -495,6 +497,30 @@ TEST(FemDriverCli, ParaViewFilesEqualResultsH5InBinaryAndAscii) {
   const CliRun bad = run_cli(write_rectangle_config(dir, dir / "bad").string() + " --set output.vtu_encoding=base64", dir);
   EXPECT_EQ(bad.status, 1);
   EXPECT_NE(bad.err.find("output.vtu_encoding"), std::string::npos) << bad.err;
+  fs::remove_all(dir);
+}
+
+// The output-size estimate that refuses a run before its first step, against the files
+// hole_elastic.json writes: the binary VTU within 15 % (bench/RESULTS.md measures the zlib
+// share on the shipped configs) and the ASCII one within 25 %.
+TEST(FemDriverCli, OutputEstimateIsNearTheWrittenSizes) {
+  const fs::path dir = fs::temp_directory_path() / "polargrain_fem_cli_output_estimate";
+  fs::remove_all(dir);
+  for (const auto encoding : {vtk::Encoding::binary, vtk::Encoding::ascii}) {
+    const fs::path out = dir / std::string(vtk::encoding_name(encoding));
+    const CliRun r = run_cli((source / "configs/fem/hole_elastic.json").string() + " --set output.dir=" + out.string() +
+                                 " --set loading.steps=1 --set output.hdf5=false --set output.vtu_encoding=" +
+                                 std::string(vtk::encoding_name(encoding)),
+                             dir);
+    ASSERT_EQ(r.status, 0) << r.err;
+    const nlohmann::json s = nlohmann::json::parse(std::ifstream(out / "summary.json"));
+    const double estimate = estimate_output_bytes(s["n_nodes"].get<double>(), s["n_elements"].get<double>(), 1.0,
+                                                  true, false, encoding);
+    const auto written = static_cast<double>(fs::file_size(out / "step_0001.vtu"));
+    const double tolerance = encoding == vtk::Encoding::binary ? 0.15 : 0.25;
+    EXPECT_NEAR(estimate / written, 1.0, tolerance)
+        << vtk::encoding_name(encoding) << ": estimate " << estimate << " B, written " << written << " B";
+  }
   fs::remove_all(dir);
 }
 
