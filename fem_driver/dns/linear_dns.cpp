@@ -7,6 +7,7 @@
 #include <string>
 
 #include "core/error.hpp"
+#include "core/log.hpp"
 #include "core/wall_clock.hpp"
 #include "fem_driver/linalg/linear_solver.hpp"
 
@@ -168,6 +169,7 @@ LinearDnsSolution solve_linear_dns(const GrainSpecimen& s, double traction) {
   for (std::size_t d = 0; d < dofs; ++d)
     if (index[d] >= 0) f(index[d]) = out.external_force(static_cast<Eigen::Index>(d));
   out.assemble_seconds = seconds_since(assemble_start);
+  log::info("dns: assembled K of {} free dofs ({} nonzeros) in {:.3g} s", free, K.nonZeros(), out.assemble_seconds);
   const auto factor_start = std::chrono::steady_clock::now();
   LinearSolver solver(LinearSolverKind::cholmod);
   try {
@@ -179,8 +181,10 @@ LinearDnsSolution solve_linear_dns(const GrainSpecimen& s, double traction) {
     throw Error(std::string("dns: the random packing's bond network has a mechanism (") + e.what() +
                 "); give the law a rolling stiffness kr > 0");
   }
+  log::info("dns: factored K in {:.3g} s", seconds_since(factor_start));
   const Eigen::VectorXd u_free = solver.solve(f);
   out.factor_seconds = seconds_since(factor_start);
+  log::info("dns: solved in {:.3g} s (factor and solve)", out.factor_seconds);
   out.factor_statistics = solver.statistics();
 
   out.dofs = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(dofs));

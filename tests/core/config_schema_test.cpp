@@ -67,6 +67,26 @@ TEST(ConfigSchema, TypesRangesDefaultsAndChoicesComeFromTheReader) {
   EXPECT_NE(p["size"]["description"].get<std::string>().find("> 0"), std::string::npos);
 }
 
+// A section the reader takes whole (raw_self: checked by another reader) allows any keys;
+// a key it also reads one by one keeps its schema, and the sections beside it stay closed.
+TEST(ConfigSchema, ASectionReadWholeIsLeftOpen) {
+  const auto reader = [](const ConfigDocument& document) {
+    const ConfigNode root = document.root();
+    const ConfigNode problem = root.child("problem");
+    (void)problem.raw_self();
+    problem.number_or("scale", 1.0, Positive);
+    root.child("output").string("dir");
+    root.require_all_read();
+  };
+  const nlohmann::json s = config_schema(reader, "whole");
+  const nlohmann::json& problem = s["properties"]["problem"];
+  EXPECT_EQ(problem["type"], "object");
+  EXPECT_FALSE(problem.contains("additionalProperties")) << problem;
+  EXPECT_EQ(problem["properties"]["scale"]["exclusiveMinimum"], 0.0);
+  EXPECT_EQ(s["properties"]["output"]["additionalProperties"], false);
+  EXPECT_EQ(s["additionalProperties"], false);
+}
+
 TEST(ConfigSchema, DumpFillsTheDefaultsOfPresentSectionsOnly) {
   const auto with = parse_config(
       R"({"size": 1, "shape": {"kind": "disc", "radius": 0.1}, "options": {"verbose": true},
