@@ -7,7 +7,9 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
+#include <initializer_list>
 #include <regex>
 
 #include "core/atomic_file.hpp"
@@ -76,6 +78,22 @@ StepReport report_from_json(const nlohmann::json& j) {
   r.max_point_iterations = j.at("max_point_iterations").get<int>();
   r.converged = j.at("converged").get<bool>();
   return r;
+}
+
+/// The unit attributes of the datasets `names` of `group`, as results.h5 states them
+/// (fem_driver/io/results_file.cpp); the checksum leaves attributes of datasets out.
+std::vector<std::pair<std::string, std::string>> checkpoint_units(const std::string& group,
+                                                                   std::initializer_list<const char*> names) {
+  std::vector<std::pair<std::string, std::string>> out;
+  for (const std::string name : names) {
+    std::string unit = "m, m, rad; columns u1 u2 theta3";
+    if (name.ends_with("_strain"))
+      unit = "1 (gamma), 1/m (kappa); columns gamma11 gamma22 gamma33 gamma12 gamma21 kappa31 kappa32";
+    else if (name.ends_with("_stress"))
+      unit = "Pa (sigma), N/m (mu); columns sigma11 sigma22 sigma33 sigma12 sigma21 mu31 mu32";
+    out.emplace_back(group + name, unit);
+  }
+  return out;
 }
 
 /// fsync of a file or folder: the rename is durable only once both are on disk.
@@ -188,8 +206,10 @@ CheckpointWrite write_checkpoint(const fs::path& folder, const Mesh& mesh, const
     file.write_attribute("/", "program", "polargrain fem_driver");
     file.write_attribute("/", "version", version);
     file.write_attribute("/", "config_key", c.config_key);
-    file.write_attribute("/", "step", static_cast<double>(c.solver.step));
-    file.write_attribute("/", "steps", static_cast<double>(c.steps));
+    // Counts as int64 (h5py reads ints); the reader and the checksum read them as numbers, as
+    // they read the float64 counts of earlier checkpoints.
+    file.write_attribute("/", "step", static_cast<std::int64_t>(c.solver.step));
+    file.write_attribute("/", "steps", static_cast<std::int64_t>(c.steps));
     file.write_attribute("/", "load_factor", c.solver.load_factor);
     file.write_attribute("/", "increment_size", c.solver.increment_size);
     nlohmann::json reports = nlohmann::json::array();
@@ -200,10 +220,16 @@ CheckpointWrite write_checkpoint(const fs::path& folder, const Mesh& mesh, const
     file.write("/solver/d", std::span<const double>(d.data(), static_cast<std::size_t>(d.size())),
                {static_cast<std::size_t>(d.size()) / 3, 3});
     model.write_state(file, checkpoint_model_group);
+    for (const auto& [dataset, unit] : checkpoint_units("/solver", {"/d"})) file.write_attribute(dataset, "unit", unit);
+    file.write_attribute("/mesh/nodes", "unit", std::string("m"));
+    file.write_attribute("/mesh/elements", "unit", std::string("node indices (0-based, counter-clockwise)"));
     for (const StepFields& f : c.fields) {
       const std::string g = step_group(f.step);
       file.create_group(g);
       write_step_arrays(file, g, f);
+      for (const auto& [dataset, unit] :
+           checkpoint_units(g, {"/d", "/gauss_strain", "/nodal_strain", "/gauss_stress", "/nodal_stress"}))
+        file.write_attribute(dataset, "unit", unit);
       if (!f.gauss_distance_to_data.empty())  // surrogate and hybrid lookups only
         file.write(g + "/gauss_distance_to_data", f.gauss_distance_to_data, {f.gauss_distance_to_data.size()});
       file.write_attribute(g, "load_factor", f.load_factor);

@@ -374,6 +374,25 @@ TEST(Restart, EditedOrNonFiniteCheckpointIsRefusedNamingTheFile) {
   EXPECT_EQ(resumed.status, 0) << resumed.err;
 }
 
+// A checkpoint describes itself to h5py (step and steps int, strings str, units on the
+// fields), and one of the earlier form (counts float64, no units) still restarts: its
+// checksum reads the counts as numbers either way.
+TEST(Restart, CheckpointCountsAreIntegersAndOldCheckpointsRestart) {
+  const fs::path dir = fresh("checkpoint_types");
+  write_config(dir, elastic_config());
+  ASSERT_EQ(run(dir, "c.json --stop-after-step 2").status, 0);
+  const fs::path checkpoint = dir / "out/checkpoints/checkpoint_000002.h5";
+  const std::string script = std::string(POLARGRAIN_SOURCE_DIR) + "/tests/fem_driver/check_checkpoint_types.py";
+  const auto python = [&](const char* mode) {
+    return std::system(("/usr/bin/python3 " + script + " " + mode + " '" + checkpoint.string() + "'").c_str());
+  };
+  EXPECT_EQ(python("check"), 0);
+  ASSERT_EQ(python("age"), 0);
+  EXPECT_NE(python("check"), 0);  // the aged checkpoint is of the old form
+  const Cli resumed = run(dir, "c.json --restart out");
+  EXPECT_EQ(resumed.status, 0) << resumed.err;
+}
+
 TEST(Restart, StopAtOrBeforeTheCheckpointStepIsOneClearLine) {
   const fs::path dir = fresh("stop_before_checkpoint");
   json config = elastic_config();
