@@ -17,6 +17,7 @@ add_library(polargrain_dem
   rve/homogenization.cpp
   rve/elastic_tangent.cpp
   rve/rve_definition.cpp
+  rve/rve_vtk.cpp
   solvers/explicit_solver.cpp
   solvers/explicit_stepper.cpp
   solvers/block_integrator.cpp

@@ -12,7 +12,6 @@
 #include "core/run_record.hpp"
 #include "rve_generator/generator.hpp"
 #include "rve_generator/rve_file.hpp"
-#include "rve_generator/rve_state.hpp"
 #include "rve_generator/rve_vtk.hpp"
 
 namespace {
@@ -50,10 +49,8 @@ int main(int argc, char** argv) {
       std::filesystem::create_directories(vtk_dir);
       for (const auto& rve : run.rves) {
         // The generated packing as the DEM takes it: driven outer layer, nothing applied yet.
-        const auto law = polargrain::rve_generator::make_rve_contact_law(rve);
-        const auto state = polargrain::rve_generator::make_rve_state(rve, polargrain::RveBoundary::relaxed, *law);
-        const auto [grains, contacts] = polargrain::rve_generator::write_rve_vtk(
-            std::filesystem::path(vtk_dir) / rve.key.substr(0, 12), state, *law);
+        const auto [grains, contacts] =
+            polargrain::rve_generator::write_rve_vtk(std::filesystem::path(vtk_dir) / rve.key.substr(0, 12), rve);
         polargrain::log::info("wrote {} and {}", grains.string(), contacts.string());
       }
     }

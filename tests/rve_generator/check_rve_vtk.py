@@ -1,13 +1,18 @@
 #!/usr/bin/python3
-"""Reads the grains and contacts of tests/rve_generator/rve_vtk_test.cpp with VTK 9 and checks
-them against the test's expectations (EXPECTED.json, written by the test from dem):
+"""Reads the grains and contacts of a DEM state (dem/rve/rve_vtk.hpp) with VTK 9 and checks
+them against the expectations of tests/rve_generator/rve_vtk_test.cpp (EXPECTED.json, written
+by the test from dem):
 
   * the grains file has one vertex per disc at centroid + X + u, the radius, u and theta;
   * sum_p pi R_p^2 grain_stress_p / V equals the RVE's homogenized stress (eq 8, dem's
     homogenize(): an independent sum over the contacts);
   * the contacts file has one line per pair, the bonded/broken/active counts of dem and,
     for every pair, the first grain's share of the resultant: sum of the line forces on a
-    grain (+f on the first, -f on the second) = the grain's resultant force.
+    grain (+f on the first, -f on the second) = the grain's resultant force;
+  * the relaxed state is in equilibrium: every free grain's resultant is below 1e-8 of the
+    mean contact force, and sum_p pi R_p^2 grain_stress_p / V equals the boundary form of
+    the homogenized stress (reactions of the driven grains) to 1e-8: the two differ by
+    -(1/V) sum_free F_p X_p, the free grains' unbalanced forces.
 
     /usr/bin/python3 tests/rve_generator/check_rve_vtk.py GRAINS.vtp CONTACTS.vtp EXPECTED.json
 """
@@ -55,12 +60,19 @@ R = array(pd, "radius")
 stress = (np.pi * R**2)[:, None] * array(pd, "grain_stress")
 sigma = stress.sum(axis=0).reshape(3, 3) / expected["volume"]
 close("sum pi R^2 grain_stress / V", sigma[:2, :2], np.array(expected["sigma"]), 1e-9)
+close("sum pi R^2 grain_stress / V vs the boundary form", sigma[:2, :2], np.array(expected["boundary_sigma"]), 1e-8)
+free = array(pd, "boundary") == 0
+if free.sum() == 0:
+    fail("no free grain")
+unbalanced = np.linalg.norm(array(pd, "force")[free, :2], axis=1).max()
+if not unbalanced < 1e-8 * expected["mean_contact_force"]:
+    fail(f"free grain out of balance: |F| = {unbalanced} vs mean contact force {expected['mean_contact_force']}")
 
 m = contacts.GetNumberOfCells()
 if m != expected["pairs"] or contacts.GetNumberOfLines() != m:
     fail(f"contacts: {m} cells, expected {expected['pairs']} lines")
 cd = contacts.GetCellData()
-for flag in ("bonded", "broken", "active"):
+for flag in ("bonded", "broken", "active", "sliding"):
     if int(array(cd, flag).sum()) != expected[flag]:
         fail(f"{flag}: {int(array(cd, flag).sum())}, expected {expected[flag]}")
 lines = vtk_to_numpy(contacts.GetLines().GetConnectivityArray()).reshape(-1, 2)
@@ -68,6 +80,7 @@ ends = vtk_to_numpy(contacts.GetPoints().GetData())
 force = array(cd, "force")[:, :2]
 total = np.zeros((n, 2))
 first, second = np.array(expected["first"]), np.array(expected["second"])
+close("first and second", np.stack([array(cd, "first"), array(cd, "second")], axis=1), np.stack([first, second], axis=1), 0)
 close("line ends", ends[lines[:, 0]], np.array(expected["centres"])[first], 1e-15)
 np.add.at(total, first, force)
 np.add.at(total, second, -force)

@@ -1,6 +1,7 @@
-// An RVE's grains and contacts as VTK PolyData (rve_generator/rve_vtk.hpp), read back by VTK 9
+// A DEM state's grains and contacts as VTK PolyData (dem/rve/rve_vtk.hpp), read back by VTK 9
 // (tests/rve_generator/check_rve_vtk.py): positions, radii, DOFs, the contact forces and
-// flags, and the grain stresses, whose area-weighted sum is dem's homogenized stress.
+// flags, the balance of every free grain, and the grain stresses, whose area-weighted sum is
+// dem's homogenized stress (contact sum exactly, boundary form at equilibrium).
 #include <gtest/gtest.h>
 
 #include <cstdlib>
@@ -15,7 +16,7 @@
 #include "rve_generator/assemble.hpp"
 #include "rve_generator/lattice.hpp"
 #include "rve_generator/rve_state.hpp"
-#include "rve_generator/rve_vtk.hpp"
+#include "dem/rve/rve_vtk.hpp"
 #include "test_materials.hpp"
 
 namespace polargrain::rve_generator {
@@ -46,6 +47,10 @@ TEST(RveVtk, Vtk9ReadsGrainsAndContactsWhoseStressesSumToTheHomogenizedStress) {
   nlohmann::json expected = {{"grains", state.size()}, {"pairs", state.contacts.size()}, {"volume", state.volume}};
   expected["sigma"] = {{response.stress.sigma11(), response.stress.sigma12()},
                        {response.stress.sigma21(), response.stress.sigma22()}};
+  expected["boundary_sigma"] = {{response.boundary_stress.sigma11(), response.boundary_stress.sigma12()},
+                                {response.boundary_stress.sigma21(), response.boundary_stress.sigma22()}};
+  expected["sliding"] = response.sliding_contacts;
+  expected["mean_contact_force"] = e.mean_contact_force();
   expected["bonded"] = response.bonds_intact;
   expected["broken"] = response.bonds_broken;
   expected["active"] = response.active_contacts;
@@ -68,7 +73,7 @@ TEST(RveVtk, Vtk9ReadsGrainsAndContactsWhoseStressesSumToTheHomogenizedStress) {
 
   for (const vtk::Encoding encoding : {vtk::Encoding::binary, vtk::Encoding::ascii}) {
     const auto [grains, contacts] =
-        write_rve_vtk(dir / std::string(vtk::encoding_name(encoding)), state, *law, encoding, 0.5);
+        dem::write_rve_vtk(dir / std::string(vtk::encoding_name(encoding)), state, *law, encoding, 0.5);
     const std::string command = "/usr/bin/python3 " + std::string(POLARGRAIN_SOURCE_DIR) +
                                 "/tests/rve_generator/check_rve_vtk.py " + grains.string() + " " + contacts.string() +
                                 " " + (dir / "expected.json").string() + " > " + (dir / "log.txt").string() + " 2>&1";
