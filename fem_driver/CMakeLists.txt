@@ -41,7 +41,7 @@ polargrain_fem_room(io
 polargrain_fem_room(coupling
   SOURCES coupling/gauss_point_partition.cpp coupling/dem_rve_model.cpp coupling/rve_source.cpp
           coupling/path_surrogate.cpp coupling/surrogate_model.cpp coupling/hybrid_model.cpp
-          coupling/database_model.cpp coupling/lookup_registry.cpp
+          coupling/database_model.cpp coupling/lookup_registry.cpp coupling/rve_snapshots.cpp
   PUBLIC polargrain::fem_io polargrain::dem polargrain::rve_generator polargrain::database
          nanoflann::nanoflann)
 polargrain_fem_room(dns

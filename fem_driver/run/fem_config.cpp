@@ -156,6 +156,8 @@ FemConfig parse_fem_config(const ConfigDocument& doc) {
   c.output.mesh_gmsh = out.boolean_or("mesh_gmsh", c.output.mesh_gmsh);
   c.output.checkpoint_every = static_cast<int>(
       out.integer_or("checkpoint_every", c.output.checkpoint_every, NumberRange{.at_least = 0, .at_most = 100000000}));
+  if (const auto snapshots = out.optional_child("rve_snapshots"))
+    c.output.rve_snapshots = read_rve_snapshot_spec(*snapshots, c.loading.steps);
   c.probes = parse_probe_specs(root);
   root.require_all_read();
   return c;

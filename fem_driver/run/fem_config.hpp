@@ -11,6 +11,7 @@
 #include "core/micropolar_constants.hpp"
 #include "core/vtk_xml_writer.hpp"
 #include "fem_driver/assembly/boundary_conditions.hpp"
+#include "fem_driver/coupling/rve_snapshots.hpp"
 #include "fem_driver/io/probes.hpp"
 #include "fem_driver/mesh/mesh_generators.hpp"
 #include "fem_driver/models/constitutive_model.hpp"
@@ -56,6 +57,7 @@ struct OutputConfig {
   bool hdf5 = true;  ///< results.h5 and results.xdmf beside it
   bool mesh_gmsh = false;  ///< also the mesh as Gmsh MSH 4.1 (mesh.msh), e.g. to export a built-in one
   int checkpoint_every = 0;  ///< steps between checkpoints (docs/fem/outputs_restart_mpi.md §5); 0 = none
+  RveSnapshotSpec rve_snapshots;  ///< output.rve_snapshots (live DEM only); none by default
 };
 
 struct FemConfig {

@@ -16,6 +16,7 @@
 #include "core/run_record.hpp"
 #include "fem_driver/assembly/memory_estimate.hpp"
 #include "fem_driver/assembly/stress_recovery.hpp"
+#include "fem_driver/coupling/rve_snapshots.hpp"
 #include "fem_driver/io/checkpoint.hpp"
 #include "fem_driver/io/json_file.hpp"
 #include "fem_driver/io/output_staging.hpp"
@@ -249,6 +250,14 @@ RunResult run_problem(const ConfigDocument& doc, const RunControl& control) {
   if ((plan.active() || plan.from) && !model->restartable())
     throw Error(doc.file() + ": material.model = " + model->name() +
                 " cannot save its Gauss-point state: no checkpoints (output.checkpoint_every) or --restart");
+  if (config.output.rve_snapshots.enabled()) {
+    // Refused before any step: a model without live RVEs, an element outside the mesh.
+    const RveSnapshots check(config.output.rve_snapshots, *model, mesh.element_count(), {});
+    if (plan.from)
+      throw Error(config.output.rve_snapshots.where +
+                  ": not with --restart (the checkpoint holds the RVE states of its last step only, not of the "
+                  "steps before it)");
+  }
   SolverOptions options = config.solver;
   options.linear_solver = choose_linear_solver(config.linear_solver, *model);
   log::info("fem_driver: {} elements, {} nodes, model {}, solver {}", mesh.element_count(), mesh.node_count(),
@@ -391,9 +400,13 @@ void solve_and_write(const FemConfig& config, const Mesh& mesh, const LoadCase& 
   std::vector<StepReport> reports;  // every step of the run, also those before a restart
   nlohmann::json& summary = result.summary;
   if (plan.from) restore_checkpoint(plan, config, mesh, model, solver, outputs, options.steps, reports, summary);
+  std::optional<RveSnapshots> snapshots;
+  if (config.output.rve_snapshots.enabled())
+    snapshots.emplace(config.output.rve_snapshots, model, mesh.element_count(), dir);
   nlohmann::json checkpoints = {{"written", 0}, {"write_seconds", 0.0}, {"last_bytes", 0}};
   const auto on_step = [&](const StepReport& report) {
     outputs(report);
+    if (snapshots) snapshots->write(report.step, report.load_factor);  // collective
     reports.push_back(report);
     const bool due = (plan.every > 0 && report.step % plan.every == 0 && report.step < options.steps) ||
                      report.step == plan.stop_after;
@@ -432,6 +445,7 @@ void solve_and_write(const FemConfig& config, const Mesh& mesh, const LoadCase& 
                                {"hole_top", cells.hole_top}};
   }
   summary["outputs"] = outputs.files();
+  if (snapshots) summary["outputs"]["rve_snapshots"] = snapshots->files();
   summary["run_record"] = record;
   summary["wall_seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
