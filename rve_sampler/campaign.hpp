@@ -38,6 +38,9 @@ struct Campaign {
   dem::QuasiStaticOptions solver;
   int threads = 1;
   nlohmann::json config;  ///< the resolved campaign config (recorded in the catalog)
+  /// `rve_sampler --vtk DIR`: every path job this run computes writes its RVE after each
+  /// increment into DIR/<job key12>/ (run_path_job). Not part of the config or the keys.
+  std::filesystem::path vtk_dir;
 };
 
 /// One entry of "rves" read and validated: an RVE file's RVEs are read at once (reading is

@@ -141,7 +141,7 @@ class Writer {
 
 database::JobRecord run_one(const Campaign& c, std::size_t index) {
   const CampaignJob& job = c.jobs[index];
-  return run_job(c.rves[job.rve], job.definition, job.key, job.solver);
+  return run_job(c.rves[job.rve], job.definition, job.key, job.solver, c.vtk_dir);
 }
 
 #ifdef POLARGRAIN_HAVE_MPI

@@ -5,11 +5,14 @@
 #include <chrono>
 #include <cmath>
 #include <iterator>
+#include <optional>
 
 #include "core/error.hpp"
+#include "core/log.hpp"
 #include "core/run_record.hpp"
 #include "dem/rve/elastic_tangent.hpp"
 #include "dem/rve/homogenization.hpp"
+#include "dem/rve/rve_vtk.hpp"
 #include "rve_generator/rve_state.hpp"
 #include "rve_sampler/strain_response.hpp"
 
@@ -50,7 +53,7 @@ bool all_finite(const database::ModuliRecord& m) {
 }  // namespace
 
 database::JobRecord run_path_job(const rve_generator::Rve& rve, const PathJob& job, const std::string& key,
-                                 const dem::QuasiStaticOptions& solver_options) {
+                                 const dem::QuasiStaticOptions& solver_options, const std::filesystem::path& vtk_dir) {
   const auto clock_start = std::chrono::steady_clock::now();
   database::JobRecord record = started_record(rve, job, key);
   const auto law = rve_generator::make_rve_contact_law(rve);
@@ -66,6 +69,21 @@ database::JobRecord run_path_job(const rve_generator::Rve& rve, const PathJob& j
                                             "broken_bonds",      "sliding_fraction", "unbalanced_ratio",
                                             "newton_iterations", "residual_ratio",   "tangent_method"};
   for (const char* c : columns) data.micro_state[c].reserve(factors.size());
+  // The pictures are not the job's result: a failed write warns and stops them, it does not
+  // fail the job (which the database would store as failed).
+  std::optional<dem::RveVtkSeries> vtk;
+  const auto picture = [&](int index) {
+    try {
+      vtk->write(index, static_cast<double>(index), state, *law);
+    } catch (const std::exception& e) {
+      log::warn("job {}: --vtk: {}; no more files for this job", key, e.what());
+      vtk.reset();
+    }
+  };
+  if (!vtk_dir.empty()) {
+    vtk.emplace(vtk_dir / key.substr(0, 12));
+    picture(0);
+  }
   for (Eigen::Index k = 0; k < n; ++k) {
     const GeneralizedStrain E = job.strain_at(factors[static_cast<std::size_t>(k)]);
     const dem::QuasiStaticReport report = solver.apply(state, E);
@@ -98,6 +116,7 @@ database::JobRecord run_path_job(const rve_generator::Rve& rve, const PathJob& j
     m["newton_iterations"].push_back(report.iterations);
     m["residual_ratio"].push_back(report.residual_ratio);
     m["tangent_method"].push_back(method);
+    if (vtk) picture(static_cast<int>(k + 1));
   }
   if (record.status == database::job_status_done) record.path = std::move(data);
   record.timings.finished = utc_now();
@@ -137,12 +156,12 @@ database::JobRecord run_perturbation_job(const rve_generator::Rve& rve, const Pe
 }
 
 database::JobRecord run_job(const rve_generator::Rve& rve, const JobDefinition& job, const std::string& key,
-                            const dem::QuasiStaticOptions& solver) {
+                            const dem::QuasiStaticOptions& solver, const std::filesystem::path& vtk_dir) {
   // A job that throws (e.g. a perturbation solve of the fallback tangent that does not
   // converge) is a failed job: the campaign goes on.
   try {
     if (const auto* p = std::get_if<PerturbationJob>(&job)) return run_perturbation_job(rve, *p, key, solver);
-    return run_path_job(rve, std::get<PathJob>(job), key, solver);
+    return run_path_job(rve, std::get<PathJob>(job), key, solver, vtk_dir);
   } catch (const std::exception& e) {
     database::JobRecord record = started_record(rve, job, key);
     fail(record, e.what());

@@ -5,6 +5,7 @@
 // programming or input errors (an invalid law) throw.
 //
 //   database::JobRecord r = run_job(rve, job, key, solver_options);
+#include <filesystem>
 #include <string>
 
 #include "database/records.hpp"
@@ -20,12 +21,17 @@ namespace polargrain::rve_sampler {
 /// tangent at the committed state (job.tangent), and the micro state columns coordination,
 /// active_contacts, intact_bonds, broken_bonds, sliding_fraction, unbalanced_ratio,
 /// newton_iterations, residual_ratio, tangent_method (0 none, 1 condensed, 2 perturbation).
+/// With `vtk_dir`: the RVE's grains and contacts (dem/rve/rve_vtk.hpp) at the reference and
+/// after every converged increment k, vtk_dir/<key12>/step_NNNN_{grains,contacts}.vtp
+/// (NNNN = k, TimeValue k) and grains.pvd, contacts.pvd there.
 database::JobRecord run_path_job(const rve_generator::Rve& rve, const PathJob& job, const std::string& key,
-                                 const dem::QuasiStaticOptions& solver);
+                                 const dem::QuasiStaticOptions& solver, const std::filesystem::path& vtk_dir = {});
 /// identify() (identification.hpp) with the job's boundary, delta and prestrain.
 database::JobRecord run_perturbation_job(const rve_generator::Rve& rve, const PerturbationJob& job,
                                          const std::string& key, const dem::QuasiStaticOptions& solver);
+/// `vtk_dir`: run_path_job's (a perturbation job writes none: its six perturbed solves are
+/// no single state).
 database::JobRecord run_job(const rve_generator::Rve& rve, const JobDefinition& job, const std::string& key,
-                            const dem::QuasiStaticOptions& solver);
+                            const dem::QuasiStaticOptions& solver, const std::filesystem::path& vtk_dir = {});
 
 }  // namespace polargrain::rve_sampler

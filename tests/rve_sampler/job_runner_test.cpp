@@ -5,7 +5,14 @@
 // converge is a failed job with its reason and no data.
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
 #include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
 
 #include "dem/rve/elastic_tangent.hpp"
 #include "rve_generator/assemble.hpp"
@@ -98,6 +105,49 @@ TEST(PathJobRun, WeakBondsBreakAndTheSecantSoftens) {
   const dem::Matrix6 D = reference_tangent(rve, RveBoundary::relaxed);
   const double secant = record.path->S(9, 0) / record.path->E(9, 0);
   EXPECT_LT(secant, 0.9 * D(0, 0));
+}
+
+// rve_sampler --vtk: the RVE after every increment of a path (weak bonds: they break along
+// it), read back by VTK 9 (tests/dem/check_rve_series.py) against the job's record: the
+// grains and radii of the RVE, the driven grains at the boundary map of E_k, every free
+// grain in balance and sum pi R^2 grain_stress / V = S_k.
+TEST(PathJobRun, VtkDirWritesTheRveAfterEveryIncrementMatchingTheRecord) {
+  const rve_generator::Rve rve = bonded_lattice(1e5);
+  PathJob job = path(1e-3, 4, 0);
+  job.direction << 1, 0, 0.3, -0.2, 0, 0;
+  job.direction.normalize();
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() /
+                                    ("polargrain_path_vtk_" + std::to_string(::getpid()));
+  std::filesystem::remove_all(dir);
+  dem::QuasiStaticOptions solver;
+  solver.tolerance = 1e-10;
+  const std::string key = "0123456789abcdef";
+  const auto record = run_path_job(rve, job, key, solver, dir);
+  ASSERT_EQ(record.status, "done") << record.failure_reason;
+  EXPECT_GT(record.path->micro_state.at("broken_bonds").back(), 0.0);
+  const std::filesystem::path series = dir / key.substr(0, 12);
+  EXPECT_TRUE(std::filesystem::exists(series / "step_0000_grains.vtp"));  // the reference
+  nlohmann::json expected = {{"volume", rve.volume}, {"radius", rve.radii}, {"points", nlohmann::json::array()}};
+  for (int k = 1; k <= 4; ++k) {
+    const auto E = record.path->E.row(k - 1), S = record.path->S.row(k - 1);
+    expected["points"].push_back(
+        {{"dir", series.string()},
+         {"step", k},
+         {"load_factor", static_cast<double>(k)},
+         {"strain", {E[component::gamma11], E[component::gamma22], E[component::gamma12], E[component::gamma21],
+                     E[component::kappa31], E[component::kappa32]}},
+         {"stress", {{S[component::gamma11], S[component::gamma12]}, {S[component::gamma21], S[component::gamma22]}}}});
+  }
+  std::ofstream(dir / "expected.json") << expected.dump();
+  const std::string command = "/usr/bin/python3 " + std::string(POLARGRAIN_SOURCE_DIR) +
+                              "/tests/dem/check_rve_series.py " + (dir / "expected.json").string() + " > " +
+                              (dir / "log.txt").string() + " 2>&1";
+  const int status = std::system(command.c_str());
+  std::stringstream log;
+  log << std::ifstream(dir / "log.txt").rdbuf();
+  EXPECT_EQ(status, 0) << log.str();
+  std::printf("%s", log.str().c_str());
+  std::filesystem::remove_all(dir);
 }
 
 TEST(PathJobRun, NonConvergenceIsAFailedJobWithItsReason) {
