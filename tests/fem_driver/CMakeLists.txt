@@ -18,7 +18,7 @@ polargrain_add_test(fem_live_tests
 polargrain_add_test(fem_restart_tests
   SOURCES restart_test.cpp
   LIBRARIES polargrain::fem_driver polargrain::rve_generator
-  LABELS cli SLOW_TESTS [[^DistributedGaussPoints\.(TwoRanks|Hybrid)]] [[^Restart\.ElasticRunOfTwoHalves]]
+  LABELS cli SLOW_TESTS [[^DistributedGaussPoints\.(TwoRanks|Hybrid|RveSnapshots)]] [[^Restart\.ElasticRunOfTwoHalves]]
                        [[^Restart\.KillMinus9WhilePublishing]])
 add_dependencies(fem_restart_tests fem_driver)
 if(MPI_CXX_FOUND)

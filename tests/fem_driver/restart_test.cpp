@@ -671,6 +671,42 @@ TEST(DistributedGaussPoints, TwoRanksGiveTheOneRankResultsAndTheirCheckpointRest
 #endif
 }
 
+// output.rve_snapshots under mpirun: the chosen points live on both ranks (round-robin:
+// point 0 on rank 0, points 1 and 7 on rank 1); rank 0 gathers their histories and writes
+// every file, byte for byte the one-rank run's (a point's history does not depend on where
+// it is relaxed).
+TEST(DistributedGaussPoints, RveSnapshotsOfTwoRanksAreTheOneRankFiles) {
+#ifndef POLARGRAIN_MPIEXEC
+  GTEST_SKIP() << "built without MPI";
+#else
+  const fs::path dir = fresh("mpi_snapshots");
+  json config = dem_config();
+  config["output"].erase("checkpoint_every");
+  config["output"]["rve_snapshots"] = {{"gauss_points", {{0, 0}, {0, 1}, {1, 3}}}, {"every", 2}};
+  for (const char* sub : {"one", "two"}) {
+    fs::create_directories(dir / sub);
+    write_config(dir / sub, config);
+  }
+  const std::string mpirun = "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 ASAN_OPTIONS=detect_leaks=0 '" +
+                             std::string(POLARGRAIN_MPIEXEC) + "' -n 2 --oversubscribe ";
+  const Cli one = run(dir / "one", "c.json");
+  ASSERT_EQ(one.status, 0) << one.err;
+  const Cli two = run(dir / "two", "c.json", mpirun);
+  ASSERT_EQ(two.status, 0) << two.err << two.out;
+  std::size_t files = 0;
+  for (const char* point : {"e0_g0", "e0_g1", "e1_g3"})
+    for (const char* name : {"step_0002_grains.vtp", "step_0002_contacts.vtp", "step_0004_grains.vtp",
+                             "step_0004_contacts.vtp", "grains.pvd", "contacts.pvd"}) {
+      const fs::path a = dir / "one/out/rve_snapshots" / point / name, b = dir / "two/out/rve_snapshots" / point / name;
+      ASSERT_TRUE(fs::exists(a) && fs::exists(b)) << a << " " << b;
+      EXPECT_EQ(slurp(a), slurp(b)) << point << "/" << name;
+      ++files;
+    }
+  EXPECT_EQ(files, 18u);
+  EXPECT_FALSE(fs::exists(dir / "two/out/rve_snapshots/e0_g0/step_0001_grains.vtp"));  // every 2
+#endif
+}
+
 /// The command prefix of a 2-rank run. Root in CI containers: OpenMPI refuses without the
 /// two variables (set for this command only); OpenMPI leaks at exit, which LeakSanitizer
 /// would report in the ASan build.

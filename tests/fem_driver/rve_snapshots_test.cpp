@@ -153,6 +153,21 @@ TEST(RveSnapshots, BadInputIsRefusedInOneLine) {
             std::string::npos)
       << refusal(elastic);
   EXPECT_FALSE(fs::exists(dir / "out")) << "a refused run writes nothing";
+  // --restart: the checkpoint holds the RVE states of its own step only.
+  json checkpointed = good;
+  checkpointed["output"]["checkpoint_every"] = 1;
+  RunControl stop;
+  stop.stop_after_step = 1;
+  run_problem(ConfigDocument("c.json", checkpointed), stop);
+  RunControl restart;
+  restart.restart = dir / "out";
+  try {
+    run_problem(ConfigDocument("c.json", checkpointed), restart);
+    ADD_FAILURE() << "a restart with rve_snapshots ran";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("c.json: output.rve_snapshots: not with --restart"), std::string::npos)
+        << e.what();
+  }
   fs::remove_all(dir);
 }
 
