@@ -129,6 +129,40 @@ TEST(CampaignCli, TwoCampaignsSharingJobsShareResults) {
   fs::remove_all(dir);
 }
 
+// --vtk DIR: the two path jobs write their RVE series, the perturbation job none, a rerun
+// (both reused) none; a folder that cannot be made is refused in one line.
+TEST(CampaignCli, VtkWritesThePathJobsRunAndNothingForReusedOnes) {
+  const fs::path dir = fresh_directory("vtk");
+  write_file(dir / "c.json", R"({"database": "db",
+      "rves": [{"generator": {"packing": {"type": "square_lattice", "radius": 0.05, "count": [4, 4]},
+        "material": {"law": "cohesive_bond", "kn": 4e9, "ks": 4e8, "tensile_strength": 1e9,
+                     "shear_cohesion": 1e9, "friction": 0.5}}}],
+      "jobs": [{"type": "paths", "directions": [[1, 0, 0, 0, 0, 0], [0, 0, 1, 0, 0, 0]], "amplitude": 1e-4,
+                "increments": 2},
+               {"type": "perturbation"}]})");
+  const Result r = run_sampler(dir, "c.json --vtk pictures");
+  ASSERT_EQ(r.status, 0) << r.errors;
+  std::vector<fs::path> series;
+  for (const auto& entry : fs::directory_iterator(dir / "pictures")) series.push_back(entry.path());
+  ASSERT_EQ(series.size(), 2u);
+  for (const fs::path& s : series) {
+    EXPECT_EQ(s.filename().string().size(), 12u) << s;
+    for (const char* name : {"step_0000_grains.vtp", "step_0002_contacts.vtp", "grains.pvd", "contacts.pvd"})
+      EXPECT_TRUE(fs::exists(s / name)) << s / name;
+    EXPECT_FALSE(fs::exists(s / "step_0003_grains.vtp"));
+    const std::string pvd = slurp(s / "grains.pvd");
+    EXPECT_NE(pvd.find(R"(timestep="2" group="" part="0" file="step_0002_grains.vtp")"), std::string::npos) << pvd;
+  }
+  const Result again = run_sampler(dir, "c.json --vtk pictures_again");
+  ASSERT_EQ(again.status, 0) << again.errors;
+  EXPECT_TRUE(fs::is_empty(dir / "pictures_again"));  // reused jobs are not run
+  write_file(dir / "a_file", "x");
+  const Result refused = run_sampler(dir, "c.json --vtk a_file");
+  EXPECT_EQ(refused.status, 1);
+  EXPECT_NE(refused.errors.find("--vtk a_file: cannot create the folder"), std::string::npos) << refused.errors;
+  fs::remove_all(dir);
+}
+
 TEST(CampaignCli, AJobThatDoesNotConvergeIsRecordedFailedAndTheCampaignGoesOn) {
   const fs::path dir = fresh_directory("failed");
   // A tolerance below round-off cannot be met: the path job's solve does not converge.
