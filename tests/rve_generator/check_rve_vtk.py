@@ -9,6 +9,7 @@ by the test from dem):
   * the contacts file has one line per pair, the bonded/broken/active counts of dem and,
     for every pair, the first grain's share of the resultant: sum of the line forces on a
     grain (+f on the first, -f on the second) = the grain's resultant force;
+  * a periodic lattice (translation_invariant): every grain's stress is the same;
   * the relaxed state is in equilibrium: every free grain's resultant is below 1e-8 of the
     mean contact force, and sum_p pi R_p^2 grain_stress_p / V equals the boundary form of
     the homogenized stress (reactions of the driven grains) to 1e-8: the two differ by
@@ -36,11 +37,11 @@ def fail(message):
     sys.exit(1)
 
 
-def close(name, got, want, tol):
+def close(name, got, want, tol, scale=None):
     got, want = np.asarray(got, dtype=float), np.asarray(want, dtype=float)
     if got.shape != want.shape:
         fail(f"{name}: shape {got.shape}, expected {want.shape}")
-    scale = max(np.abs(want).max(), 1e-300)
+    scale = scale if scale is not None else max(np.abs(want).max(), 1e-300)
     if np.abs(got - want).max() > tol * scale:
         fail(f"{name}: {got} vs {want}")
 
@@ -60,6 +61,12 @@ R = array(pd, "radius")
 stress = (np.pi * R**2)[:, None] * array(pd, "grain_stress")
 sigma = stress.sum(axis=0).reshape(3, 3) / expected["volume"]
 close("sum pi R^2 grain_stress / V", sigma[:2, :2], np.array(expected["sigma"]), 1e-9)
+if expected.get("translation_invariant"):
+    # A periodic lattice under a uniform strain: every grain is every other's translate, so
+    # each one's stress is the same (an image's share folded onto the wrong grain breaks it).
+    per_grain = array(pd, "grain_stress")
+    close("every grain's stress equal (periodic lattice)", per_grain, np.tile(per_grain.mean(axis=0), (n, 1)), 1e-9,
+          np.abs(per_grain).max())
 close("sum pi R^2 grain_stress / V vs the boundary form", sigma[:2, :2], np.array(expected["boundary_sigma"]), 1e-8)
 free = array(pd, "boundary") == 0
 if free.sum() == 0:
@@ -81,10 +88,14 @@ force = array(cd, "force")[:, :2]
 total = np.zeros((n, 2))
 first, second = np.array(expected["first"]), np.array(expected["second"])
 close("first and second", np.stack([array(cd, "first"), array(cd, "second")], axis=1), np.stack([first, second], axis=1), 0)
-close("line ends", ends[lines[:, 0]], np.array(expected["centres"])[first], 1e-15)
+close("line ends", np.concatenate([ends[lines[:, 0]], ends[lines[:, 1]]], axis=1), expected["ends"], 1e-15)
+if int(array(cd, "image").sum()) != expected["images"]:
+    fail(f"image: {int(array(cd, 'image').sum())}, expected {expected['images']}")
 np.add.at(total, first, force)
 np.add.at(total, second, -force)
-close("sum of line forces on each grain = its resultant", total, expected["resultant"], 1e-9)
+# Relative to the mean contact force: a periodic cell has no reactions, every resultant ~ 0.
+close("sum of line forces on each grain = its resultant", total, expected["resultant"], 1e-9,
+      expected["mean_contact_force"])
 close("normal and shear forces", np.stack([array(cd, "normal_force"), array(cd, "shear_force")], axis=1),
       expected["normal_shear"], 1e-12)
 print("ok", n, "grains,", m, "contacts")
