@@ -26,6 +26,27 @@ namespace {
 double cross(const Eigen::Vector2d& a, const Eigen::Vector2d& b) { return a.x() * b.y() - a.y() * b.x(); }
 }  // namespace
 
+ContactSums contact_sums(std::span<const double> reference_x, std::span<const double> reference_y,
+                         std::span<const std::uint32_t> first, std::span<const std::uint32_t> second,
+                         const RveEvaluation& e) {
+  ContactSums out;
+  for (std::size_t c = 0; c < first.size(); ++c) {
+    if (!e.trial[c].active) continue;
+    const PairResponse& p = e.pairs[c];
+    const auto a = first[c], b = second[c];
+    const Eigen::Vector2d xa(reference_x[a], reference_y[a]);
+    const Eigen::Vector2d xb(reference_x[b], reference_y[b]);
+    const Eigen::Vector2d n(p.normal_x, p.normal_y), t(-p.normal_y, p.normal_x);
+    const Eigen::Vector2d f = p.q.normal_force * n + p.q.shear_force * t;  // on a from b
+    const Eigen::Vector2d l = xb - xa;
+    out.sigma += f * l.transpose();
+    // (x_c - X_a) x f = arm_a T,  (x_c - X_b) x f = -arm_b T
+    out.couple_eq9 += -p.arm_b * p.q.shear_force * xb - p.arm_a * p.q.shear_force * xa + p.q.rolling_moment * l;
+    out.couple_extra += 0.5 * (cross(xb, f) * xb - cross(xa, f) * xa);
+  }
+  return out;
+}
+
 RveResponse homogenize(const RveState& rve, const ContactLaw& law, CoupleStressForm form) {
   RveEvaluation e;
   evaluate_rve(law, rve, rve.displacement_x, rve.displacement_y, rve.particles.rotation, e);
@@ -33,8 +54,6 @@ RveResponse homogenize(const RveState& rve, const ContactLaw& law, CoupleStressF
   const double inv_v = 1.0 / rve.volume;
 
   // Contact sums (reference positions from the centroid).
-  Eigen::Matrix2d sigma = Eigen::Matrix2d::Zero();
-  Eigen::Vector2d mu_eq9 = Eigen::Vector2d::Zero(), mu_extra = Eigen::Vector2d::Zero();
   for (std::size_t c = 0; c < rve.contacts.size(); ++c) {
     // Flags of the committed state: re-evaluating a contact at the Coulomb limit with a zero
     // increment sticks, so the trial flags would hide the sliding of the last increment.
@@ -45,18 +64,12 @@ RveResponse homogenize(const RveState& rve, const ContactLaw& law, CoupleStressF
     ++out.active_contacts;
     if (s.sliding) ++out.sliding_contacts;
     const PairResponse& p = e.pairs[c];
-    const auto a = rve.contacts.first[c], b = rve.contacts.second[c];
-    const Eigen::Vector2d xa(rve.reference_x[a], rve.reference_y[a]);
-    const Eigen::Vector2d xb(rve.reference_x[b], rve.reference_y[b]);
-    const Eigen::Vector2d n(p.normal_x, p.normal_y), t(-p.normal_y, p.normal_x);
-    const Eigen::Vector2d f = p.q.normal_force * n + p.q.shear_force * t;  // on a from b
-    const Eigen::Vector2d l = xb - xa;
-    sigma += f * l.transpose();
-    // (x_c - X_a) x f = arm_a T,  (x_c - X_b) x f = -arm_b T
-    mu_eq9 += -p.arm_b * p.q.shear_force * xb - p.arm_a * p.q.shear_force * xa + p.q.rolling_moment * l;
-    mu_extra += 0.5 * (cross(xb, f) * xb - cross(xa, f) * xa);
+    const Eigen::Vector2d n(p.normal_x, p.normal_y);
     out.fabric += n * n.transpose();
   }
+  const ContactSums sums = contact_sums(rve.reference_x, rve.reference_y, rve.contacts.first, rve.contacts.second, e);
+  Eigen::Matrix2d sigma = sums.sigma;
+  const Eigen::Vector2d mu_eq9 = sums.couple_eq9, mu_extra = sums.couple_extra;
   if (out.active_contacts > 0) out.fabric /= static_cast<double>(out.active_contacts);
   sigma *= inv_v;
   out.couple_stress_eq9 = mu_eq9 * inv_v;

@@ -17,12 +17,15 @@
 // sigma33 = 0: the 2D DEM carries no out-of-plane stress (plane strain gamma33 = 0 has
 // no work conjugate from the discs).
 #include <Eigen/Core>
+#include <cstdint>
+#include <span>
 #include <string>
 #include <string_view>
 #include <vector>
 
 #include "core/generalized_vectors.hpp"
 #include "dem/laws/contact_law.hpp"
+#include "dem/rve/rve_evaluation.hpp"
 #include "dem/rve/rve_state.hpp"
 
 namespace polargrain::dem {
@@ -57,5 +60,16 @@ struct RveResponse {
 
 RveResponse homogenize(const RveState& rve, const ContactLaw& law,
                        CoupleStressForm form = CoupleStressForm::consistent);
+
+/// The contact sums of one evaluation (reference positions X, an image's shifted; the
+/// active pairs of `e`): sigma = sum_c f (x) l, eq 9's couple sum and the 1/2 X x f part
+/// (§8, §18.4), not yet divided by V. homogenize() and the periodic RveSolver use them.
+struct ContactSums {
+  Eigen::Matrix2d sigma = Eigen::Matrix2d::Zero();
+  Eigen::Vector2d couple_eq9 = Eigen::Vector2d::Zero(), couple_extra = Eigen::Vector2d::Zero();
+};
+ContactSums contact_sums(std::span<const double> reference_x, std::span<const double> reference_y,
+                         std::span<const std::uint32_t> first, std::span<const std::uint32_t> second,
+                         const RveEvaluation& e);
 
 }  // namespace polargrain::dem

@@ -4,6 +4,7 @@
 
 #include "core/error.hpp"
 #include "dem/rve/elastic_tangent.hpp"
+#include "dem/rve/homogenization.hpp"
 
 namespace polargrain::dem {
 namespace {
@@ -49,7 +50,8 @@ void check_fits(const RveDefinition& d, const RveHistory& h) {
 
 std::size_t RveDefinition::bytes() const {
   return sizeof(*this) + heap(reference_x) + heap(reference_y) + heap(radius) + heap(mass) + heap(driven_indices) +
-         heap(free_indices) + heap(first) + heap(second) + heap(reference_distance) + heap(initial_state);
+         heap(free_indices) + heap(first) + heap(second) + heap(reference_distance) + heap(initial_state) +
+         heap(image_master) + heap(image_shift_x) + heap(image_shift_y) + heap(pinned_indices);
 }
 
 std::size_t RveHistory::bytes() const {
@@ -60,8 +62,6 @@ std::shared_ptr<const RveDefinition> make_rve_definition(const RveState& referen
                                                          std::shared_ptr<const ContactLaw> law,
                                                          const QuasiStaticOptions& options) {
   if (!law) throw Error("RVE definition: no contact law");
-  if (reference.periodic())
-    throw Error("RVE definition: a periodic RVE has no shared definition (periodic boundary: not available here)");
   auto d = std::make_shared<RveDefinition>();
   d->law = std::move(law);
   d->options = options;
@@ -76,6 +76,11 @@ std::shared_ptr<const RveDefinition> make_rve_definition(const RveState& referen
   d->first = reference.contacts.first;
   d->second = reference.contacts.second;
   d->initial_state = reference.contacts.state;
+  d->cell = reference.cell;
+  d->image_master = reference.image_master;
+  d->image_shift_x = reference.image_shift_x;
+  d->image_shift_y = reference.image_shift_y;
+  d->pinned_indices = reference.pinned_indices;
   d->reference_distance.reserve(d->initial_state.size());
   for (const ContactState& s : d->initial_state) d->reference_distance.push_back(s.reference_distance);
   // k_r bounds of an unbonded and a bonded pair of every radius pair present (a law's
@@ -150,12 +155,28 @@ RveState to_rve_state(const RveDefinition& d, const RveHistory& h) {
   rve.displacement_x.assign(n, 0.0);
   rve.displacement_y.assign(n, 0.0);
   rve.strain = GeneralizedStrain{};
-  apply_boundary(rve, h.strain);
+  if (d.periodic()) {
+    rve.cell = d.cell;
+    rve.image_master = d.image_master;
+    rve.image_shift_x = d.image_shift_x;
+    rve.image_shift_y = d.image_shift_y;
+    rve.pinned_indices = d.pinned_indices;
+    rve.image_offset_x.assign(d.image_master.size(), 0.0);
+    rve.image_offset_y.assign(d.image_master.size(), 0.0);
+    rve.image_offset_rotation.assign(d.image_master.size(), 0.0);
+  }
+  apply_boundary(rve, h.strain);  // periodic: the image offsets of the committed strain
   for (std::size_t k = 0; k < d.free_indices.size(); ++k) {
     const auto p = d.free_indices[k];
     rve.displacement_x[p] = h.free_dofs[3 * k];
     rve.displacement_y[p] = h.free_dofs[3 * k + 1];
     rve.particles.rotation[p] = h.free_dofs[3 * k + 2];
+  }
+  if (d.periodic()) {
+    std::span<double> rotation(rve.particles.rotation.data(), rve.particles.rotation.size());
+    sync_images(rve, rve.displacement_x, rve.displacement_y, rotation);
+  }
+  for (std::size_t p = 0; p < n; ++p) {
     rve.particles.x[p] = rve.centroid.x() + rve.reference_x[p] + rve.displacement_x[p];
     rve.particles.y[p] = rve.centroid.y() + rve.reference_y[p] + rve.displacement_y[p];
   }
@@ -184,6 +205,19 @@ void RveSolver::load_committed(const RveDefinition& d, const RveHistory& h) {
     committed_y_[p] = h.free_dofs[3 * k + 1];
     committed_rotation_[p] = h.free_dofs[3 * k + 2];
   }
+  // Periodic: an image's committed DOFs are its master's plus the jumps of the committed strain.
+  if (d.periodic()) {
+    const PeriodicMacroField field(h.strain);
+    const std::size_t base_index = d.real_count();
+    for (std::size_t k = 0; k < d.image_master.size(); ++k) {
+      const std::uint32_t m = d.image_master[k];
+      const Eigen::Vector3d offset = field.image_offset(Eigen::Vector2d(d.reference_x[m], d.reference_y[m]),
+                                                        Eigen::Vector2d(d.image_shift_x[k], d.image_shift_y[k]));
+      committed_x_[base_index + k] = committed_x_[m] + offset.x();
+      committed_y_[base_index + k] = committed_y_[m] + offset.y();
+      committed_rotation_[base_index + k] = committed_rotation_[m] + offset.z();
+    }
+  }
   ContactList& base = workspace_.base;
   base.first = d.first;  // reuses capacity: no allocation in steady state
   base.second = d.second;
@@ -208,6 +242,28 @@ RveTrial RveSolver::solve(const RveDefinition& d, const RveHistory& committed, c
     ws.uy[p] = u.y();
     ws.rotation[p] = u.z();
   }
+  if (d.periodic()) {
+    // Every real particle follows the change of the macro field (its fluctuation kept), the
+    // images their masters with the new strain's jumps (apply_boundary's periodic rule).
+    const PeriodicMacroField field(strain), last(committed.strain);
+    for (std::size_t p = 0; p < d.real_count(); ++p) {
+      const Eigen::Vector3d du = field.change_from(last, Eigen::Vector2d(d.reference_x[p], d.reference_y[p]));
+      ws.ux[p] += du.x();
+      ws.uy[p] += du.y();
+      ws.rotation[p] += du.z();
+    }
+    image_offset_x_.resize(d.image_master.size());
+    image_offset_y_.resize(d.image_master.size());
+    image_offset_rotation_.resize(d.image_master.size());
+    for (std::size_t k = 0; k < d.image_master.size(); ++k) {
+      const std::uint32_t m = d.image_master[k];
+      const Eigen::Vector3d offset = field.image_offset(Eigen::Vector2d(d.reference_x[m], d.reference_y[m]),
+                                                        Eigen::Vector2d(d.image_shift_x[k], d.image_shift_y[k]));
+      image_offset_x_[k] = offset.x();
+      image_offset_y_[k] = offset.y();
+      image_offset_rotation_[k] = offset.z();
+    }
+  }
   const RveProblem problem{.law = *d.law,
                            .reference_x = d.reference_x,
                            .reference_y = d.reference_y,
@@ -216,7 +272,13 @@ RveTrial RveSolver::solve(const RveDefinition& d, const RveHistory& committed, c
                            .free_indices = d.free_indices,
                            .committed_x = committed_x_,
                            .committed_y = committed_y_,
-                           .committed_rotation = committed_rotation_};
+                           .committed_rotation = committed_rotation_,
+                           .image_master = d.image_master,
+                           .image_offset_x = image_offset_x_,
+                           .image_offset_y = image_offset_y_,
+                           .image_offset_rotation = image_offset_rotation_,
+                           .pinned_indices = d.pinned_indices};
+  if (d.periodic()) sync_images(problem, ws.ux, ws.uy, ws.rotation);
   RveTrial out;
   out.report = relax(problem, d.options, ws);
   const RveEvaluation& e = ws.evaluation;
@@ -235,6 +297,20 @@ RveTrial RveSolver::solve(const RveDefinition& d, const RveHistory& committed, c
     trial.shear[c] = e.trial[c].shear;
     if (d.rolling_spring) trial.rolling[c] = e.trial[c].rolling;
     trial.flags[c] = pack(e.trial[c]);
+  }
+  if (d.periodic()) {
+    // The work conjugate of (H, kappa): the consistent contact sums, as homogenize() (same bits).
+    const ContactSums sums = contact_sums(d.reference_x, d.reference_y, d.first, d.second, e);
+    const double inv_v = 1.0 / d.volume;
+    const Eigen::Matrix2d sigma = sums.sigma * inv_v;
+    const Eigen::Vector2d mu = (sums.couple_eq9 + sums.couple_extra) * inv_v;
+    out.stress.sigma11() = sigma(0, 0);
+    out.stress.sigma12() = sigma(0, 1);
+    out.stress.sigma21() = sigma(1, 0);
+    out.stress.sigma22() = sigma(1, 1);
+    out.stress.couple_stress31() = mu.x();
+    out.stress.couple_stress32() = mu.y();
+    return out;
   }
   // The boundary form, summed as homogenize() does (same order: same bits).
   Vector6 boundary = Vector6::Zero();

@@ -21,6 +21,12 @@
 // RVE does no work; the FEM's E carries the rotation through gamma12 - gamma21).
 // The stress returned is the boundary form S = (1/V) sum_p A_p^T g_p (reactions g_p on the
 // driven particles), the work conjugate of E: homogenize()'s boundary_stress.
+// A periodic RVE (make_periodic_rve_state, docs/dem.md §17, §18, §15) shares its cell: the
+// image particles with their masters and shifts, the pinned translations. Its history holds
+// every real particle's DOFs (total: macro field plus fluctuation); a solve moves them by the
+// change of the macro field from the committed strain (fluctuation kept), the images follow
+// with the jumps of the new strain, and the stress is the consistent contact sum with the
+// images at their shifted X (homogenize()'s boundary_stress of a periodic RVE).
 #include <cstdint>
 #include <memory>
 #include <vector>
@@ -43,12 +49,23 @@ struct RveDefinition {
   std::vector<std::uint32_t> first, second;  ///< candidate pairs (a < b), sorted
   std::vector<double> reference_distance;    ///< per pair [m]
   std::vector<ContactState> initial_state;   ///< per pair, at the reference (bonds made)
+  /// Periodic cell (both 0: not periodic) [m] and, periodic only, the RveState fields of the
+  /// same names: the image particles (the last image_master.size() particles: their master
+  /// and cell shift) and the free particles whose translation is held. Every real particle
+  /// is free, none is driven; the image offsets follow from the strain (PeriodicMacroField).
+  Eigen::Vector2d cell = Eigen::Vector2d::Zero();
+  std::vector<std::uint32_t> image_master;
+  std::vector<double> image_shift_x, image_shift_y;
+  std::vector<std::uint32_t> pinned_indices;
   /// The law's stiffness bound has k_r > 0 for some state (bonded or not): RveHistory
   /// keeps the rolling springs; else RveHistory::rolling is empty (they do no work).
   bool rolling_spring = true;
 
   std::size_t size() const { return radius.size(); }
   std::size_t pair_count() const { return first.size(); }
+  bool periodic() const { return cell.x() > 0.0; }
+  /// Particles that are not images.
+  std::size_t real_count() const { return size() - image_master.size(); }
   /// Bytes of the shared definition (once per RVE, not per Gauss point).
   std::size_t bytes() const;
 };
@@ -108,6 +125,7 @@ class RveSolver {
   void load_committed(const RveDefinition& definition, const RveHistory& committed);
   QuasiStaticWorkspace workspace_;
   std::vector<double> committed_x_, committed_y_, committed_rotation_;
+  std::vector<double> image_offset_x_, image_offset_y_, image_offset_rotation_;  ///< periodic, at the trial strain
 };
 
 /// dem::condensed_tangent at a history (unloading tangent of its committed pair states).

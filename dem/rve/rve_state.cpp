@@ -207,29 +207,20 @@ namespace {
 // X_b + s carries its master's DOFs plus the macro field's jump u_M(X_b + s) - u_M(X_b),
 // kappa . s. theta_bar enters H only: a uniform rotation is the fluctuation's (phi is free).
 void apply_periodic_boundary(RveState& rve, const GeneralizedStrain& strain, double theta_bar) {
-  const Eigen::Matrix2d w{{0.0, -1.0}, {1.0, 0.0}};
-  const Eigen::Matrix2d h = strain.gamma() + theta_bar * w;
-  const Eigen::Matrix2d h_last = rve.strain.gamma() + rve.theta_bar * w;
-  const Eigen::Vector2d kappa = strain.kappa(), kappa_last = rve.strain.kappa();
-  const auto macro = [&w](const Eigen::Matrix2d& hh, const Eigen::Vector2d& kk, const Eigen::Vector2d& X) {
-    return Eigen::Vector2d(hh * X + 0.5 * kk.dot(X) * (w * X));
-  };
+  const PeriodicMacroField field(strain, theta_bar), last(rve.strain, rve.theta_bar);
   for (std::size_t p = 0; p < rve.real_count(); ++p) {
-    const Eigen::Vector2d X(rve.reference_x[p], rve.reference_y[p]);
-    const Eigen::Vector2d du = (h - h_last) * X + 0.5 * (kappa - kappa_last).dot(X) * (w * X);
+    const Eigen::Vector3d du = field.change_from(last, Eigen::Vector2d(rve.reference_x[p], rve.reference_y[p]));
     rve.displacement_x[p] += du.x();
     rve.displacement_y[p] += du.y();
-    rve.particles.rotation[p] += (kappa - kappa_last).dot(X);
+    rve.particles.rotation[p] += du.z();
   }
   for (std::size_t k = 0; k < rve.image_master.size(); ++k) {
     const std::uint32_t m = rve.image_master[k];
-    const Eigen::Vector2d s(rve.image_shift_x[k], rve.image_shift_y[k]);
-    const Eigen::Vector2d Xm(rve.reference_x[m], rve.reference_y[m]);
-    const Eigen::Vector2d offset = kappa.x() == 0.0 && kappa.y() == 0.0 ? Eigen::Vector2d(h * s)
-                                                  : Eigen::Vector2d(macro(h, kappa, Xm + s) - macro(h, kappa, Xm));
+    const Eigen::Vector3d offset = field.image_offset(Eigen::Vector2d(rve.reference_x[m], rve.reference_y[m]),
+                                                      Eigen::Vector2d(rve.image_shift_x[k], rve.image_shift_y[k]));
     rve.image_offset_x[k] = offset.x();
     rve.image_offset_y[k] = offset.y();
-    rve.image_offset_rotation[k] = kappa.dot(s);
+    rve.image_offset_rotation[k] = offset.z();
   }
   std::span<double> rotation(rve.particles.rotation.data(), rve.particles.rotation.size());
   sync_images(rve, rve.displacement_x, rve.displacement_y, rotation);
@@ -269,6 +260,23 @@ Eigen::Vector3d BoundaryMotion::at(double X1, double X2) const {
   const double kx = kappa_.dot(X);
   const Eigen::Vector2d u = h_ * X + 0.5 * kx * (w * X);
   return {u.x(), u.y(), theta_bar_ + kx};
+}
+
+PeriodicMacroField::PeriodicMacroField(const GeneralizedStrain& strain, double theta_bar)
+    : h_(strain.gamma() + theta_bar * Eigen::Matrix2d{{0.0, -1.0}, {1.0, 0.0}}), kappa_(strain.kappa()) {}
+
+Eigen::Vector3d PeriodicMacroField::image_offset(const Eigen::Vector2d& X, const Eigen::Vector2d& s) const {
+  const Eigen::Matrix2d w{{0.0, -1.0}, {1.0, 0.0}};
+  const auto macro = [&](const Eigen::Vector2d& at) { return Eigen::Vector2d(h_ * at + 0.5 * kappa_.dot(at) * (w * at)); };
+  const Eigen::Vector2d u = kappa_.x() == 0.0 && kappa_.y() == 0.0 ? Eigen::Vector2d(h_ * s)
+                                                                  : Eigen::Vector2d(macro(X + s) - macro(X));
+  return {u.x(), u.y(), kappa_.dot(s)};
+}
+
+Eigen::Vector3d PeriodicMacroField::change_from(const PeriodicMacroField& last, const Eigen::Vector2d& X) const {
+  const Eigen::Matrix2d w{{0.0, -1.0}, {1.0, 0.0}};
+  const Eigen::Vector2d du = (h_ - last.h_) * X + 0.5 * (kappa_ - last.kappa_).dot(X) * (w * X);
+  return {du.x(), du.y(), (kappa_ - last.kappa_).dot(X)};
 }
 
 void apply_boundary(RveState& rve, const GeneralizedStrain& strain, double theta_bar) {

@@ -96,6 +96,23 @@ class BoundaryMotion {
   double theta_bar_;
 };
 
+/// Periodic (docs/dem.md §18.1): the macro field u_M = H X + 1/2 (kappa . X) W X,
+/// theta_M = kappa . X of (strain, theta_bar) as every periodic path uses it (one place, so
+/// the RveState and the RveDefinition paths compute the same bits).
+class PeriodicMacroField {
+ public:
+  PeriodicMacroField(const GeneralizedStrain& strain, double theta_bar = 0.0);
+  /// (u_M(X + s) - u_M(X), kappa . s): the DOF offset of an image at X + s of a master at X.
+  Eigen::Vector3d image_offset(const Eigen::Vector2d& X, const Eigen::Vector2d& s) const;
+  /// (u_M(X) - u_M,last(X), theta_M(X) - theta_M,last(X)): how a real particle at X moves
+  /// when the field changes from `last` to this one (its fluctuation kept).
+  Eigen::Vector3d change_from(const PeriodicMacroField& last, const Eigen::Vector2d& X) const;
+
+ private:
+  Eigen::Matrix2d h_;
+  Eigen::Vector2d kappa_;
+};
+
 /// Prescribes the driven particles for (strain, theta_bar); free particles are untouched.
 /// strain.gamma33() must be 0 (plane strain), else polargrain::Error.
 /// Periodic: every real particle gets the change of the macro field at X (u += u_M - u_M,last,

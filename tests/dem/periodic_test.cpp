@@ -184,11 +184,8 @@ TEST(Periodic, HillMandelAndCondensedTangentOnADisorderedCell) {
   EXPECT_LE(gap.topLeftCorner(4, 4).cwiseAbs().maxCoeff(), 1e-7 * d.cwiseAbs().maxCoeff());
 }
 
-TEST(Periodic, RefusesTheSharedDefinitionAndTooSmallACell) {
+TEST(Periodic, RefusesTooSmallACell) {
   auto law = make_contact_law(cohesive_spec(1.5), "test");
-  RveState rve = periodic_lattice(3, *law);
-  std::shared_ptr<const ContactLaw> shared = make_contact_law(cohesive_spec(1.5), "test");
-  EXPECT_THROW(make_rve_definition(rve, shared), Error);
   // One disc of 2R: the reach 1.5 x 2R (+ skin) exceeds the cell.
   EXPECT_THROW(periodic_lattice(1, *law), Error);
 }

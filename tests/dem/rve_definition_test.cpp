@@ -122,6 +122,66 @@ TEST(RveDefinition, BondBreakagePathMatches) {
   EXPECT_GT(broken, 0);
 }
 
+// The periodic cell (docs/dem.md §17, §18) shared by Gauss points: the image pairs in the
+// definition, every real disc's DOFs in the history. A jittered cell with rolling
+// stiffness under random second-order strains (curvature included), and the 5 x 5 lattice's
+// cell breaking bonds: histories, Newton counts and stresses equal the RveState path's.
+RveState disordered_periodic_cell(const ContactLaw& law) {
+  std::mt19937 rng(77);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  Particles p = testing::square_lattice(4, R);
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    p.x[i] += 0.02 * R * u(rng);
+    p.y[i] += 0.02 * R * u(rng);
+  }
+  return make_periodic_rve_state(p, 8 * R, 8 * R, law);
+}
+
+TEST(RveDefinition, PeriodicCellMatchesTheRveStatePathUnderCurvature) {
+  nlohmann::json spec = testing::cohesive_spec(1.5);
+  spec["kr"] = 0.5 * 2e9 * R * R;
+  std::shared_ptr<const ContactLaw> law = make_contact_law(spec, "test");
+  const RveState rve = disordered_periodic_cell(*law);
+  ASSERT_TRUE(rve.periodic());
+  ASSERT_GT(rve.image_master.size(), 0u);
+  std::mt19937 rng(9);
+  std::vector<GeneralizedStrain> path;
+  for (int k = 0; k < 4; ++k) path.push_back(random_strain(rng, 1e-4));
+  expect_same_path(law, rve, path);
+  // The condensed tangent at a history: the RveState one, curvature block included.
+  const auto definition = make_rve_definition(rve, law);
+  EXPECT_TRUE(definition->periodic());
+  EXPECT_EQ(definition->real_count(), 16u);
+  RveSolver solver;
+  RveHistory committed = initial_history(*definition), trial;
+  ASSERT_TRUE(solver.solve(*definition, committed, path[0], trial).report.converged);
+  RveState reference = rve;
+  QuasiStaticSolver old_solver(*law);
+  ASSERT_TRUE(old_solver.apply(reference, path[0]).converged);
+  const Matrix6 d = condensed_tangent(*definition, trial), expected = condensed_tangent(reference, *law);
+  EXPECT_LE((d - expected).cwiseAbs().maxCoeff(), 1e-12 * expected.cwiseAbs().maxCoeff());
+  EXPECT_GT(std::abs(expected(4, 4)), 0.0);
+}
+
+TEST(RveDefinition, PeriodicBondBreakagePathMatches) {
+  nlohmann::json spec = testing::cohesive_spec(1.5);
+  spec["tensile_strength"] = 5e4;
+  spec["shear_cohesion"] = 5e4;
+  std::shared_ptr<const ContactLaw> law = make_contact_law(spec, "test");
+  std::vector<GeneralizedStrain> path;
+  for (int k = 1; k <= 4; ++k) {
+    GeneralizedStrain e;
+    e.gamma11() = 0.4e-4 * k;
+    e.gamma12() = 0.1e-4 * k;
+    e.kappa31() = 1e-4 * k / R;
+    path.push_back(e);
+  }
+  int broken = 0;
+  expect_same_path(law, make_periodic_rve_state(testing::square_lattice(5, R), 10 * R, 10 * R, *law), path, nullptr,
+                   &broken);
+  EXPECT_GT(broken, 0);
+}
+
 TEST(RveDefinition, TrialNeverChangesTheCommittedHistoryAndRollbackIsExact) {
   nlohmann::json spec = testing::cohesive_spec(1.05);
   spec["kr"] = 1e6;
