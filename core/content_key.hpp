@@ -16,8 +16,11 @@ inline constexpr const char* conventions_version = "polargrain.conventions/1";
 /// Version of the RVE response computations behind a job key (the sampler's jobs and the
 /// hybrid's write-backs): bump it when the same job would now give another response, so that
 /// stored results of the old code are recomputed instead of reused. 2: bond breakage decided
-/// at equilibrium states (docs/dem.md §6), not at Newton iterates.
-inline constexpr int job_key_version = 2;
+/// at equilibrium states (docs/dem.md §6), not at Newton iterates. 3: the periodic boundary
+/// identifies its curvature rows on the second-order cell (docs/dem.md §18); version 2
+/// periodic jobs hold first-order results only. The catalog stores it per job (schema 5), and
+/// lookups prefer jobs of this version (docs/database.md §2).
+inline constexpr int job_key_version = 3;
 
 /// `value` with every number (integer or floating) replaced by the double it denotes.
 nlohmann::json numbers_as_doubles(const nlohmann::json& value);

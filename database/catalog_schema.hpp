@@ -10,7 +10,12 @@
 // 6-vector order), so that SQL and pandas read D without json.loads; a writer upgrades a
 // version 3 catalog by adding them (catalog_upgrade_v3_to_v4) and filling them from D, a
 // version 2 one by the rebuild of version 3 with them; readers read versions 2 and 3 as
-// they are (the catalog's own readers read D from its JSON). Internal to database/.
+// they are (the catalog's own readers read D from its JSON). Version 5 = version 4 with
+// jobs.key_version (the job_key_version a job's key was computed with; NULL for the jobs of
+// an older catalog: not recorded), so that lookups prefer the current version's jobs; a
+// writer upgrades a version 2, 3 or 4 catalog by adding it (catalog_upgrade_v4_to_v5, after
+// the upgrades to 4), readers read versions 2 to 4 as they are (every key version 0: not
+// recorded). Internal to database/.
 namespace polargrain::database {
 
 inline constexpr const char* catalog_tables_but_moduli = R"sql(
@@ -51,7 +56,8 @@ CREATE TABLE jobs (
   shard          TEXT,
   shard_sha256   TEXT,
   stored         TEXT NOT NULL,
-  shard_row      INTEGER
+  shard_row      INTEGER,
+  key_version    INTEGER
 );
 CREATE INDEX jobs_by_rve ON jobs (rve_key, kind, status);
 CREATE TABLE campaigns (
@@ -146,5 +152,10 @@ ALTER TABLE moduli ADD COLUMN D63 REAL;
 ALTER TABLE moduli ADD COLUMN D64 REAL;
 ALTER TABLE moduli ADD COLUMN D65 REAL;
 ALTER TABLE moduli ADD COLUMN D66 REAL;
+)sql";
+
+/// Version 4 to 5 in the writer's transaction: the jobs' key version (NULL: not recorded).
+inline constexpr const char* catalog_upgrade_v4_to_v5 = R"sql(
+ALTER TABLE jobs ADD COLUMN key_version INTEGER;
 )sql";
 }  // namespace polargrain::database

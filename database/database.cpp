@@ -100,9 +100,11 @@ void Database::Impl::check_schema() {
   if (found > schema_version)
     fail(fmt::format("{} has schema version {}, newer than this build's {}; use a newer polargrain", catalog_name,
                      found, schema_version));
-  if (found == 2 || found == 3) {
+  found_version = found;
+  if (found >= 2 && found < schema_version) {
     if (mode == Mode::read_only) return;  // read as it is: the columns the readers use are there
     upgrade_catalog(found);
+    found_version = schema_version;
     return;
   }
   if (found < schema_version)
@@ -112,18 +114,19 @@ void Database::Impl::check_schema() {
 }
 
 /// Version 2 holds relaxed and affine identifications only; version 3 takes periodic ones;
-/// version 4 adds D's entries as columns (catalog_schema.hpp). One transaction: the catalog
-/// is either the old version or version 4.
+/// version 4 adds D's entries as columns; version 5 the jobs' key version (catalog_schema.hpp).
+/// One transaction: the catalog is either the old version or version 5.
 void Database::Impl::upgrade_catalog(std::int64_t found) {
   SqliteTransaction transaction(*catalog);
   if (found == 2) {
     catalog->execute(catalog_upgrade_v2_to_v3);
     catalog->execute(catalog_moduli_table);  // version 4's, with the D columns
     catalog->execute(catalog_upgrade_v2_to_v3_copy);
-  } else {
+  } else if (found == 3) {
     catalog->execute(catalog_upgrade_v3_to_v4);
   }
-  fill_moduli_d_columns();
+  if (found < 4) fill_moduli_d_columns();
+  catalog->execute(catalog_upgrade_v4_to_v5);  // the old jobs' key versions: NULL, not recorded
   auto insert = catalog->prepare("INSERT INTO schema_version VALUES (?1, ?2, ?3)");
   insert.bind(1, static_cast<std::int64_t>(schema_version))
       .bind(2, std::string(conventions_version))

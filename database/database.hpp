@@ -36,7 +36,7 @@ namespace polargrain::database {
 
 /// Version of the catalog and shard schema this code reads and writes; a catalog with a
 /// newer version is refused.
-inline constexpr int schema_version = 4;
+inline constexpr int schema_version = 5;
 /// Sign and ordering conventions of the stored data (docs/conventions.md), an attribute of
 /// every shard and of responses.h5.
 inline constexpr const char* conventions_version = "polargrain.conventions/1";

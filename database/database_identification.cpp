@@ -1,12 +1,16 @@
 // Database: the moduli of an RVE by identification definition (identification_definition.hpp).
 // Several done perturbation jobs of one RVE and boundary (another delta, curvature map,
 // couple-stress form or prestrain) are never chosen between silently: a query that matches
-// more than one is an error listing them.
+// more than one is an error listing them. Jobs of an older job_key_version (stale: computed
+// by code whose result has changed since, e.g. first-order periodic jobs) are listed but
+// not chosen while a current one matches; only when none does is a stale one used (an old
+// database read as it is), with a warning naming it.
 #include <fmt/format.h>
 
 #include <algorithm>
 #include <limits>
 
+#include "core/log.hpp"
 #include "database/database_impl.hpp"
 
 namespace polargrain::database {
@@ -31,23 +35,31 @@ ModuliRecord detail::moduli_from_row(const SqliteStatement& q, int c, const std:
 using namespace detail;
 namespace {
 
+std::string key_version_text(int version) {
+  return version > 0 ? fmt::format("key version {}", version) : std::string("key version not recorded");
+}
+
 /// "job 1234567890ab (relaxed, delta 1e-06, second_order, consistent), job ..."
 std::string identification_list(const std::vector<const IdentifiedModuli*>& list) {
   std::vector<std::string> items;
   for (const IdentifiedModuli* i : list)
-    items.push_back("job " + short_key(i->job_key) + " (" + i->definition.describe() + ")");
+    items.push_back("job " + short_key(i->job_key) + " (" + i->definition.describe() +
+                    (i->stale() ? ", stale: " + key_version_text(i->key_version) : "") + ")");
   return fmt::format("{}", fmt::join(items, ", "));
 }
 
 }  // namespace
+
+bool IdentifiedModuli::stale() const { return key_version < job_key_version; }
 
 std::vector<IdentifiedModuli> Database::identifications(const std::string& rve_key) const {
   Impl& d = *impl_;
   if (!d.has_rve(rve_key)) d.fail("no RVE " + rve_key);
   auto q = d.catalog->prepare(
       "SELECT m.job_key, j.definition, m.boundary, m.lambda, m.mu, m.kappa, m.gamma, m.E, m.nu, m.G, m.N, m.l, "
-      "m.l_over_R, m.fit_residual, m.D, m.condensed_tangent, m.cubic FROM moduli m JOIN jobs j ON j.key = m.job_key "
-      "WHERE m.rve_key = ?1 AND j.status = 'done' ORDER BY m.job_key");
+      "m.l_over_R, m.fit_residual, m.D, m.condensed_tangent, m.cubic, " +
+      d.key_version_column() +
+      " FROM moduli m JOIN jobs j ON j.key = m.job_key WHERE m.rve_key = ?1 AND j.status = 'done' ORDER BY m.job_key");
   q.bind(1, rve_key);
   std::vector<IdentifiedModuli> out;
   while (q.step()) {
@@ -62,6 +74,7 @@ std::vector<IdentifiedModuli> Database::identifications(const std::string& rve_k
       d.fail(e.what());
     }
     i.moduli = moduli_from_row(q, 3, q.text(2));
+    i.key_version = q.is_null(17) ? 0 : static_cast<int>(q.integer(17));
     out.push_back(std::move(i));
   }
   return out;
@@ -69,12 +82,23 @@ std::vector<IdentifiedModuli> Database::identifications(const std::string& rve_k
 
 IdentifiedModuli Database::identification(const std::string& rve_key, const IdentificationQuery& query) const {
   const std::vector<IdentifiedModuli> all = identifications(rve_key);
-  std::vector<const IdentifiedModuli*> matching, every;
+  std::vector<const IdentifiedModuli*> matching, current, every;
   for (const IdentifiedModuli& i : all) {
     every.push_back(&i);
-    if (query.matches(i.definition)) matching.push_back(&i);
+    if (!query.matches(i.definition)) continue;
+    matching.push_back(&i);
+    if (!i.stale()) current.push_back(&i);
   }
-  if (matching.size() == 1) return *matching.front();
+  // The current version's jobs are chosen among; the stale ones only when none is current.
+  if (!current.empty()) matching = current;
+  if (matching.size() == 1) {
+    if (matching.front()->stale())
+      log::warn("database {}: RVE {}: the {} identification used, job {}, is stale ({} < {}); rerun its "
+                "campaign to recompute it",
+                impl_->directory.string(), rve_key, query.describe(), short_key(matching.front()->job_key),
+                key_version_text(matching.front()->key_version), job_key_version);
+    return *matching.front();
+  }
   if (matching.empty()) {
     const std::string named = query.named_fields();
     std::string what = "no " + to_string(query.boundary) + " moduli" + (named.empty() ? "" : " with " + named) +

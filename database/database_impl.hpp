@@ -130,10 +130,12 @@ struct Database::Impl {
   void remove_replaced_shards(const std::vector<BatchEntry>& plan, const std::string& shard);
 
   // ---- database_queries.cpp ---------------------------------------------------------------
-  static constexpr const char* job_columns =
-      "SELECT j.key, j.rve_key, j.kind, j.status, j.failure_reason, j.definition, j.started, "
-      "j.finished, j.wall_seconds, j.n_rows, j.shard_sha256, m.boundary, j.shard, j.shard_row "
-      "FROM jobs j LEFT JOIN moduli m ON m.job_key = j.key ";
+  /// "SELECT j.key, ..., j.shard, j.shard_row, <key version> FROM jobs j LEFT JOIN moduli m ... ".
+  std::string job_columns() const;
+  /// "j.key_version", or "NULL" in a catalog older than schema 5 read as it is.
+  std::string key_version_column() const;
+  /// The schema version of the open catalog (schema_version once a writer upgraded it).
+  std::int64_t found_version = schema_version;
   JobSummary job_summary_row(SqliteStatement& q);
   /// The catalog's schema version (schema_version, or the older one a reader reads as is).
   std::int64_t catalog_version();

@@ -10,6 +10,14 @@
 namespace polargrain::database {
 using namespace detail;
 
+std::string Database::Impl::key_version_column() const { return found_version >= 5 ? "j.key_version" : "NULL"; }
+
+std::string Database::Impl::job_columns() const {
+  return "SELECT j.key, j.rve_key, j.kind, j.status, j.failure_reason, j.definition, j.started, "
+         "j.finished, j.wall_seconds, j.n_rows, j.shard_sha256, m.boundary, j.shard, j.shard_row, " +
+         key_version_column() + " FROM jobs j LEFT JOIN moduli m ON m.job_key = j.key ";
+}
+
 JobSummary Database::Impl::job_summary_row(SqliteStatement& q) {
   JobSummary s;
   s.key = q.text(0);
@@ -22,6 +30,7 @@ JobSummary Database::Impl::job_summary_row(SqliteStatement& q) {
   s.n_rows = q.integer(9);
   s.shard_sha256 = q.text(10);
   s.boundary = q.text(11);
+  s.key_version = q.is_null(14) ? 0 : static_cast<int>(q.integer(14));
   return s;
 }
 
@@ -72,7 +81,7 @@ rve_generator::Rve Database::read_rve(const std::string& rve_key) const {
 
 std::vector<JobSummary> Database::list_jobs(const std::optional<std::string>& rve_key) const {
   std::vector<JobSummary> jobs;
-  auto q = impl_->catalog->prepare(std::string(Impl::job_columns) + (rve_key ? "WHERE j.rve_key = ?1 " : "") +
+  auto q = impl_->catalog->prepare(impl_->job_columns() + (rve_key ? "WHERE j.rve_key = ?1 " : "") +
                                    "ORDER BY j.key");
   if (rve_key) q.bind(1, *rve_key);
   while (q.step()) jobs.push_back(impl_->job_summary_row(q));
@@ -80,14 +89,14 @@ std::vector<JobSummary> Database::list_jobs(const std::optional<std::string>& rv
 }
 
 std::optional<JobSummary> Database::find_job(const std::string& job_key) const {
-  auto q = impl_->catalog->prepare(std::string(Impl::job_columns) + "WHERE j.key = ?1");
+  auto q = impl_->catalog->prepare(impl_->job_columns() + "WHERE j.key = ?1");
   q.bind(1, job_key);
   if (!q.step()) return std::nullopt;
   return impl_->job_summary_row(q);
 }
 
 JobRecord Database::read_job(const std::string& job_key) const {
-  auto q = impl_->catalog->prepare(std::string(Impl::job_columns) + "WHERE j.key = ?1");
+  auto q = impl_->catalog->prepare(impl_->job_columns() + "WHERE j.key = ?1");
   q.bind(1, job_key);
   if (!q.step()) impl_->fail("no job " + job_key);
   const JobSummary s = impl_->job_summary_row(q);
@@ -99,6 +108,7 @@ JobRecord Database::read_job(const std::string& job_key) const {
   job.status = s.status;
   job.failure_reason = s.failure_reason;
   job.timings = s.timings;
+  job.key_version = s.key_version;
   if (job.status == job_status_done) {
     try {
       JobShardReader(impl_->directory / q.text(12)).read(job, q.integer(13));
@@ -114,7 +124,7 @@ std::vector<PathJobData> Database::path_jobs(const std::string& rve_key,
   Impl& d = *impl_;
   if (!d.has_rve(rve_key)) d.fail("no RVE " + rve_key);
   // By shard, so that each shard is opened and read once; returned in key order.
-  auto q = d.catalog->prepare(std::string(Impl::job_columns) +
+  auto q = d.catalog->prepare(impl_->job_columns() +
                               "WHERE j.rve_key = ?1 AND j.kind = 'paths' AND j.status = 'done' "
                               "ORDER BY j.shard, j.shard_row, j.key");
   q.bind(1, rve_key);

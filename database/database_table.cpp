@@ -12,13 +12,14 @@ std::vector<CatalogRow> Database::catalog_rows(const CatalogFilter& filter) cons
   Impl& d = *impl_;
   if (filter.boundary && std::ranges::find(rve_boundary_names, *filter.boundary) == rve_boundary_names.end())
     d.fail("boundary must be \"relaxed\", \"affine\" or \"periodic\" (got \"" + *filter.boundary + "\")");
-  // Columns 0-13 are job_columns; then the RVE (14-16), the campaign (17) and the moduli
-  // from 18 on in moduli_from_row's order. The campaign that ran a job sorts before those
+  // Columns 0-14 are job_columns; then the RVE (15-17), the campaign (18) and the moduli
+  // from 19 on in moduli_from_row's order. The campaign that ran a job sorts before those
   // that reused it (reused = 0 first), then by id.
   auto q = d.catalog->prepare(
       "SELECT j.key, j.rve_key, j.kind, j.status, j.failure_reason, j.definition, j.started, j.finished, "
-      "j.wall_seconds, j.n_rows, j.shard_sha256, m.boundary, j.shard, j.shard_row, "
-      "r.mean_radius, r.n_particles, r.packing_type, "
+      "j.wall_seconds, j.n_rows, j.shard_sha256, m.boundary, j.shard, j.shard_row, " +
+      d.key_version_column() +
+      ", r.mean_radius, r.n_particles, r.packing_type, "
       "(SELECT c.name FROM campaign_jobs cj JOIN campaigns c ON c.id = cj.campaign_id WHERE cj.job_key = j.key "
       " ORDER BY cj.reused, c.id LIMIT 1), "
       "m.lambda, m.mu, m.kappa, m.gamma, m.E, m.nu, m.G, m.N, m.l, m.l_over_R, m.fit_residual, m.D, "
@@ -47,11 +48,11 @@ std::vector<CatalogRow> Database::catalog_rows(const CatalogFilter& filter) cons
       if (found != row.job.definition.end() && found->is_string()) row.job.boundary = found->get<std::string>();
     }
     if (filter.boundary && row.job.boundary != *filter.boundary) continue;
-    row.mean_radius = q.real(14);
-    row.n_particles = q.integer(15);
-    row.packing_type = q.text(16);
-    if (!q.is_null(17)) row.campaign = q.text(17);
-    if (!q.is_null(18) && row.job.status == job_status_done) {
+    row.mean_radius = q.real(15);
+    row.n_particles = q.integer(16);
+    row.packing_type = q.text(17);
+    if (!q.is_null(18)) row.campaign = q.text(18);
+    if (!q.is_null(19) && row.job.status == job_status_done) {
       const std::string where = "job " + row.job.key;
       try {
         IdentificationDefinition definition = IdentificationDefinition::from_job_definition(row.job.definition, where);
@@ -60,7 +61,7 @@ std::vector<CatalogRow> Database::catalog_rows(const CatalogFilter& filter) cons
       } catch (const Error& e) {
         d.fail(e.what());
       }
-      row.moduli = moduli_from_row(q, 18, row.job.boundary);
+      row.moduli = moduli_from_row(q, 19, row.job.boundary);
     }
     rows.push_back(std::move(row));
   }

@@ -113,6 +113,9 @@ void Database::Impl::validate(const JobRecord& job) {
   if (job.kind != job_kind_perturbation && job.kind != job_kind_paths)
     fail(where + ": kind must be \"perturbation\" or \"paths\" (got \"" + job.kind + "\")");
   if (!has_rve(job.rve_key)) fail(where + ": no RVE " + job.rve_key + " (store_rve first)");
+  if (job.key_version < 0 || job.key_version > job_key_version)
+    fail(fmt::format("{}: key version {} is not one this build knows (0 to {})", where, job.key_version,
+                     job_key_version));
   if (job.status == job_status_failed) {
     if (job.failure_reason.empty()) fail(where + ": a failed job needs a failure_reason");
     return;
@@ -193,7 +196,7 @@ void Database::Impl::commit_batch(std::span<const JobRecord> jobs, const std::ve
                                   const BatchShard& shard) {
   SqliteTransaction transaction(*catalog);
   auto insert_job = catalog->prepare(
-      "INSERT OR REPLACE INTO jobs VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13, ?14)");
+      "INSERT OR REPLACE INTO jobs VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13, ?14, ?15)");
   auto delete_moduli = catalog->prepare("DELETE FROM moduli WHERE job_key = ?1");
   auto insert_moduli = catalog->prepare(
       fmt::format("INSERT INTO moduli (job_key, rve_key, boundary, lambda, mu, kappa, gamma, E, nu, G, N, l, l_over_R, "
@@ -219,6 +222,8 @@ void Database::Impl::commit_batch(std::span<const JobRecord> jobs, const std::ve
         .bind(9, job.timings.wall_seconds)
         .bind(10, static_cast<std::int64_t>(job.path ? job.path->size() : 0))
         .bind(13, now);
+    if (job.key_version > 0) insert_job.bind(15, static_cast<std::int64_t>(job.key_version));
+    else insert_job.bind_null(15);  // not recorded (a job copied from a catalog older than schema 5)
     if (job.status == job_status_failed) {
       insert_job.bind_null(11).bind_null(12).bind_null(14);
     } else {

@@ -75,6 +75,10 @@ struct IdentifiedModuli {
   std::string job_key;  ///< the job whose moduli these are (provenance: e.g. a FEM summary)
   IdentificationDefinition definition;
   ModuliRecord moduli;
+  /// The job's key version (JobRecord::key_version; 0: not recorded, a job stored before
+  /// catalog schema 5). Below job_key_version the identification is stale.
+  int key_version = 0;
+  bool stale() const;
 };
 
 }  // namespace polargrain::database

@@ -6,8 +6,8 @@
 namespace polargrain::database {
 
 std::string job_content_key(const std::string& rve_key, const nlohmann::json& definition,
-                            const dem::QuasiStaticOptions& solver) {
-  return normalized_content_hash({{"key_version", job_key_version},
+                            const dem::QuasiStaticOptions& solver, int key_version) {
+  return normalized_content_hash({{"key_version", key_version},
                                   {"conventions", polargrain::conventions_version},
                                   {"rve", rve_key},
                                   {"job", definition},

@@ -5,6 +5,8 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "core/content_key.hpp"
+
 namespace polargrain::dem {
 struct QuasiStaticOptions;
 }
@@ -14,8 +16,9 @@ namespace polargrain::database {
 /// SHA-256 of the canonical JSON (numbers as doubles, sorted keys; core/content_key.hpp) of
 /// {key_version: job_key_version, conventions: conventions_version, rve: rve_key,
 ///  job: definition, solver: dem::to_json(solver)}. `definition` is the job definition as
-/// stored in the catalog (JobRecord::definition).
+/// stored in the catalog (JobRecord::definition). `key_version`: an older recipe's version
+/// gives the key an older build stored the same job under (what a stale job's key is).
 std::string job_content_key(const std::string& rve_key, const nlohmann::json& definition,
-                            const dem::QuasiStaticOptions& solver);
+                            const dem::QuasiStaticOptions& solver, int key_version = job_key_version);
 
 }  // namespace polargrain::database

@@ -65,6 +65,10 @@ json job_json(const JobSummary& s) {
               {"n_rows", s.n_rows}};
   if (!s.failure_reason.empty()) out["failure_reason"] = s.failure_reason;
   if (!s.boundary.empty()) out["boundary"] = s.boundary;
+  // The job_key_version its key was computed with (null: not recorded, a catalog older than
+  // schema 5); stale: older than this build's, so a rerun of its campaign recomputes it.
+  out["key_version"] = s.key_version > 0 ? json(s.key_version) : json(nullptr);
+  out["stale"] = s.stale();
   return out;
 }
 
@@ -195,7 +199,11 @@ json show(const Database& db, const std::string& key_or_prefix) {
                          {"max_radius", s.max_radius}};
     out["material"] = rve.material;
     out["job_keys"] = json::array();
-    for (const auto& j : db.list_jobs(key)) out["job_keys"].push_back(j.key);
+    out["stale_job_keys"] = json::array();  // key version older than this build's: a rerun recomputes them
+    for (const auto& j : db.list_jobs(key)) {
+      out["job_keys"].push_back(j.key);
+      if (j.stale()) out["stale_job_keys"].push_back(j.key);
+    }
     return out;
   }
   const auto summary = db.find_job(key);

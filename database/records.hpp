@@ -17,6 +17,7 @@
 #include <utility>
 #include <vector>
 
+#include "core/content_key.hpp"
 #include "core/generalized_vectors.hpp"
 #include "core/micropolar_constants.hpp"
 
@@ -99,6 +100,10 @@ struct JobRecord {
   JobTimings timings;
   std::optional<ModuliRecord> moduli;  ///< perturbation + done: required
   std::optional<PathData> path;        ///< paths + done: required
+  /// The job_key_version (core/content_key.hpp) its key was computed with; 0: not recorded
+  /// (jobs of a catalog older than schema 5, stored as NULL). Stored per job so that the
+  /// lookups prefer the current version's jobs over stale ones of the same RVE.
+  int key_version = job_key_version;
 };
 
 /// A job's catalog row, without its data.
@@ -113,6 +118,9 @@ struct JobSummary {
   JobTimings timings;
   std::int64_t n_rows = 0;   ///< path jobs: increments stored; perturbation: 0
   std::string shard_sha256;  ///< SHA-256 of the job's shard file; empty for failed jobs
+  int key_version = 0;       ///< JobRecord::key_version (0: not recorded)
+  /// Key version below job_key_version: a rerun of its campaign recomputes it.
+  bool stale() const { return key_version < job_key_version; }
 };
 
 /// One RVE of the catalog (what `rvedb list` prints).

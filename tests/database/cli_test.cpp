@@ -400,13 +400,13 @@ TEST(Rvedb, ForeignIndexNewerSchemaAndLeftovers) {
 
   // A catalog of a newer schema version.
   ASSERT_EQ(std::system(("sqlite3 '" + (f.dir / "catalog.sqlite").string() +
-                         "' \"INSERT INTO schema_version VALUES (5, 'x', 'now')\"")
+                         "' \"INSERT INTO schema_version VALUES (6, 'x', 'now')\"")
                             .c_str()),
             0);
   before = snapshot(f.dir);
   for (const char* command : {"list", "verify", "gc", "export --format json"})
     expect_one_line_error(rvedb(std::string(command) + " " + db_arg(f.dir), capture),
-                          "schema version 5, newer than this build's 4");
+                          "schema version 6, newer than this build's 5");
   EXPECT_EQ(snapshot(f.dir), before);
 }
 

@@ -120,6 +120,7 @@ TEST(Database, AVersion2CatalogIsReadAndUpgradedByAWriter) {
       INSERT INTO moduli SELECT job_key, rve_key, boundary, lambda, mu, kappa, gamma, E, nu, G, N, l, l_over_R,
         fit_residual, D, condensed_tangent, cubic FROM moduli_v3;
       DROP TABLE moduli_v3;
+      ALTER TABLE jobs DROP COLUMN key_version;
       DELETE FROM schema_version; INSERT INTO schema_version VALUES (2, 'polargrain.conventions/1', 'then');
       COMMIT;)sql");
   }
@@ -145,8 +146,8 @@ TEST(Database, AVersion2CatalogIsReadAndUpgradedByAWriter) {
     EXPECT_TRUE(std::isnan(db.moduli(rve.key, "periodic").isotropic.gamma));
     EXPECT_TRUE(db.verify().ok());
   }
-  EXPECT_EQ(version(), 4);
-  // Straight to version 4: the D columns of the kept row are its D.
+  EXPECT_EQ(version(), 5);
+  // Straight to version 5: the D columns of the kept row are its D.
   SqliteConnection c(dir / "catalog.sqlite", true, "test");
   auto q = c.prepare("SELECT D11, D12, D56, D66 FROM moduli WHERE job_key = ?1");
   q.bind(1, relaxed.key);
@@ -175,6 +176,7 @@ TEST(Database, AVersion3CatalogIsReadAndUpgradedToNumericD) {
     SqliteConnection c(dir / "catalog.sqlite", false, "test");
     std::string sql = "BEGIN;";
     for (int k = 0; k < 36; ++k) sql += fmt::format(" ALTER TABLE moduli DROP COLUMN D{}{};", k / 6 + 1, k % 6 + 1);
+    sql += " ALTER TABLE jobs DROP COLUMN key_version;";
     sql += " DELETE FROM schema_version; INSERT INTO schema_version VALUES (3, 'polargrain.conventions/1', 'then');"
            " COMMIT;";
     c.execute(sql);
@@ -205,7 +207,7 @@ TEST(Database, AVersion3CatalogIsReadAndUpgradedToNumericD) {
   const auto later = perturbation_job(3, rve.key, "relaxed");
   {
     Database db(dir, Database::Mode::write);
-    EXPECT_EQ(version(), 4);
+    EXPECT_EQ(version(), 5);
     db.store_job(later);
     EXPECT_TRUE(db.moduli(rve.key, "affine") == *affine.moduli);
     db.write_index();
@@ -404,12 +406,130 @@ TEST(Database, OneIdentificationIsTheBoundaryLookup) {
 }
 
 TEST(JobKey, TheRecipeGivesTheKeysStoredDatabasesHold) {
-  // The relaxed job of configs/campaigns/identify_cubic_5x5.json as the sampler keyed it
-  // before the recipe moved to database/job_key.hpp.
+  // The relaxed job of configs/campaigns/identify_cubic_5x5.json. Key version 2 is the key
+  // the sampler stored it under before job_key_version 3 (and before the recipe moved to
+  // database/job_key.hpp); version 3 changes every key on purpose: the stale jobs of an old
+  // database are recomputed, not reused (core/content_key.hpp).
+  const std::string rve = "a47aeb2ca6c022dcb294412edb24a330141600778758969b16c8a3bc1cc14954";
   const nlohmann::json definition = {
       {"type", "perturbation"}, {"boundary", "relaxed"}, {"delta", 1e-6}, {"prestrain", {0, 0, 0, 0, 0, 0}}};
-  EXPECT_EQ(job_content_key("a47aeb2ca6c022dcb294412edb24a330141600778758969b16c8a3bc1cc14954", definition, {}),
-            "cce4620b06409ea1fd441d5e5e231fa7a39513b1ba91ac8dafa63174e0db1ee5");
+  EXPECT_EQ(job_content_key(rve, definition, {}, 2), "cce4620b06409ea1fd441d5e5e231fa7a39513b1ba91ac8dafa63174e0db1ee5");
+  ASSERT_EQ(job_key_version, 3);
+  EXPECT_EQ(job_content_key(rve, definition, {}), "a841a02e0300b560c31dee9da7b8bc8f090336057df023f848be89de335beb8f");
+}
+
+// The key version is stored per job: of two identifications of one RVE with the same
+// definition, one of an older key version (stale) and one of this build's, the lookup takes
+// the current one and lists both; with only stale ones it takes the stale one; two current
+// ones are still ambiguous.
+TEST(Database, LookupsPreferTheCurrentKeyVersionOverStaleJobs) {
+  const auto dir = scratch("key_versions");
+  const auto rve = cubic_rve(3);
+  Database db(dir, Database::Mode::write);
+  db.store_rve(rve);
+  JobRecord stale = perturbation_job(1, rve.key, "periodic");
+  stale.key_version = 2;
+  stale.moduli->isotropic.gamma = stale.moduli->engineering.N = std::numeric_limits<double>::quiet_NaN();
+  db.store_job(stale);
+  // Only a stale one: used (an old database read as it is).
+  EXPECT_EQ(db.identification(rve.key, {.boundary = RveBoundary::periodic}).job_key, stale.key);
+  JobRecord current = stale;
+  current.key = "perturbation-1-v3";
+  current.key_version = job_key_version;
+  current.moduli->D(4, 4) = 42.0;  // the second-order cell's curvature row
+  db.store_job(current);
+  const IdentifiedModuli chosen = db.identification(rve.key, {.boundary = RveBoundary::periodic});
+  EXPECT_EQ(chosen.job_key, current.key);
+  EXPECT_EQ(chosen.key_version, job_key_version);
+  EXPECT_FALSE(chosen.stale());
+  EXPECT_EQ(db.moduli(rve.key, "periodic").D(4, 4), 42.0);
+  const auto all = db.identifications(rve.key);
+  ASSERT_EQ(all.size(), 2u);
+  EXPECT_EQ(all[0].job_key, stale.key);
+  EXPECT_TRUE(all[0].stale());
+  EXPECT_EQ(all[0].key_version, 2);
+  const auto jobs = db.list_jobs(rve.key);
+  ASSERT_EQ(jobs.size(), 2u);
+  EXPECT_EQ(jobs[0].key_version, 2);
+  EXPECT_TRUE(jobs[0].stale());
+  EXPECT_EQ(jobs[1].key_version, job_key_version);
+  EXPECT_FALSE(jobs[1].stale());
+  EXPECT_EQ(db.read_job(stale.key).key_version, 2);
+  const auto rows = db.catalog_rows({.identifications_only = true});
+  ASSERT_EQ(rows.size(), 2u);
+  EXPECT_EQ(rows[0].job.key_version, 2);
+  EXPECT_EQ(rows[1].job.key_version, job_key_version);
+  // Two current ones of the same definition: ambiguous, as before.
+  JobRecord twin = current;
+  twin.key = "perturbation-1-v3-twin";
+  db.store_job(twin);
+  const std::string m = message_of([&] { db.identification(rve.key, {.boundary = RveBoundary::periodic}); });
+  EXPECT_NE(m.find("2 identifications match periodic"), std::string::npos) << m;
+  EXPECT_EQ(m.find("stale"), std::string::npos) << m;  // the stale one is not a candidate
+  // A key version this build does not know is refused.
+  JobRecord future = perturbation_job(2, rve.key);
+  future.key_version = job_key_version + 1;
+  EXPECT_NE(message_of([&] { db.store_job(future); }).find("key version 4 is not one this build knows"),
+            std::string::npos);
+}
+
+// A catalog of schema version 4 (no jobs.key_version) opens read-only as it is -- lookups,
+// jobs (key version 0: not recorded, so stale), the catalog table, verify -- and a writer
+// upgrades it to version 5, the old jobs' key version NULL; a current job stored afterwards
+// is the one the lookup takes.
+TEST(Database, AVersion4CatalogIsReadAndUpgradedWithKeyVersions) {
+  const auto dir = scratch("schema_v4");
+  const auto rve = cubic_rve(3);
+  const auto relaxed = perturbation_job(1, rve.key, "relaxed");
+  {
+    Database db(dir, Database::Mode::write);
+    db.store_rve(rve);
+    db.store_job(relaxed);
+  }
+  {  // back to version 4, as the previous build made it
+    SqliteConnection c(dir / "catalog.sqlite", false, "test");
+    c.execute("BEGIN; ALTER TABLE jobs DROP COLUMN key_version; DELETE FROM schema_version; "
+              "INSERT INTO schema_version VALUES (4, 'polargrain.conventions/1', 'then'); COMMIT;");
+  }
+  const auto version = [&] {
+    SqliteConnection c(dir / "catalog.sqlite", true, "test");
+    auto q = c.prepare("SELECT max(version) FROM schema_version");
+    q.step();
+    return q.integer(0);
+  };
+  ASSERT_EQ(version(), 4);
+  {
+    const Database reader(dir, Database::Mode::read_only);
+    EXPECT_TRUE(reader.moduli(rve.key) == *relaxed.moduli);
+    const auto jobs = reader.list_jobs();
+    ASSERT_EQ(jobs.size(), 1u);
+    EXPECT_EQ(jobs[0].key_version, 0);
+    EXPECT_TRUE(jobs[0].stale());
+    EXPECT_EQ(reader.read_job(relaxed.key).key_version, 0);
+    EXPECT_EQ(reader.catalog_rows({}).size(), 1u);
+    EXPECT_TRUE(reader.identifications(rve.key).at(0).stale());
+    EXPECT_TRUE(reader.verify().ok());
+  }
+  EXPECT_EQ(version(), 4);  // a reader changes nothing
+  JobRecord current = relaxed;
+  current.key = "perturbation-1-v3";
+  current.key_version = job_key_version;
+  current.moduli->D(0, 0) = 7.0;
+  {
+    Database db(dir, Database::Mode::write);
+    EXPECT_EQ(version(), 5);
+    EXPECT_EQ(db.list_jobs().at(0).key_version, 0);  // not recorded
+    db.store_job(current);
+    EXPECT_EQ(db.identification(rve.key, {.boundary = RveBoundary::relaxed}).job_key, current.key);
+    EXPECT_TRUE(db.verify().ok());
+  }
+  SqliteConnection c(dir / "catalog.sqlite", true, "test");
+  auto q = c.prepare("SELECT key, key_version FROM jobs ORDER BY key");
+  ASSERT_TRUE(q.step());
+  EXPECT_EQ(q.text(0), relaxed.key);
+  EXPECT_TRUE(q.is_null(1));
+  ASSERT_TRUE(q.step());
+  EXPECT_EQ(q.integer(1), job_key_version);
 }
 
 TEST(Database, StoringAKeyAgainReplacesWithoutDuplicates) {
@@ -516,12 +636,12 @@ TEST(Database, RefusesANewerSchema) {
   { Database db(dir, Database::Mode::write); }
   {
     const auto command = "sqlite3 '" + (dir / "catalog.sqlite").string() +
-                         "' 'INSERT INTO schema_version VALUES (5, \"x\", \"now\")'";
+                         "' 'INSERT INTO schema_version VALUES (6, \"x\", \"now\")'";
     ASSERT_EQ(std::system(command.c_str()), 0);
   }
   const auto before = snapshot(dir);
   for (auto mode : {Database::Mode::read_only, Database::Mode::write})
-    EXPECT_NE(message_of([&] { Database db(dir, mode); }).find("schema version 5, newer than this build's 4"),
+    EXPECT_NE(message_of([&] { Database db(dir, mode); }).find("schema version 6, newer than this build's 5"),
               std::string::npos);
   EXPECT_EQ(snapshot(dir), before);
 }
@@ -534,7 +654,7 @@ TEST(Database, RefusesASchemaOneCatalogNamingTheVersion) {
   const auto before = snapshot(dir);
   for (auto mode : {Database::Mode::read_only, Database::Mode::write}) {
     const auto message = message_of([&] { Database db(dir, mode); });
-    EXPECT_NE(message.find("catalog.sqlite has schema version 1 (one HDF5 group per job), which this build (version 4"),
+    EXPECT_NE(message.find("catalog.sqlite has schema version 1 (one HDF5 group per job), which this build (version 5"),
               std::string::npos)
         << message;
     EXPECT_EQ(message.find('\n'), std::string::npos);
