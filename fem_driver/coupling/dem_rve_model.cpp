@@ -84,9 +84,6 @@ DemRveSettings read_dem_rve_settings(const ConfigNode& m, const ModelContext& co
     if (!std::filesystem::exists(out.file)) m.fail("file", fmt::format("'{}' does not exist", out.file.string()));
   }
   out.boundary = m.choice_or("boundary", "relaxed", rve_boundary_names);
-  if (out.boundary == to_string(RveBoundary::periodic))
-    m.fail("boundary", "periodic boundary: the live dem model is not available (no shared periodic RVE definition, "
-                       "and its kappa = 0); use \"relaxed\" or \"affine\"");
   out.density = m.number_or("density", 2650.0, Positive);
   if (auto q = m.optional_child("quasi_static")) out.options = dem::read_quasi_static_options(*q);
   if (m.has("database")) {

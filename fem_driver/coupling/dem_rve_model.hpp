@@ -18,7 +18,10 @@
 //   "file": RVE file (rve_generator's HDF5, relative to the config's folder),
 //   "rve": key of the RVE in the file (may be omitted when the file holds one RVE),
 //   "boundary": "relaxed" (default: outer particles driven, interior relaxed) | "affine"
-//               (every particle follows the second-order map),
+//               (every particle follows the second-order map) | "periodic" (the packing's
+//               periodic cell with its image pairs and the quadratic macro field,
+//               docs/dem.md §17, §18: Eringen's kappa = 0, so theta decouples from u and the
+//               FEM needs theta held somewhere, e.g. on a symmetry plane),
 //   "quasi_static": {tolerance, max_iterations, max_line_search, dense_limit} (dem's),
 //   "density": grain density [kg/m^3] (default 2650; no effect on a quasi-static RVE).
 // The contact law comes with the RVE. K^e of eq 28 is dem::condensed_tangent at the

@@ -83,7 +83,8 @@ std::optional<database::IdentifiedModuli> find_identification(const RveSource& s
 }
 
 bool has_moduli(const RveSource& source, const std::string& boundary) {
-  return find_identification(source, boundary).has_value();
+  const auto found = find_identification(source, boundary);
+  return found.has_value() && !found->stale();
 }
 
 void ensure_moduli(const ConfigNode& m, const RveSource& source, const std::string& boundary,

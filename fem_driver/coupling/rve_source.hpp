@@ -48,7 +48,9 @@ RveSource read_rve_source(const ConfigNode& material, const std::filesystem::pat
 /// listing them.
 std::optional<database::IdentifiedModuli> find_identification(const RveSource& source, const std::string& boundary);
 
-/// True when the database holds the identification of (key, boundary) the source names.
+/// True when the database holds the identification of (key, boundary) the source names, of
+/// the current job_key_version: a stale one only (an old database) lets the source's
+/// campaign run again, which recomputes it (docs/database.md §2).
 bool has_moduli(const RveSource& source, const std::string& boundary);
 
 /// Runs the source's campaign (through context.run_campaign) when the database lacks moduli

@@ -183,9 +183,6 @@ TEST(LiveDem, ConfigErrorsNameTheKey) {
             std::string::npos);
   EXPECT_NE(error_of({{"model", "dem"}, {"file", file}, {"rve", "nokey"}}).find("material.rve: no RVE 'nokey'"),
             std::string::npos);
-  EXPECT_NE(error_of({{"model", "dem"}, {"file", file}, {"boundary", "periodic"}})
-                .find("material.boundary: periodic boundary: the live dem model is not available"),
-            std::string::npos);
   EXPECT_NE(error_of({{"model", "dem"}, {"file", file}, {"kn", 1}}).find("material.kn: unknown key"),
             std::string::npos);
 }

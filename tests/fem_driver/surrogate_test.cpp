@@ -439,6 +439,16 @@ TEST(SurrogateLookup, ConfigErrorsNameTheKey) {
   EXPECT_NE(message(lookup("surrogate", {{"length_scale", -1}})).find("material.length_scale"), std::string::npos);
   EXPECT_NE(message(lookup("hybrid")).find("material.max_distance"), std::string::npos);
   EXPECT_NE(message(lookup("surrogate", {{"boundary", "affine"}})).find("no affine path samples"), std::string::npos);
+  // No periodic path jobs exist (the sampler refuses them): both lookups say why, in one line.
+  for (const std::string kind : {"surrogate", "hybrid"}) {
+    nlohmann::json extra = {{"boundary", "periodic"}};
+    if (kind == "hybrid") extra["max_distance"] = 1e-4;
+    const std::string m = message(lookup(kind, extra));
+    EXPECT_NE(m.find("material.boundary: periodic boundary: the surrogate and hybrid lookups interpolate path jobs"),
+              std::string::npos)
+        << kind << ": " << m;
+    EXPECT_EQ(m.find('\n'), std::string::npos) << m;
+  }
   fs::remove_all(out);
 }
 

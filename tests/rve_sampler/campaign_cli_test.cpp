@@ -15,6 +15,7 @@
 
 #include "cli_support.hpp"
 #include "database/database.hpp"
+#include "dem/solvers/quasi_static_solver.hpp"
 
 namespace polargrain::rve_sampler {
 namespace {
@@ -62,6 +63,56 @@ TEST(CampaignCli, IdentifyCubicRunsBothBoundariesAndARerunRunsNothing) {
   EXPECT_EQ(summary_of(db)["jobs_reused"], 2);
   EXPECT_EQ(python_sql(db, "select count(*) from jobs"), "2\n");
   EXPECT_EQ(run_rvedb(dir, "verify --db " + quoted(db.string())).status, 0);
+  fs::remove_all(dir);
+}
+
+// A database of an older build (its jobs under key version 2, job_key_version 3 now): a
+// rerun of the campaign recomputes the stale jobs (their keys differ, nothing is reused),
+// and the lookups then take the new jobs while the stale ones stay listed, as stale (the
+// bug: old first-order periodic results were reused, and a bump alone made the lookups
+// ambiguous).
+TEST(CampaignCli, ARerunOverAnOldDatabaseRecomputesItsStaleJobs) {
+  const fs::path dir = fresh_directory("stale");
+  const fs::path fresh = dir / "fresh", old = dir / "old";
+  ASSERT_EQ(run_sampler(dir, identify + " --set database=" + quoted(fresh.string())).status, 0);
+  std::string rve_key;
+  std::vector<std::string> old_keys;
+  {  // the old database: the same RVE and jobs, keyed and versioned as version 2 stored them
+    const database::Database source(fresh, database::Database::Mode::read_only);
+    database::Database target(old, database::Database::Mode::write);
+    rve_key = source.list_rves().at(0).key;
+    target.store_rve(source.read_rve(rve_key));
+    for (const database::JobSummary& summary : source.list_jobs()) {
+      database::JobRecord job = source.read_job(summary.key);
+      job.key = database::job_content_key(rve_key, job.definition, {}, 2);
+      job.key_version = 2;
+      target.store_job(job);
+      old_keys.push_back(job.key);
+    }
+  }
+  // The relaxed job's version 2 key is the one stored databases hold (JobKey pins).
+  EXPECT_NE(std::find(old_keys.begin(), old_keys.end(),
+                      "cce4620b06409ea1fd441d5e5e231fa7a39513b1ba91ac8dafa63174e0db1ee5"),
+            old_keys.end());
+  const Result rerun = run_sampler(dir, identify + " --set database=" + quoted(old.string()));
+  ASSERT_EQ(rerun.status, 0) << rerun.errors;
+  EXPECT_EQ(summary_of(old)["jobs_run"], 2);
+  EXPECT_EQ(summary_of(old)["jobs_reused"], 0);
+  const database::Database read(old, database::Database::Mode::read_only);
+  EXPECT_EQ(read.list_jobs().size(), 4u);
+  for (const char* boundary : {"relaxed", "affine"}) {
+    const auto chosen = read.identification(
+        rve_key, {.boundary = parse_rve_boundary(boundary, "test")});  // not "2 identifications match"
+    EXPECT_EQ(chosen.key_version, job_key_version) << boundary;
+    EXPECT_EQ(std::find(old_keys.begin(), old_keys.end(), chosen.job_key), old_keys.end()) << boundary;
+  }
+  // rvedb names the stale jobs.
+  const Result shown = run_rvedb(dir, "show " + rve_key + " --db " + quoted(old.string()));
+  ASSERT_EQ(shown.status, 0) << shown.errors;
+  const nlohmann::json stale = nlohmann::json::parse(shown.output)["stale_job_keys"];
+  ASSERT_EQ(stale.size(), 2u) << shown.output;
+  for (const auto& key : stale)
+    EXPECT_NE(std::find(old_keys.begin(), old_keys.end(), key.get<std::string>()), old_keys.end());
   fs::remove_all(dir);
 }
 

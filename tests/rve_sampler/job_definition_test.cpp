@@ -8,6 +8,7 @@
 
 #include "core/config.hpp"
 #include "core/error.hpp"
+#include "database/job_key.hpp"
 #include "rve_generator/assemble.hpp"
 #include "rve_generator/lattice.hpp"
 #include "rve_sampler/job_definition.hpp"
@@ -56,13 +57,20 @@ TEST(JobKey, SameJobSpelledDifferentlySharesTheKey) {
             path);
 }
 
-TEST(JobKey, KeysOfStoredDatabasesAreUnchanged) {
-  // configs/campaigns/identify_cubic_5x5.json's jobs (and one of its delta sweep) as the
-  // sampler keyed them before the recipe moved to database/job_key.hpp.
+TEST(JobKey, KeysOfStoredDatabasesFollowTheKeyVersion) {
+  // configs/campaigns/identify_cubic_5x5.json's jobs (and one of its delta sweep). Under key
+  // version 2 they are the keys the sampler stored them under (before the recipe moved to
+  // database/job_key.hpp, and before version 3); version 3 changes them on purpose, so an
+  // old database's jobs are recomputed, not reused (core/content_key.hpp).
   const std::string rve = "a47aeb2ca6c022dcb294412edb24a330141600778758969b16c8a3bc1cc14954";
-  EXPECT_EQ(job_key(rve, PerturbationJob{}, {}), "cce4620b06409ea1fd441d5e5e231fa7a39513b1ba91ac8dafa63174e0db1ee5");
-  EXPECT_EQ(job_key(rve, PerturbationJob{.boundary = RveBoundary::affine, .delta = 1e-5}, {}),
+  const PerturbationJob relaxed{}, affine{.boundary = RveBoundary::affine, .delta = 1e-5};
+  EXPECT_EQ(database::job_content_key(rve, normalized_definition(relaxed), {}, 2),
+            "cce4620b06409ea1fd441d5e5e231fa7a39513b1ba91ac8dafa63174e0db1ee5");
+  EXPECT_EQ(database::job_content_key(rve, normalized_definition(affine), {}, 2),
             "722c0a3bf3b086a9761d857effe8231882a65f5781d0b8dde5ac6ee71a284e1d");
+  ASSERT_EQ(job_key_version, 3);
+  EXPECT_EQ(job_key(rve, relaxed, {}), "a841a02e0300b560c31dee9da7b8bc8f090336057df023f848be89de335beb8f");
+  EXPECT_EQ(job_key(rve, affine, {}), "8b708e2065ff9a491ae8a1ab290e032e228282c9aff14c9f9e035ae1525faebf");
 }
 
 TEST(JobKey, PerturbationDefaultsAreTheDatabaseDefinition) {
