@@ -97,4 +97,4 @@ def test_the_installed_package_imports_and_finds_the_installed_tools(tmp_path):
     package, rvedb, version = done.stdout.split()
     assert package == str(site / "polargrain" / "__init__.py")
     assert rvedb == str(prefix / "bin" / "rvedb")
-    assert version == "4"
+    assert version == "5"  # database::schema_version (catalog schema 5: jobs.key_version)
