@@ -15,6 +15,9 @@
 
 #include "core/config.hpp"
 #include "core/error.hpp"
+#include "database/database.hpp"
+#include "database/sqlite_connection.hpp"
+#include "database_fixture.hpp"
 #include "dem/rve/elastic_tangent.hpp"
 #include "dem/rve/homogenization.hpp"
 #include "dem/solvers/quasi_static_solver.hpp"
@@ -226,6 +229,50 @@ TEST(LivePeriodic, AGaussPointBreaksBondsAndKeepsThemInItsHistory) {
   EXPECT_EQ(broken_bonds(live.committed(0)), broken);  // the history keeps them broken
   std::printf("periodic Gauss point: %lld bonds broken at gamma11 = 4e-3; unloaded to 1e-4: sigma11 %.6e vs intact %.6e\n",
               static_cast<long long>(broken), stresses[0].sigma11(), stresses[1].sigma11());
+}
+
+// A database whose periodic identification is stale (key version 2: an older build's
+// first-order periodic job) and a campaign source: the campaign runs again and K^e is the
+// recomputed identification's, not the stale one's (the stale job stays listed).
+TEST(LivePeriodic, ACampaignSourceRecomputesAStaleIdentification) {
+  const auto dir = testing::scratch_directory("polargrain_live_periodic_stale");
+  std::filesystem::remove_all(dir);
+  const Matrix7 D7 = periodic_condensed_tangent();
+  dem::Matrix6 D;
+  for (int i = 0; i < 6; ++i)
+    for (int j = 0; j < 6; ++j) D(i, j) = D7(dem::in_plane_components[i], dem::in_plane_components[j]);
+  const EringenConstants fit{2e9, 2e9, 5e8, 1e7};
+  const std::string key = testing::store_test_moduli(dir / "db", 0.5 * D, fit, "periodic");
+  {
+    database::SqliteConnection c(dir / "db" / "catalog.sqlite", false, "test");
+    c.execute("UPDATE jobs SET key_version = 2");
+  }
+  int campaigns = 0;
+  const CampaignRunner recompute = [&](const std::filesystem::path&, const std::filesystem::path& database) {
+    ++campaigns;
+    database::Database db(database, database::Database::Mode::write);
+    database::JobRecord job = db.read_job("test_perturbation_periodic");
+    job.key = "recomputed_periodic";
+    job.key_version = job_key_version;
+    job.moduli->D = D;
+    db.store_job(job);
+  };
+  const nlohmann::json material = {
+      {"model", "dem"},
+      {"database", (dir / "db").string()},
+      {"rve", key},
+      {"campaign", std::string(POLARGRAIN_SOURCE_DIR) + "/configs/campaigns/identify_cubic_5x5.json"},
+      {"boundary", "periodic"}};
+  const ConfigNode node(&material, "test.json", "material", std::make_shared<ConfigState>());
+  const auto model = make_constitutive_model(
+      node, ModelContext{.gauss_points = 2, .config_dir = ".", .threads = 0, .run_campaign = recompute});
+  EXPECT_EQ(campaigns, 1);
+  const auto& live = dynamic_cast<const DemRveModel&>(*model);
+  EXPECT_EQ(live.describe()["job"], "recomputed_periodic");
+  EXPECT_LT((live.elastic_tangent() - D7).cwiseAbs().maxCoeff(), 1e-12 * D7.cwiseAbs().maxCoeff());
+  const database::Database db(dir / "db", database::Database::Mode::read_only);
+  EXPECT_EQ(db.identifications(key).size(), 2u);
+  std::filesystem::remove_all(dir);
 }
 
 }  // namespace live_periodic_test
