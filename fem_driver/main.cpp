@@ -70,8 +70,10 @@ const char* const probe_size_study = R"({
   "output": "table1.json", "boundaries": ["relaxed"], "lattice": {"config": "rve.json", "sizes": [5]}
 })";
 
-// fem_driver study: a valid study over those files, its problem a valid hole problem.
-const char* const study_schema_seed = R"({
+// fem_driver study: valid studies over those files, their problem a valid hole problem: one
+// with the problem's own mesh, one with the study's `meshes` (the two exclude each other) and
+// the optional plot script of the probes.
+const char* const study_schema_seed = R"([{
   "output": {"dir": "output"}, "generator": "rve.json", "campaign": "campaign.json",
   "boundaries": ["relaxed", "affine"], "modes": ["dem", "database_full", "database_isotropic"],
   "problem": {"mesh": {"generator": "plate_with_hole", "half_width": 0.5, "hole_radius": 0.05, "n_radial": 4,
@@ -80,7 +82,15 @@ const char* const study_schema_seed = R"({
               "loading": {"traction": {"right": [1.0e6, 0.0]}}},
   "table1_readings": "size_study.json",
   "plot": {"script": "plot.py"}
-})";
+}, {
+  "output": {"dir": "output"}, "generator": "rve.json", "campaign": "campaign.json",
+  "boundaries": ["periodic"], "modes": ["dns", "database_full"],
+  "meshes": {"circular": {"generator": "plate_with_hole", "half_width": 0.5, "hole_radius": 0.05, "n_radial": 4,
+                          "n_circumferential": 8, "allow_coarse_hole": true, "allow_thin_ligament": true}},
+  "problem": {"boundary_conditions": {"left": {"u1": 0.0, "theta3": 0.0}, "bottom": {"u2": 0.0, "theta3": 0.0}},
+              "loading": {"traction": {"right": [1.0e6, 0.0]}}},
+  "plot": {"script": "plot.py", "probes_script": "plot.py"}
+}])";
 
 // fem_driver dns: a lattice specimen of that generator config, with a window and a section
 // whose positions pass the reader's checks between keys.

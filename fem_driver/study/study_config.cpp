@@ -168,17 +168,15 @@ StudyConfig parse_study_config(const ConfigDocument& doc) {
   if (const auto plot = root.optional_child("plot")) {
     c.python = plot->string_or("python", c.python.string());
     c.plot_script = resolved(plot->string("script"), folder);
-    if (plot->has("probes_script")) {
-      c.probes_plot_script = resolved(plot->string("probes_script"), folder);
-      if (!std::filesystem::is_regular_file(c.probes_plot_script))
-        plot->fail("probes_script", "no such plot script " + c.probes_plot_script.string());
-    }
+    if (plot->has("probes_script")) c.probes_plot_script = resolved(plot->string("probes_script"), folder);
     plot->require_all_read();
   } else {
     root.fail("plot", "required: {\"script\": \"../../tools/plot_kc_vs_rl.py\"} (and optionally \"python\")");
   }
   if (!std::filesystem::is_regular_file(c.plot_script))
     root.fail("plot", "no such plot script " + c.plot_script.string());
+  if (!c.probes_plot_script.empty() && !std::filesystem::is_regular_file(c.probes_plot_script))
+    root.fail("plot", "no such probes plot script " + c.probes_plot_script.string());
   root.require_all_read();
   return c;
 }
