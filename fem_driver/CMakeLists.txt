@@ -45,7 +45,8 @@ polargrain_fem_room(coupling
   PUBLIC polargrain::fem_io polargrain::dem polargrain::rve_generator polargrain::database
          nanoflann::nanoflann)
 polargrain_fem_room(dns
-  SOURCES dns/grain_specimen.cpp dns/lattice_specimen.cpp dns/random_specimen.cpp dns/linear_dns.cpp dns/dns_run.cpp
+  SOURCES dns/grain_specimen.cpp dns/lattice_specimen.cpp dns/random_specimen.cpp dns/linear_dns.cpp dns/nonlinear_dns.cpp
+          dns/dns_run.cpp
   PUBLIC polargrain::fem_io polargrain::dem polargrain::rve_generator)
 polargrain_fem_room(run
   SOURCES run/model_registry.cpp run/fem_config.cpp run/fem_run.cpp

@@ -12,6 +12,7 @@
 #include "core/wall_clock.hpp"
 #include "fem_driver/dns/lattice_specimen.hpp"
 #include "fem_driver/dns/linear_dns.hpp"
+#include "fem_driver/dns/nonlinear_dns.hpp"
 #include "fem_driver/dns/random_specimen.hpp"
 #include "fem_driver/io/json_file.hpp"
 #include "rve_generator/grain_size_distribution.hpp"
@@ -112,13 +113,110 @@ double dns_cell_face(const GrainSpecimen& s, double v) {
   return cell * std::round(v / cell);
 }
 
+// The load steps of a nonlinear run (docs/fem/dns.md §5), none for the linear one.
+struct DnsLoadingInput {
+  DnsControl control = DnsControl::traction;
+  double value = 0.0;  ///< t [Pa] or the loaded edge's u_x [m] at the last step
+  NonlinearDnsSettings settings;
+};
+
+std::optional<DnsLoadingInput> read_dns_loading(const ConfigNode& root) {
+  if (!root.has("loading")) {
+    if (root.has("displacement"))
+      root.fail("displacement", "a displacement-controlled run needs load steps (\"loading\": {\"steps\": N})");
+    if (root.has("solver")) root.fail("solver", "the solver settings are for a run with load steps (\"loading\")");
+    return std::nullopt;
+  }
+  DnsLoadingInput input;
+  const ConfigNode loading = root.child("loading");
+  input.settings.steps = static_cast<int>(loading.integer("steps", Positive));
+  if (root.has("displacement") == root.has("traction"))
+    root.fail("traction", "give either \"traction\" [Pa] or \"displacement\" [m] (the loaded edge's u_x), not both");
+  input.control = root.has("displacement") ? DnsControl::displacement : DnsControl::traction;
+  input.value = root.number(input.control == DnsControl::displacement ? "displacement" : "traction");
+  if (root.has("solver")) {
+    const ConfigNode solver = root.child("solver");
+    NonlinearDnsSettings& s = input.settings;
+    s.tolerance = solver.number_or("tolerance", s.tolerance, Positive);
+    s.max_iterations = static_cast<int>(solver.integer_or("max_iterations", s.max_iterations, Positive));
+    s.max_cuts = static_cast<int>(solver.integer_or("max_cuts", s.max_cuts, NonNegative));
+    s.max_breaks_per_step = static_cast<std::size_t>(
+        solver.integer_or("max_breaks_per_step", static_cast<long long>(s.max_breaks_per_step), Positive));
+  }
+  return input;
+}
+
+// The linear DNS's grain fields at the step, and per grain its broken bonds and sliding contacts.
+vtk::Dataset nonlinear_grains_vtu(const GrainSpecimen& s, const NonlinearDnsResult& r) {
+  vtk::Dataset grains = grains_vtu(s, r.state);
+  grains.add_point_data("broken_bonds", 1, std::vector<double>(r.grain_broken.begin(), r.grain_broken.end()));
+  grains.add_point_data("sliding_contacts", 1, std::vector<double>(r.grain_sliding.begin(), r.grain_sliding.end()));
+  return grains;
+}
+
+nlohmann::json dns_step_json(const DnsStepRecord& step) {
+  return {{"step", step.step},
+          {"load_factor", step.load_factor},
+          {"edge_force", step.edge_force},
+          {"edge_stress", step.edge_stress},
+          {"edge_displacement", step.edge_displacement},
+          {"broken_bonds", step.broken_bonds},
+          {"broken_in_step", step.broken_in_step},
+          {"sliding_contacts", step.sliding_contacts},
+          {"open_contacts", step.open_contacts},
+          {"iterations", step.iterations},
+          {"rounds", step.rounds},
+          {"cuts", step.cuts},
+          {"residual", step.residual},
+          {"seconds", step.seconds}};
+}
+
+// summary.json's nonlinear part: the loading, the curve step by step, the first break
+// (bracketed by the last step without one), the peak and where the time went.
+void add_nonlinear_summary(nlohmann::json& summary, const DnsLoadingInput& loading, const NonlinearDnsResult& r) {
+  const bool displacement = loading.control == DnsControl::displacement;
+  summary["loading"] = {{"control", displacement ? "displacement" : "traction"},
+                        {displacement ? "displacement" : "traction", loading.value},
+                        {"steps", loading.settings.steps},
+                        {"tolerance", loading.settings.tolerance},
+                        {"max_iterations", loading.settings.max_iterations},
+                        {"max_cuts", loading.settings.max_cuts}};
+  summary["completed"] = r.completed;
+  if (!r.completed) summary["stopped"] = r.stopped;
+  nlohmann::json steps = nlohmann::json::array();
+  for (const DnsStepRecord& step : r.steps) steps.push_back(dns_step_json(step));
+  summary["steps"] = steps;
+  for (std::size_t k = 0; k < r.steps.size(); ++k)
+    if (r.steps[k].broken_bonds > 0) {
+      summary["first_break"] = {{"step", dns_step_json(r.steps[k])},
+                                {"last_intact", k > 0 ? dns_step_json(r.steps[k - 1]) : nlohmann::json(nullptr)}};
+      break;
+    }
+  std::size_t peak = 0;
+  for (std::size_t k = 0; k < r.steps.size(); ++k)
+    if (r.steps[k].edge_stress > r.steps[peak].edge_stress) peak = k;
+  summary["peak"] = dns_step_json(r.steps[peak]);
+  const double iterations = std::max(r.iterations, 1);
+  summary["nonlinear_seconds"] = {{"iterations", r.iterations},
+                                  {"factorizations", r.factorizations},
+                                  {"unsymmetric_factorizations", r.unsymmetric_factorizations},
+                                  {"evaluate", r.evaluate_seconds},
+                                  {"assemble", r.assemble_seconds},
+                                  {"factor_and_solve", r.factor_seconds},
+                                  {"per_iteration", (r.evaluate_seconds + r.assemble_seconds + r.factor_seconds) /
+                                                        iterations}};
+}
+
 }  // namespace
 
 DnsRunResult run_dns(const ConfigDocument& document) {
   const ConfigNode root = document.root();
   const SpecimenInput input = read_specimen(document, root.child("specimen"));
   const SpecimenSpec& spec = input.spec;
-  const double traction = root.number("traction");
+  // Load steps make the run nonlinear (docs/fem/dns.md §5): the traction or the loaded
+  // edge's displacement reached in loading.steps steps; without them the linear solve.
+  const std::optional<DnsLoadingInput> loading = read_dns_loading(root);
+  const double traction = loading ? 0.0 : root.number("traction");
   const std::vector<double> widths = root.has("section_widths") ? root.numbers("section_widths")
                                                                 : std::vector<double>{};
   for (double w : widths)
@@ -140,13 +238,36 @@ DnsRunResult run_dns(const ConfigDocument& document) {
       section_specs.push_back(std::move(s));
     }
   const std::filesystem::path dir = root.child("output").string("dir");
+  const int output_every = loading ? static_cast<int>(root.child("output").integer_or("every", 1, Positive)) : 1;
   root.require_all_read();
 
   const auto start = std::chrono::steady_clock::now();
   const GrainSpecimen specimen = input.random ? make_random_specimen(spec, *input.random) : make_lattice_specimen(spec);
   const double build_seconds = seconds_since(start);
   log::info("dns: {} grains, {} bonds", specimen.size(), specimen.bonds.size());
-  const LinearDnsSolution d = solve_linear_dns(specimen, traction);
+  std::optional<NonlinearDnsResult> nonlinear;
+  if (loading) {
+    std::filesystem::create_directories(dir / "grains");
+    std::vector<std::pair<double, std::string>> series;
+    const auto write_step = [&](const NonlinearDnsResult& r) {
+      const DnsStepRecord& step = r.steps.back();
+      log::info("dns: step {} (load factor {:.4g}): edge stress {:.6g} Pa, edge u {:.6g} m, {} bonds broken, {} "
+                "sliding, {} iterations",
+                step.step, step.load_factor, step.edge_stress, step.edge_displacement, step.broken_bonds,
+                step.sliding_contacts, step.iterations);
+      if (step.step % output_every != 0 && step.step != loading->settings.steps) return;
+      const std::string name = fmt::format("grains/step_{:04d}.vtu", step.step);
+      nonlinear_grains_vtu(specimen, r).write(dir / name, vtk::Encoding::binary);
+      series.emplace_back(step.load_factor, name);
+      vtk::write_pvd(dir / "grains.pvd", series);
+    };
+    nonlinear = solve_nonlinear_dns(specimen, edge_load(specimen, loading->control, loading->value), loading->settings,
+                                    write_step);
+    if (!nonlinear->completed) log::warn("dns: {}", nonlinear->stopped);
+    if (nonlinear->steps.empty()) throw Error("dns: " + nonlinear->stopped + "; no step converged");
+  }
+  const LinearDnsSolution d = loading ? nonlinear->state : solve_linear_dns(specimen, traction);
+  const double probe_traction = loading ? d.traction : traction;
   nlohmann::json sections = nlohmann::json::array();
   const double top = hole_top_face(specimen);
   for (double w : widths) {
@@ -156,7 +277,7 @@ DnsRunResult run_dns(const ConfigDocument& document) {
       root.fail("section_widths", "a width must hold at least one cell (2R) and fit above the hole");
     const double width = specimen.random ? w : 2.0 * spec.radius * cells;
     const double stress = section_stress(specimen, d, top, top + width);
-    sections.push_back({{"width", width}, {"from", top}, {"stress", stress}, {"Kc", stress / traction}});
+    sections.push_back({{"width", width}, {"from", top}, {"stress", stress}, {"Kc", stress / probe_traction}});
   }
   nlohmann::json windows = nlohmann::json::array();
   for (std::size_t k = 0; k < window_specs.size(); ++k) {
@@ -183,7 +304,7 @@ DnsRunResult run_dns(const ConfigDocument& document) {
                                 std::to_string(2.0 * spec.radius) + ")");
     const double stress = section_stress(specimen, d, from, to, x);
     probes[section.name] = {
-        {"value", stress}, {"Kc", stress / traction},
+        {"value", stress}, {"Kc", stress / probe_traction},
         {"x", x},          {"from", from},
         {"to", to},        {"requested", {{"x", section.x}, {"from", section.from}, {"to", section.to}}}};
   }
@@ -195,7 +316,7 @@ DnsRunResult run_dns(const ConfigDocument& document) {
         {"sigma11", stress["xx"]}, {"sigma22", stress["yy"]}, {"sigma12", stress["xy"]}, {"sigma21", stress["yx"]}};
     const double value = values[w.component].get<double>();
     probes[w.name] = {{"value", value},         {"component", w.component},       {"values", values},
-                      {"Kc", value / traction}, {"grains", windows[k]["grains"]}, {"area", windows[k]["area"]}};
+                      {"Kc", value / probe_traction}, {"grains", windows[k]["grains"]}, {"area", windows[k]["area"]}};
   }
   DnsRunResult result;
   result.output_dir = dir;
@@ -211,7 +332,7 @@ DnsRunResult run_dns(const ConfigDocument& document) {
         {"quarter", spec.quarter},
         {"packing", specimen.random ? "random" : "square_lattice"},
         {"material", spec.material}}},
-      {"traction", traction},
+      {"traction", probe_traction},
       {"apparent_modulus", d.apparent_modulus},
       {"sections", sections},
       {"windows", windows},
@@ -235,8 +356,10 @@ DnsRunResult run_dns(const ConfigDocument& document) {
       // After the solve: the peak of the run so far, the VTU not yet written.
       {"peak_resident_bytes", dns_peak_resident_bytes()},
       {"peak_resident_bytes_per_grain", dns_peak_resident_bytes() / static_cast<double>(specimen.size())}};
+  if (loading) add_nonlinear_summary(result.summary, *loading, *nonlinear);
   std::filesystem::create_directories(dir);
-  grains_vtu(specimen, d).write(dir / "grains.vtu", vtk::Encoding::binary);
+  if (loading) nonlinear_grains_vtu(specimen, *nonlinear).write(dir / "grains.vtu", vtk::Encoding::binary);
+  else grains_vtu(specimen, d).write(dir / "grains.vtu", vtk::Encoding::binary);
   write_json_file(dir / "summary.json", result.summary);
   return result;
 }

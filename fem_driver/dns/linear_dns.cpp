@@ -15,9 +15,9 @@ namespace {
 
 std::size_t dof(std::size_t grain, int component) { return 3 * grain + static_cast<std::size_t>(component); }
 
-// The full plate: the rigid motion (translation and rotation) with which the mean
-// displacement and the mean rotation about the centre vanish, taken out of the solution.
-void remove_rigid_motion(const GrainSpecimen& s, Eigen::VectorXd& u) {
+}  // namespace
+
+void remove_dns_rigid_motion(const GrainSpecimen& s, Eigen::VectorXd& u) {
   const auto n = static_cast<double>(s.size());
   double mx = 0, my = 0, moment = 0, inertia = 0;
   for (std::size_t p = 0; p < s.size(); ++p) {
@@ -39,9 +39,13 @@ void remove_rigid_motion(const GrainSpecimen& s, Eigen::VectorXd& u) {
   }
 }
 
-}  // namespace
+namespace {
 
-SparseMatrix specimen_stiffness(const GrainSpecimen& s, const std::vector<int>& index, int free) {
+// The assembly of specimen_stiffness with bond c's matrix on its own dofs (unweighted) from
+// `bond_matrix(c)`.
+template <class BondMatrix>
+SparseMatrix assemble_specimen_stiffness(const GrainSpecimen& s, const std::vector<int>& index, int free,
+                                         const BondMatrix& bond_matrix) {
   const std::size_t n = s.size();
   if (index.size() != 3 * n) throw Error("dns: the dof numbering does not match the specimen");
   // The grain graph: every grain's neighbours (itself included), sorted, as compressed rows.
@@ -116,7 +120,7 @@ SparseMatrix specimen_stiffness(const GrainSpecimen& s, const std::vector<int>& 
   };
   for (std::size_t c = 0; c < s.bonds.size(); ++c) {
     const SpecimenBond& bond = s.bonds[c];
-    const BondStiffness k = bond.weight * s.stiffness(c);
+    const BondStiffness k = bond.weight * bond_matrix(c);
     const std::size_t grain[2] = {bond.a, bond.b};
     for (int bx = 0; bx < 2; ++bx)
       for (int by = 0; by < 2; ++by) {
@@ -133,6 +137,20 @@ SparseMatrix specimen_stiffness(const GrainSpecimen& s, const std::vector<int>& 
       }
   }
   return K;
+}
+
+}  // namespace
+
+SparseMatrix specimen_stiffness(const GrainSpecimen& s, const std::vector<int>& index, int free) {
+  return assemble_specimen_stiffness(s, index, free, [&s](std::size_t c) { return s.stiffness(c); });
+}
+
+SparseMatrix specimen_stiffness(const GrainSpecimen& s, const std::vector<int>& index, int free,
+                                const std::vector<BondStiffness>& bond_matrices) {
+  if (bond_matrices.size() != s.bonds.size()) throw Error("dns: one bond matrix per bond needed");
+  return assemble_specimen_stiffness(s, index, free, [&bond_matrices](std::size_t c) -> const BondStiffness& {
+    return bond_matrices[c];
+  });
 }
 
 double hole_top_face(const GrainSpecimen& s) {
@@ -186,18 +204,30 @@ LinearDnsSolution solve_linear_dns(const GrainSpecimen& s, double traction) {
   out.dofs = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(dofs));
   for (std::size_t d = 0; d < dofs; ++d)
     if (index[d] >= 0) out.dofs(static_cast<Eigen::Index>(d)) = u_free(index[d]);
-  if (!s.spec.quarter) remove_rigid_motion(s, out.dofs);
+  if (!s.spec.quarter) remove_dns_rigid_motion(s, out.dofs);
   // K u bond by bond: what each grain's bonds need held, and the grain stresses.
-  out.internal_force = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(dofs));
-  out.grain_stress.assign(n, Eigen::Matrix2d::Zero());
   out.bond_load.reserve(s.bonds.size());
   for (std::size_t c = 0; c < s.bonds.size(); ++c) {
     const SpecimenBond& bond = s.bonds[c];
     Eigen::Matrix<double, 6, 1> u;
     u << out.dofs.segment<3>(static_cast<Eigen::Index>(3 * bond.a)),
         out.dofs.segment<3>(static_cast<Eigen::Index>(3 * bond.b));
-    const Eigen::Matrix<double, 6, 1> g = s.stiffness(c) * u;
-    out.bond_load.push_back(g);
+    out.bond_load.push_back(s.stiffness(c) * u);
+  }
+  complete_dns_solution(s, held, out);
+  return out;
+}
+
+void complete_dns_solution(const GrainSpecimen& s, const std::vector<bool>& held, LinearDnsSolution& out) {
+  const std::size_t n = s.size(), dofs = 3 * n;
+  if (out.bond_load.size() != s.bonds.size() || held.size() != dofs)
+    throw Error("dns: the solution's bond loads or held dofs do not match the specimen");
+  out.internal_force = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(dofs));
+  out.grain_stress.assign(n, Eigen::Matrix2d::Zero());
+  out.residual = 0.0;
+  for (std::size_t c = 0; c < s.bonds.size(); ++c) {
+    const SpecimenBond& bond = s.bonds[c];
+    const Eigen::Matrix<double, 6, 1>& g = out.bond_load[c];
     out.internal_force.segment<3>(static_cast<Eigen::Index>(3 * bond.a)) += bond.weight * g.head<3>();
     out.internal_force.segment<3>(static_cast<Eigen::Index>(3 * bond.b)) += bond.weight * g.tail<3>();
     // The bond force ON a grain is -g; its contact point x_c = x_a + (1/2 + (R_a - R_b) /
@@ -230,8 +260,7 @@ LinearDnsSolution solve_linear_dns(const GrainSpecimen& s, double traction) {
       x[side] /= count[side];
       u[side] /= count[side];
     }
-  out.apparent_modulus = traction * (x[0] - x[1]) / (u[0] - u[1]);
-  return out;
+  out.apparent_modulus = out.traction * (x[0] - x[1]) / (u[0] - u[1]);
 }
 
 double section_stress(const GrainSpecimen& s, const LinearDnsSolution& solution, double y0, double y1, double x0) {

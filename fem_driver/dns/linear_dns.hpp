@@ -48,6 +48,20 @@ struct LinearDnsSolution {
 /// columns directly: the pattern from the grain graph (a 3 x 3 block per pair of bonded
 /// grains, structural zeros kept), then every bond's blocks added in place.
 SparseMatrix specimen_stiffness(const GrainSpecimen& specimen, const std::vector<int>& index, int free);
+/// The same with bond c's matrix `bond_matrices[c]` on (u_a, theta_a, u_b, theta_b) of b
+/// itself (unweighted; its weight applied here) in place of its reference stiffness: a
+/// tangent of the nonlinear DNS (dns/nonlinear_dns.hpp), perhaps not symmetric.
+SparseMatrix specimen_stiffness(const GrainSpecimen& specimen, const std::vector<int>& index, int free,
+                                const std::vector<BondStiffness>& bond_matrices);
+
+/// From solution.dofs, .bond_load, .external_force and .traction: the internal force sum_c
+/// w_c g_c, the grain stresses, the residual max |internal - external| over the dofs not
+/// `held` / max |external| and the apparent modulus (what solve_linear_dns reports).
+void complete_dns_solution(const GrainSpecimen& specimen, const std::vector<bool>& held, LinearDnsSolution& solution);
+
+/// The full plate: the rigid motion (translation and rotation) with which the mean
+/// displacement and the mean rotation about the centre vanish, taken out of u (3N).
+void remove_dns_rigid_motion(const GrainSpecimen& specimen, Eigen::VectorXd& u);
 
 LinearDnsSolution solve_linear_dns(const GrainSpecimen& specimen, double traction);
 

@@ -1,6 +1,6 @@
 polargrain_add_test(fem_driver_tests
   SOURCES quad4_test.cpp patch_test.cpp shear_layer_test.cpp hole_test.cpp hole_problem.cpp mesh_test.cpp solver_test.cpp config_test.cpp cli_test.cpp probes_test.cpp database_model_test.cpp compare_test.cpp paper_example_test.cpp
-          output_staging_test.cpp hole_resolution_test.cpp memory_estimate_test.cpp assembly_threads_test.cpp linear_solver_test.cpp two_domain_cholesky_test.cpp large_pages_test.cpp dns_test.cpp compare_dns_test.cpp
+          output_staging_test.cpp hole_resolution_test.cpp memory_estimate_test.cpp assembly_threads_test.cpp linear_solver_test.cpp two_domain_cholesky_test.cpp large_pages_test.cpp dns_test.cpp nonlinear_dns_test.cpp compare_dns_test.cpp
           section_window_probes_test.cpp stepped_hole_mesh_test.cpp
   LIBRARIES polargrain::fem_driver
   LABELS unit CLI_TESTS [[^(FemDriverCli|CompareCli|PaperExample)\.]] [[^CompareRun\.Cli]] [[^LookupRun\.AnotherUsers]]
