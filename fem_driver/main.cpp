@@ -150,6 +150,20 @@ int run_dns_command(const polargrain::ConfigArguments& arguments, const polargra
   polargrain::log::set_level(arguments.log_level);
   const auto result = polargrain::fem_driver::run_dns(
       polargrain::load_config(arguments.config_path, arguments.overrides));
+  const auto& summary = result.summary;
+  if (summary.contains("steps")) {  // load steps (docs/fem/dns.md §5): the curve's landmarks
+    std::printf("%zu grains, %zu steps%s: peak edge stress %.6g Pa at edge u %.6g m (summary: %s/summary.json)\n",
+                summary["grains"].get<std::size_t>(), summary["steps"].size(),
+                summary["completed"].get<bool>() ? "" : " (stopped early)", summary["peak"]["edge_stress"].get<double>(),
+                summary["peak"]["edge_displacement"].get<double>(), result.output_dir.string().c_str());
+    if (summary.contains("first_break")) {
+      const auto& last_intact = summary["first_break"]["last_intact"];
+      std::printf("first break: edge u in (%.6g, %.6g] m\n",
+                  last_intact.is_null() ? 0.0 : last_intact["edge_displacement"].get<double>(),
+                  summary["first_break"]["step"]["edge_displacement"].get<double>());
+    }
+    return 0;
+  }
   std::printf("%zu grains: apparent modulus %.6g Pa (summary: %s/summary.json)\n",
               result.summary["grains"].get<std::size_t>(), result.summary["apparent_modulus"].get<double>(),
               result.output_dir.string().c_str());

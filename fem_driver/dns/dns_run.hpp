@@ -10,6 +10,13 @@
 //    "sections": [{"name": "ligament", "x": 0, "from": 0.04, "to": 0.5}],   // named sections
 //    "output": {"dir": "output/dns/plate"}}
 //
+// With load steps the run is nonlinear (docs/fem/dns.md §5, dns/nonlinear_dns.hpp): the
+// traction, or "displacement": U [m] of the loaded edge in its place, reached in N steps;
+//    "loading": {"steps": 32},
+//    "solver": {"tolerance": 1e-9, "max_iterations": 30, "max_cuts": 6, "max_breaks_per_step": 100000},
+//    "output": {"dir": ..., "every": 4}    // grains.pvd: grains/step_NNNN.vtu every 4 steps
+// summary.json then has the curve ("steps"), "first_break", "peak" and the probes of the last step.
+//
 // Named sections and windows are also reported under summary.json's "probes" by name, as the
 // FEM's section_stress and window_average probes report them ("value", "Kc" = value / t, a
 // window's "values" sigma11, sigma22, sigma12, sigma21): a section's x, from and to rounded

@@ -16,6 +16,7 @@
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <vector>
 
 #include "core/config.hpp"
 #include "core/error.hpp"
@@ -211,6 +212,33 @@ std::filesystem::path nonlinear_dns_directory(const std::string& name) {
 
 void write_nonlinear_dns_json(const std::filesystem::path& path, const nlohmann::json& json) {
   std::ofstream(path) << json.dump(1);
+}
+
+// The shipped damage config, reduced (R = 0.025: 396 grains, 16 steps to 1.6 mm): linear at
+// first, a first break, a peak and a lower edge stress past it.
+TEST(NonlinearDns, TheShippedDamageConfigBreaksPastItsPeak) {
+  const auto dir = nonlinear_dns_directory("shipped");
+  const std::vector<std::string> overrides = {"specimen.radius=0.025", "loading.steps=16", "output.every=16",
+                                              "section_widths=[0.05, 0.1]", "windows=[]",
+                                              "output.dir=" + (dir / "out").string()};
+  const DnsRunResult run =
+      run_dns(load_config(std::string(POLARGRAIN_SOURCE_DIR) + "/configs/dns/plate_cubic_damage.json", overrides));
+  const nlohmann::json& summary = run.summary;
+  ASSERT_TRUE(summary.at("completed").get<bool>());
+  const nlohmann::json& steps = summary.at("steps");
+  ASSERT_EQ(steps.size(), 16u);
+  EXPECT_EQ(steps.at(0).at("broken_bonds").get<int>(), 0);
+  const double slope = steps.at(0).at("edge_stress").get<double>() / steps.at(0).at("edge_displacement").get<double>();
+  const int first_broken = summary.at("first_break").at("step").at("step").get<int>();
+  EXPECT_GT(first_broken, 1);
+  for (int k = 0; k + 1 < first_broken; ++k)  // the linear range: edge stress proportional to u
+    EXPECT_NEAR(steps.at(k).at("edge_stress").get<double>(), slope * steps.at(k).at("edge_displacement").get<double>(),
+                1e-8 * steps.at(k).at("edge_stress").get<double>());
+  const double peak = summary.at("peak").at("edge_stress").get<double>();
+  EXPECT_LT(steps.at(15).at("edge_stress").get<double>(), 0.5 * peak);
+  EXPECT_GT(steps.at(15).at("broken_bonds").get<int>(), 10);
+  EXPECT_TRUE(std::filesystem::exists(dir / "out" / "grains" / "step_0016.vtu"));
+  std::filesystem::remove_all(dir);
 }
 
 TEST(NonlinearDns, ADisplacementControlledConfigRunsAndBadLoadingIsAOneLineError) {
