@@ -200,6 +200,8 @@ void add_nonlinear_summary(nlohmann::json& summary, const DnsLoadingInput& loadi
   summary["nonlinear_seconds"] = {{"iterations", r.iterations},
                                   {"factorizations", r.factorizations},
                                   {"unsymmetric_factorizations", r.unsymmetric_factorizations},
+                                  {"preconditioned_directions", r.preconditioned_directions},
+                                  {"conjugate_gradient_iterations", r.conjugate_gradient_iterations},
                                   {"evaluate", r.evaluate_seconds},
                                   {"assemble", r.assemble_seconds},
                                   {"factor_and_solve", r.factor_seconds},
@@ -252,9 +254,9 @@ DnsRunResult run_dns(const ConfigDocument& document) {
     const auto write_step = [&](const NonlinearDnsResult& r) {
       const DnsStepRecord& step = r.steps.back();
       log::info("dns: step {} (load factor {:.4g}): edge stress {:.6g} Pa, edge u {:.6g} m, {} bonds broken, {} "
-                "sliding, {} iterations",
+                "sliding, {} iterations, {:.3g} s",
                 step.step, step.load_factor, step.edge_stress, step.edge_displacement, step.broken_bonds,
-                step.sliding_contacts, step.iterations);
+                step.sliding_contacts, step.iterations, step.seconds);
       if (step.step % output_every != 0 && step.step != loading->settings.steps) return;
       const std::string name = fmt::format("grains/step_{:04d}.vtu", step.step);
       nonlinear_grains_vtu(specimen, r).write(dir / name, vtk::Encoding::binary);

@@ -350,12 +350,10 @@ class SpecimenRelaxation {
         residual_(index_[d]) = internal_(static_cast<Eigen::Index>(d)) - lambda_ * load_.force(static_cast<Eigen::Index>(d));
     r_max_ = free_ > 0 ? residual_.cwiseAbs().maxCoeff() : 0.0;
     // Floored, as dem's quasi-static solver floors it, by 1e-3 x the largest stiffness x
-    // the largest motion: a specimen broken through carries round-off only.
+    // the largest prescribed motion: a specimen broken through carries round-off only. (Not
+    // by the trial's motion: a runaway iterate would raise the floor with it.)
     double motion = 0.0;
-    for (std::size_t p = 0; p < s_.size(); ++p) {
-      const auto i = static_cast<Eigen::Index>(3 * p);
-      motion = std::max(motion, std::hypot(u_(i), u_(i + 1)) + s_.radii[p] * std::abs(u_(i + 2)));
-    }
+    for (double v : load_.prescribed_value) motion = std::max(motion, std::abs(lambda_ * v));
     scale_ = std::max({lambda_ * load_.force.cwiseAbs().maxCoeff(), internal_.cwiseAbs().maxCoeff(),
                        1e-3 * stiffness_ * motion, 1e-300});
     result_.evaluate_seconds += seconds_since(start);
@@ -414,6 +412,15 @@ class SpecimenRelaxation {
     }
     result_.assemble_seconds += seconds_since(assemble_start);
     const auto factor_start = std::chrono::steady_clock::now();
+    // The last Cholesky factor as the preconditioner of conjugate gradients: K differs from
+    // the K it factored by the bonds that broke and the contacts that opened or closed since
+    // (a change of low rank, which CG resolves in about as many iterations as its rank), so
+    // a step in the elastic range or a round after a break costs a few solves, not a factor.
+    if (symmetric && regularization == 0.0 && cholmod_.factored() && preconditioned_solve(K, rhs)) {
+      ++result_.preconditioned_directions;
+      result_.factor_seconds += seconds_since(factor_start);
+      return true;
+    }
     LinearSolver& solver = symmetric ? cholmod_ : umfpack_;
     try {
       solver.factor(K);
@@ -426,6 +433,37 @@ class SpecimenRelaxation {
     delta_ = solver.solve(rhs);
     result_.factor_seconds += seconds_since(factor_start);
     return delta_.allFinite();
+  }
+
+  // Conjugate gradients on K delta = rhs preconditioned by the kept CHOLMOD factor, to a
+  // residual of 1e-11 |rhs| within 40 iterations; false (delta_ unusable) otherwise, or when
+  // K is not positive definite along a search direction.
+  bool preconditioned_solve(const SparseMatrix& K, const Eigen::VectorXd& rhs) {
+    const double target = 1e-11 * rhs.norm();
+    delta_ = cholmod_.solve(rhs);
+    Eigen::VectorXd r = rhs - K * delta_;
+    if (r.norm() <= target) return delta_.allFinite();
+    Eigen::VectorXd z = cholmod_.solve(r);
+    Eigen::VectorXd p = z;
+    double rz = r.dot(z);
+    for (int iteration = 0; iteration < 40; ++iteration) {
+      ++result_.conjugate_gradient_iterations;
+      const Eigen::VectorXd kp = K * p;
+      const double curvature = p.dot(kp);
+      if (!(curvature > 0.0)) return false;
+      const double alpha = rz / curvature;
+      delta_ += alpha * p;
+      r -= alpha * kp;
+      if (r.norm() <= target) {
+        // The recurrence's residual drifts from the true one on a singular K: checked.
+        return delta_.allFinite() && (rhs - K * delta_).norm() <= 10.0 * target;
+      }
+      z = cholmod_.solve(r);
+      const double rz_next = r.dot(z);
+      p = z + (rz_next / rz) * p;
+      rz = rz_next;
+    }
+    return false;
   }
 
   // Backtracking on the residual's Euclidean norm along delta_ (dem's quasi-static solver's

@@ -9,7 +9,9 @@
 // quasi-static solver relaxes an RVE (docs/dem.md §6): Newton with the bonds held intact
 // (the law's with_intact_bonds()) on the consistent tangent K = sum_c w_c T_c^T (dQ/dq)_c T_c
 // of the whole specimen, factored by CHOLMOD (fem_driver/linalg) while it is symmetric and
-// by UMFPACK's LU when a sliding contact makes it not, with a backtracking line search; at the
+// by UMFPACK's LU when a sliding contact makes it not (a symmetric direction is first tried
+// by conjugate gradients preconditioned by the last Cholesky factor: K changes by low rank
+// between iterations), with a backtracking line search; at the
 // converged state the law's own criterion is evaluated and the most overstressed bond that
 // exceeds it is broken (with its mirror partner on the quarter), and the grains are relaxed
 // again, until no bond exceeds at an equilibrium. A step whose Newton stalls is retried
@@ -93,6 +95,9 @@ struct NonlinearDnsResult {
   std::string stopped;       ///< why the run stopped early
   double load_factor = 0.0;  ///< the last committed one (within a step, when it stopped)
   int iterations = 0, factorizations = 0, unsymmetric_factorizations = 0;
+  /// Newton directions solved by conjugate gradients preconditioned by the last Cholesky
+  /// factor instead of a factorization, and their CG iterations (one solve with it each).
+  int preconditioned_directions = 0, conjugate_gradient_iterations = 0;
   double evaluate_seconds = 0.0, assemble_seconds = 0.0, factor_seconds = 0.0;
 };
 
