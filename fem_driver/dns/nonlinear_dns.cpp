@@ -428,6 +428,7 @@ class SpecimenRelaxation {
       result_.factor_seconds += seconds_since(factor_start);
       return false;
     }
+    if (symmetric) factor_seconds_ = solver.statistics().factor_seconds;  // the numeric factor alone
     ++result_.factorizations;
     if (!symmetric) ++result_.unsymmetric_factorizations;
     delta_ = solver.solve(rhs);
@@ -436,34 +437,45 @@ class SpecimenRelaxation {
   }
 
   // Conjugate gradients on K delta = rhs preconditioned by the kept CHOLMOD factor, to a
-  // residual of 1e-11 |rhs| within 40 iterations; false (delta_ unusable) otherwise, or when
+  // residual of 1e-11 |rhs| within the iterations that cost a factor; false (delta_ unusable) otherwise, or when
   // K is not positive definite along a search direction.
   bool preconditioned_solve(const SparseMatrix& K, const Eigen::VectorXd& rhs) {
     const double target = 1e-11 * rhs.norm();
+    // CG pays while its solves cost less than a factorization: at most as many iterations
+    // as a factor takes solves (measured), 2 to 40.
+    const int limit = std::clamp(static_cast<int>(factor_seconds_ / std::max(solve_seconds_, 1e-9)), 2, 40);
+    const auto start = std::chrono::steady_clock::now();
+    int solves = 1;
+    const auto finish = [&](bool converged) {
+      solve_seconds_ = seconds_since(start) / solves;
+      return converged;
+    };
     delta_ = cholmod_.solve(rhs);
     Eigen::VectorXd r = rhs - K * delta_;
-    if (r.norm() <= target) return delta_.allFinite();
+    if (r.norm() <= target) return finish(delta_.allFinite());
     Eigen::VectorXd z = cholmod_.solve(r);
+    ++solves;
     Eigen::VectorXd p = z;
     double rz = r.dot(z);
-    for (int iteration = 0; iteration < 40; ++iteration) {
+    for (int iteration = 0; iteration < limit; ++iteration) {
       ++result_.conjugate_gradient_iterations;
       const Eigen::VectorXd kp = K * p;
       const double curvature = p.dot(kp);
-      if (!(curvature > 0.0)) return false;
+      if (!(curvature > 0.0)) return finish(false);
       const double alpha = rz / curvature;
       delta_ += alpha * p;
       r -= alpha * kp;
       if (r.norm() <= target) {
         // The recurrence's residual drifts from the true one on a singular K: checked.
-        return delta_.allFinite() && (rhs - K * delta_).norm() <= 10.0 * target;
+        return finish(delta_.allFinite() && (rhs - K * delta_).norm() <= 10.0 * target);
       }
       z = cholmod_.solve(r);
+      ++solves;
       const double rz_next = r.dot(z);
       p = z + (rz_next / rz) * p;
       rz = rz_next;
     }
-    return false;
+    return finish(false);
   }
 
   // Backtracking on the residual's Euclidean norm along delta_ (dem's quasi-static solver's
@@ -530,6 +542,7 @@ class SpecimenRelaxation {
   Eigen::VectorXd committed_u_, u_, internal_, residual_, delta_;
   double lambda_ = 0.0, r_max_ = 0.0, scale_ = 1.0;
   double stiffness_ = 0.0;  ///< the largest normal or shear stiffness of a pair [N/m/m]
+  double factor_seconds_ = 0.0, solve_seconds_ = 0.0;  ///< the last Cholesky factor's, a solve's with it
   std::size_t breaks_ = 0;
 };
 
