@@ -416,7 +416,10 @@ class SpecimenRelaxation {
     // the K it factored by the bonds that broke and the contacts that opened or closed since
     // (a change of low rank, which CG resolves in about as many iterations as its rank), so
     // a step in the elastic range or a round after a break costs a few solves, not a factor.
-    if (symmetric && regularization == 0.0 && cholmod_.factored() && preconditioned_solve(K, rhs)) {
+    // Below settings.preconditioned_from_dofs a factor costs a few solves (and the solves'
+    // threads wait on a loaded machine): factored directly.
+    if (symmetric && regularization == 0.0 && free_ >= settings_.preconditioned_from_dofs && cholmod_.factored() &&
+        preconditioned_solve(K, rhs)) {
       ++result_.preconditioned_directions;
       result_.factor_seconds += seconds_since(factor_start);
       return true;

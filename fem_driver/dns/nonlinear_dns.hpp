@@ -62,6 +62,9 @@ struct NonlinearDnsSettings {
   int max_iterations = 30;  ///< Newton iterations per relaxation round
   int max_cuts = 6;         ///< halvings of a step's increment before the run stops
   std::size_t max_breaks_per_step = 100000;
+  /// From this many free dofs on a symmetric direction is first tried by conjugate gradients
+  /// preconditioned by the last Cholesky factor (below, a factor costs a few solves).
+  long preconditioned_from_dofs = 50000;
 };
 
 struct DnsStepRecord {

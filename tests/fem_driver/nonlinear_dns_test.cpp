@@ -151,6 +151,29 @@ TEST(NonlinearDns, AfterBreaksEveryGrainIsInEquilibriumAndEveryBondObeysTheLaw) 
   EXPECT_GT(r.steps.back().broken_bonds, 0u);
 }
 
+// Conjugate gradients preconditioned by the last factor (the large specimens' directions)
+// reach the states the factored directions reach: the same curve, the same breaks.
+TEST(NonlinearDns, PreconditionedDirectionsGiveTheFactoredCurve) {
+  const GrainSpecimen s = make_lattice_specimen({.radius = 0.025,
+                                                 .half_width = 0.25,
+                                                 .hole_radius = 0.06,
+                                                 .material = breakable_law(1.5, 2e5, 2e5),
+                                                 .quarter = true});
+  const NonlinearDnsLoad load = edge_load(s, DnsControl::displacement, 2.4e-4);
+  const NonlinearDnsResult factored = solve_nonlinear_dns(s, load, {.steps = 12});
+  const NonlinearDnsResult preconditioned =
+      solve_nonlinear_dns(s, load, {.steps = 12, .preconditioned_from_dofs = 0});
+  EXPECT_EQ(factored.preconditioned_directions, 0);
+  EXPECT_GT(preconditioned.preconditioned_directions, 0);
+  EXPECT_LT(preconditioned.factorizations, factored.factorizations);
+  ASSERT_EQ(preconditioned.steps.size(), factored.steps.size());
+  for (std::size_t k = 0; k < factored.steps.size(); ++k) {
+    EXPECT_EQ(preconditioned.steps[k].broken_bonds, factored.steps[k].broken_bonds) << k;
+    EXPECT_NEAR(preconditioned.steps[k].edge_stress, factored.steps[k].edge_stress, 1e-8 * 3.5e6) << k;
+  }
+  EXPECT_GT(factored.steps.back().broken_bonds, 0u);
+}
+
 // Grain b between a (below) and c (above), both held, overlapping each by delta, and
 // touching a held grain e on its right: a force F along x on b closes the contact with e and
 // shears the two others (u_s = -u on the lower, +u on the upper). Sticking, u = F / (2 ks +
