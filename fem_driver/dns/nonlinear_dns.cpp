@@ -62,8 +62,7 @@ Eigen::Matrix<double, 3, 6> pair_kinematics(const dem::PairResponse& p) {
 
 BondStiffness swap_blocks(const BondStiffness& m) {
   BondStiffness swapped;
-  swapped << m.bottomRightCorner<3, 3>(), m.bottomLeftCorner<3, 3>(), m.topRightCorner<3, 3>(),
-      m.topLeftCorner<3, 3>();
+  swapped << m.bottomRightCorner<3, 3>(), m.bottomLeftCorner<3, 3>(), m.topRightCorner<3, 3>(), m.topLeftCorner<3, 3>();
   return swapped;
 }
 
@@ -83,8 +82,8 @@ class SpecimenPairs {
     particle_of_b_.resize(s.bonds.size());
     for (std::size_t c = 0; c < s.bonds.size(); ++c) {
       const SpecimenBond& bond = s.bonds[c];
-      const bool image = bond.sign_b != Eigen::Vector3d::Ones() || (bond.b_position - s.positions[bond.b]).norm() >
-                                                                       1e-12 * s.radii[bond.b];
+      const bool image = bond.sign_b != Eigen::Vector3d::Ones() ||
+                         (bond.b_position - s.positions[bond.b]).norm() > 1e-12 * s.radii[bond.b];
       std::size_t b = bond.b;
       if (image) {
         b = x_.size();
@@ -220,8 +219,9 @@ class SpecimenRelaxation {
     committed_state_ = pairs_.contacts().state;
     for (std::size_t c = 0; c < s.bonds.size(); ++c) {
       const auto a = pairs_.contacts().first[c], b = pairs_.contacts().second[c];
-      stiffness_ = std::max(stiffness_, intact_->stiffness_bound(committed_state_[c], pairs_.radius_of(a),
-                                                                 pairs_.radius_of(b)).head<2>().maxCoeff());
+      stiffness_ = std::max(
+          stiffness_,
+          intact_->stiffness_bound(committed_state_[c], pairs_.radius_of(a), pairs_.radius_of(b)).head<2>().maxCoeff());
     }
     committed_u_ = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(dofs));
     u_ = committed_u_;
@@ -347,7 +347,8 @@ class SpecimenRelaxation {
     residual_.resize(free_);
     for (std::size_t d = 0; d < dofs; ++d)
       if (index_[d] >= 0)
-        residual_(index_[d]) = internal_(static_cast<Eigen::Index>(d)) - lambda_ * load_.force(static_cast<Eigen::Index>(d));
+        residual_(index_[d]) = internal_(static_cast<Eigen::Index>(d)) -
+                               lambda_ * load_.force(static_cast<Eigen::Index>(d));
     r_max_ = free_ > 0 ? residual_.cwiseAbs().maxCoeff() : 0.0;
     // Floored, as dem's quasi-static solver floors it, by 1e-3 x the largest stiffness x
     // the largest prescribed motion: a specimen broken through carries round-off only. (Not
@@ -544,7 +545,7 @@ class SpecimenRelaxation {
   std::vector<dem::PairResponse> response_;
   Eigen::VectorXd committed_u_, u_, internal_, residual_, delta_;
   double lambda_ = 0.0, r_max_ = 0.0, scale_ = 1.0;
-  double stiffness_ = 0.0;  ///< the largest normal or shear stiffness of a pair [N/m/m]
+  double stiffness_ = 0.0;                             ///< the largest normal or shear stiffness of a pair [N/m/m]
   double factor_seconds_ = 0.0, solve_seconds_ = 0.0;  ///< the last Cholesky factor's, a solve's with it
   std::size_t breaks_ = 0;
 };

@@ -29,14 +29,17 @@ namespace polargrain::fem_driver {
 namespace {
 
 nlohmann::json breakable_law(double interaction_radius_factor, double tensile_strength, double shear_cohesion) {
-  return {{"law", "cohesive_bond"}, {"interaction_radius_factor", interaction_radius_factor},
-          {"kr", 2e5},              {"kn", 4e9},
-          {"ks", 4e8},              {"tensile_strength", tensile_strength},
+  return {{"law", "cohesive_bond"},
+          {"interaction_radius_factor", interaction_radius_factor},
+          {"kr", 2e5},
+          {"kn", 4e9},
+          {"ks", 4e8},
+          {"tensile_strength", tensile_strength},
           {"shear_cohesion", shear_cohesion},
           {"friction", 0.5}};
 }
 
-double max_abs(const Eigen::VectorXd& v) { return v.cwiseAbs().maxCoeff(); }
+double nonlinear_dns_max_abs(const Eigen::VectorXd& v) { return v.cwiseAbs().maxCoeff(); }
 
 TEST(NonlinearDns, BelowTheFirstBreakItIsTheLinearDns) {
   for (const bool quarter : {true, false}) {
@@ -54,7 +57,8 @@ TEST(NonlinearDns, BelowTheFirstBreakItIsTheLinearDns) {
           const DnsStepRecord& step = so_far.steps.back();
           const LinearDnsSolution linear = solve_linear_dns(s, t * step.load_factor);
           const LinearDnsSolution& d = so_far.state;
-          EXPECT_LT((d.dofs - linear.dofs).cwiseAbs().maxCoeff(), 1e-8 * max_abs(linear.dofs)) << step.step;
+          EXPECT_LT((d.dofs - linear.dofs).cwiseAbs().maxCoeff(), 1e-8 * nonlinear_dns_max_abs(linear.dofs))
+              << step.step;
           for (std::size_t p = 0; p < s.size(); ++p)
             EXPECT_LT((d.grain_stress[p] - linear.grain_stress[p]).cwiseAbs().maxCoeff(), 1e-8 * t) << p;
           EXPECT_NEAR(d.apparent_modulus, linear.apparent_modulus, 1e-8 * linear.apparent_modulus);
@@ -69,7 +73,7 @@ TEST(NonlinearDns, BelowTheFirstBreakItIsTheLinearDns) {
 }
 
 // Hole-free, nearest neighbours only: u_x = eps x, every bond along x at N = kn 2R eps.
-GrainSpecimen uniform_plate(double tensile_strength) {
+GrainSpecimen stretched_uniform_plate(double tensile_strength) {
   return make_lattice_specimen({.radius = 0.05,
                                 .half_width = 0.2,
                                 .hole_radius = 0.0,
@@ -79,12 +83,12 @@ GrainSpecimen uniform_plate(double tensile_strength) {
 
 TEST(NonlinearDns, AStretchedPlateBreaksItsFirstBondAtTheBondStrength) {
   const double strength = 2e5, kn = 4e9, r = 0.05, w = 0.2;
-  const GrainSpecimen s = uniform_plate(strength);
+  const GrainSpecimen s = stretched_uniform_plate(strength);
   const double strain = strength / (kn * 2 * r), critical = strain * (w - r);
   const int steps = 10;
   const double target = 1.73 * critical;  // U* in step 6 (0.173 U* per step)
-  const NonlinearDnsResult result =
-      solve_nonlinear_dns(s, edge_load(s, DnsControl::displacement, target), {.steps = steps});
+  const NonlinearDnsResult result = solve_nonlinear_dns(s, edge_load(s, DnsControl::displacement, target),
+                                                        {.steps = steps});
   ASSERT_TRUE(result.completed) << result.stopped;
   const int expected = static_cast<int>(std::ceil(critical / (target / steps)));
   ASSERT_EQ(expected, 6);
@@ -104,8 +108,8 @@ TEST(NonlinearDns, AStretchedPlateBreaksItsFirstBondAtTheBondStrength) {
   // Under traction control the first break is the peak: the run stops just below t*.
   const double t_critical = strength / (2 * r);
   const NonlinearDnsSettings settings{.steps = 5, .max_cuts = 6};
-  const NonlinearDnsResult traction =
-      solve_nonlinear_dns(s, edge_load(s, DnsControl::traction, 1.5 * t_critical), settings);
+  const NonlinearDnsResult traction = solve_nonlinear_dns(s, edge_load(s, DnsControl::traction, 1.5 * t_critical),
+                                                          settings);
   EXPECT_FALSE(traction.completed);
   EXPECT_EQ(traction.steps.size(), 3u);  // 0.3, 0.6, 0.9 t*; step 4 (1.2 t*) has no equilibrium
   const double reached = 1.5 * traction.load_factor;
@@ -126,7 +130,7 @@ TEST(NonlinearDns, AfterBreaksEveryGrainIsInEquilibriumAndEveryBondObeysTheLaw) 
         if (step.broken_bonds == 0) return;
         ++broken_steps;
         const LinearDnsSolution& d = so_far.state;
-        const double scale = max_abs(d.internal_force);
+        const double scale = nonlinear_dns_max_abs(d.internal_force);
         for (std::size_t p = 0; p < s.size(); ++p) {
           if (s.edge_length[p] == 0.0) {
             EXPECT_NEAR(d.internal_force(3 * p + 0), 0.0, 1e-8 * scale) << p;
@@ -161,8 +165,7 @@ TEST(NonlinearDns, PreconditionedDirectionsGiveTheFactoredCurve) {
                                                  .quarter = true});
   const NonlinearDnsLoad load = edge_load(s, DnsControl::displacement, 2.4e-4);
   const NonlinearDnsResult factored = solve_nonlinear_dns(s, load, {.steps = 12});
-  const NonlinearDnsResult preconditioned =
-      solve_nonlinear_dns(s, load, {.steps = 12, .preconditioned_from_dofs = 0});
+  const NonlinearDnsResult preconditioned = solve_nonlinear_dns(s, load, {.steps = 12, .preconditioned_from_dofs = 0});
   EXPECT_EQ(factored.preconditioned_directions, 0);
   EXPECT_GT(preconditioned.preconditioned_directions, 0);
   EXPECT_LT(preconditioned.factorizations, factored.factorizations);
@@ -226,8 +229,8 @@ TEST(NonlinearDns, AGrainBetweenTwoSlidesAtItsClosedFormThreshold) {
 }
 
 std::filesystem::path nonlinear_dns_directory(const std::string& name) {
-  const auto dir =
-      std::filesystem::temp_directory_path() / ("polargrain_nonlinear_dns_" + name + "_" + std::to_string(::getpid()));
+  const auto dir = std::filesystem::temp_directory_path() /
+                   ("polargrain_nonlinear_dns_" + name + "_" + std::to_string(::getpid()));
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
   return dir;
@@ -241,11 +244,11 @@ void write_nonlinear_dns_json(const std::filesystem::path& path, const nlohmann:
 // first, a first break, a peak and a lower edge stress past it.
 TEST(NonlinearDns, TheShippedDamageConfigBreaksPastItsPeak) {
   const auto dir = nonlinear_dns_directory("shipped");
-  const std::vector<std::string> overrides = {"specimen.radius=0.025", "loading.steps=16", "output.every=16",
-                                              "section_widths=[0.05, 0.1]", "windows=[]",
-                                              "output.dir=" + (dir / "out").string()};
-  const DnsRunResult run =
-      run_dns(load_config(std::string(POLARGRAIN_SOURCE_DIR) + "/configs/dns/plate_cubic_damage.json", overrides));
+  const std::vector<std::string> overrides = {
+      "specimen.radius=0.025",      "loading.steps=16", "output.every=16",
+      "section_widths=[0.05, 0.1]", "windows=[]",       "output.dir=" + (dir / "out").string()};
+  const DnsRunResult run = run_dns(
+      load_config(std::string(POLARGRAIN_SOURCE_DIR) + "/configs/dns/plate_cubic_damage.json", overrides));
   const nlohmann::json& summary = run.summary;
   ASSERT_TRUE(summary.at("completed").get<bool>());
   const nlohmann::json& steps = summary.at("steps");
@@ -269,12 +272,11 @@ TEST(NonlinearDns, ADisplacementControlledConfigRunsAndBadLoadingIsAOneLineError
   write_nonlinear_dns_json(dir / "lattice.json",
                            {{"packing", {{"type", "square_lattice"}, {"nx", 5}, {"ny", 5}, {"radius", 0.025}}},
                             {"material", breakable_law(1.5, 2e5, 2e5)}});
-  nlohmann::json dns = {
-      {"specimen", {{"rve_generator", "lattice.json"}, {"half_width", 0.25}, {"hole_radius", 0.06}}},
-      {"displacement", 6e-4},
-      {"loading", {{"steps", 4}}},
-      {"section_widths", {0.05}},
-      {"output", {{"dir", (dir / "out").string()}, {"every", 2}}}};
+  nlohmann::json dns = {{"specimen", {{"rve_generator", "lattice.json"}, {"half_width", 0.25}, {"hole_radius", 0.06}}},
+                        {"displacement", 6e-4},
+                        {"loading", {{"steps", 4}}},
+                        {"section_widths", {0.05}},
+                        {"output", {{"dir", (dir / "out").string()}, {"every", 2}}}};
   write_nonlinear_dns_json(dir / "dns.json", dns);
   const DnsRunResult run = run_dns(load_config(dir / "dns.json"));
   const nlohmann::json& summary = run.summary;
