@@ -155,6 +155,30 @@ TEST(NonlinearDns, AfterBreaksEveryGrainIsInEquilibriumAndEveryBondObeysTheLaw) 
   EXPECT_GT(r.steps.back().broken_bonds, 0u);
 }
 
+// The quarter with its mirror bonds is the full plate past the first breaks too, while the
+// full plate's breaks stay symmetric (its first two: the bonds across x = 0 above and below
+// the hole, the quarter's one bond to its own image); later the full plate breaks one of
+// two mirror bonds first and leaves the symmetric path.
+TEST(NonlinearDns, TheQuarterBreaksAsTheFullPlate) {
+  NonlinearDnsResult result[2];
+  for (const bool quarter : {true, false}) {
+    const GrainSpecimen s = make_lattice_specimen({.radius = 0.025,
+                                                   .half_width = 0.25,
+                                                   .hole_radius = 0.06,
+                                                   .material = breakable_law(1.5, 2e5, 2e5),
+                                                   .quarter = quarter});
+    result[quarter ? 0 : 1] = solve_nonlinear_dns(s, edge_load(s, DnsControl::displacement, 1.6e-4), {.steps = 8});
+  }
+  ASSERT_TRUE(result[0].completed && result[1].completed);
+  for (std::size_t k = 0; k < 8; ++k) {
+    SCOPED_TRACE(k + 1);
+    EXPECT_NEAR(result[1].steps[k].edge_stress, result[0].steps[k].edge_stress, 1e-8 * result[0].steps[k].edge_stress);
+    EXPECT_EQ(result[1].steps[k].broken_bonds, 2 * result[0].steps[k].broken_bonds);
+  }
+  EXPECT_EQ(result[0].steps[6].broken_bonds, 1u);  // the first break, at 0.14 mm
+  EXPECT_EQ(result[0].steps[5].broken_bonds, 0u);
+}
+
 // Conjugate gradients preconditioned by the last factor (the large specimens' directions)
 // reach the states the factored directions reach: the same curve, the same breaks.
 TEST(NonlinearDns, PreconditionedDirectionsGiveTheFactoredCurve) {
