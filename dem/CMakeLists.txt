@@ -23,6 +23,7 @@ add_library(polargrain_dem
   solvers/team_scheduler.cpp
   solvers/time_step_bounds.cpp
   solvers/quasi_static_solver.cpp
+  solvers/adaptive_quasi_static_solver.cpp
   solvers/consistent_solve.cpp
   solvers/solver_settings.cpp
 )

@@ -33,11 +33,19 @@ Rve assemble_rve(PackingGeometry geometry, nlohmann::json material, nlohmann::js
   rve.volume = geometry.volume;
   rve.generation = std::move(geometry.generation);
   rve.generator_config = std::move(generator_config);
+  rve.contact_history = std::move(geometry.contact_history);
+  rve.initial_pressure = geometry.initial_pressure;
   return with_material(rve, std::move(material));
 }
 
 Rve with_material(const Rve& source, nlohmann::json material) {
   Rve rve = source;
+  // A consolidated history is the equilibrium of its own material: another law (other
+  // stiffnesses or friction) does not hold it, so the override starts from no history.
+  if (!source.material.is_null() && source.material != material) {
+    rve.contact_history.clear();
+    rve.initial_pressure = 0.0;
+  }
   rve.material = std::move(material);
   rve.pairs = find_pairs(rve.positions, rve.radii, rve.material);
   rve.centroid = grain_centroid(rve.positions, rve.radii);

@@ -19,6 +19,9 @@ struct PackingGeometry {
   std::vector<std::int64_t> boundary;
   double volume = 0.0;  ///< V, see docs/rve_generator.md
   nlohmann::json generation = nlohmann::json::object();
+  /// Consolidated random packings: the contact history and mean stress of the cell.
+  std::vector<ContactHistoryEntry> contact_history;
+  double initial_pressure = 0.0;
 };
 
 /// Grain-area weighted centre of gravity (the centroid of the paper's boundary control).

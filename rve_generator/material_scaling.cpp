@@ -54,7 +54,15 @@ Rve scale_rve(const Rve& rve, double mean_radius) {
   for (double& r : scaled.radii) r *= s;
   scaled.volume = rve.volume * s * s;
   scaled.generator_config["scaling"] = {{"mean_radius", mean_radius}, {"factor", s}, {"from_key", rve.key}};
-  return with_material(scaled, scale_material(rve.material, s));
+  Rve result = with_material(scaled, scale_material(rve.material, s));
+  if (rve.contact_history.empty()) return result;
+  // The consolidated history scales with the packing: shear springs are lengths (x s), the
+  // rolling springs rotations and the pressure a stress (unchanged).
+  result.contact_history = rve.contact_history;
+  for (ContactHistoryEntry& h : result.contact_history) h.shear *= s;
+  result.initial_pressure = rve.initial_pressure;
+  result.key = rve_content_hash(result);
+  return result;
 }
 
 }  // namespace polargrain::rve_generator

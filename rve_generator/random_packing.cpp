@@ -33,12 +33,31 @@ RandomPackingSettings read_random_packing_settings(const ConfigNode& packing, co
     s.size = std::array<double, 2>{size[0], size[1]};
   }
   s.radii = read_grain_size_distribution(packing.child("radii"));
-  const ConfigNode target = packing.child("target");
-  if (target.has("porosity") == target.has("confining_pressure"))
-    target.fail("porosity", "give exactly one of \"porosity\" or \"confining_pressure\"");
-  if (target.has("porosity"))
-    s.porosity = target.number("porosity", NumberRange{.greater_than = 0.0, .less_than = 1.0});
-  else s.confining_pressure = target.number("confining_pressure", Positive);
+  if (const auto consolidation = packing.optional_child("consolidation")) {
+    ConsolidationSettings c;
+    c.pressure = consolidation->number("pressure", Positive);
+    c.tolerance = consolidation->number_or("tolerance", c.tolerance, NumberRange{.greater_than = 0.0, .less_than = 1.0});
+    c.unbalanced_force = consolidation->number_or("unbalanced_force", c.unbalanced_force, Positive);
+    c.max_steps = consolidation->integer_or("max_steps", c.max_steps, NumberRange{.at_least = 1});
+    const auto law = material.find("law");
+    if (law == material.end() || !law->is_string() || law->get<std::string>() != "linear_frictional")
+      consolidation->fail("pressure", "needs a non-cohesive material (law \"linear_frictional\"), got " +
+                                          (law == material.end() ? std::string("none") : law->dump()));
+    c.material = material;
+    s.consolidation = c;
+  }
+  // A consolidated packing may leave the target out: it is then prepared at the
+  // consolidation pressure (frictionless, dense) before the material's law takes over.
+  if (s.consolidation && !packing.has("target")) {
+    s.confining_pressure = s.consolidation->pressure;
+  } else {
+    const ConfigNode target = packing.child("target");
+    if (target.has("porosity") == target.has("confining_pressure"))
+      target.fail("porosity", "give exactly one of \"porosity\" or \"confining_pressure\"");
+    if (target.has("porosity"))
+      s.porosity = target.number("porosity", NumberRange{.greater_than = 0.0, .less_than = 1.0});
+    else s.confining_pressure = target.number("confining_pressure", Positive);
+  }
   if (s.size && !s.porosity)
     packing.fail("size", "a cell of given size needs target.porosity (with a confining pressure "
                          "the cell size is an outcome: give n_grains)");
@@ -278,6 +297,71 @@ void compress_to_pressure(Compaction& run, double target_pressure) {
   }
 }
 
+/// What the consolidation reached (the RVE's initial state and its generation record).
+struct ConsolidatedState {
+  std::size_t steps = 0;
+  Eigen::Matrix2d sigma = Eigen::Matrix2d::Zero();
+  double pressure = 0.0, unbalanced = 0.0;
+  std::vector<ContactHistoryEntry> history;
+};
+
+/// Consolidation under the material's own law (after the target is reached): the servo of
+/// each cell length (as YADE's PeriTriaxController with stressMask 3) strains the cell by
+/// (-sigma_ii - p0) / (2 kn), capped at servo_strain_cap per chunk, until both normal stresses
+/// are within the tolerance of p0 at an unbalanced-force ratio below the criterion. The
+/// contact history is then read off the touching pairs (normal from first to the nearest
+/// image of second, as the periodic RVE's pair; rolling theta_second - theta_first).
+ConsolidatedState consolidate(Compaction& run, const ConsolidationSettings& c) {
+  const std::string where = run.settings.where + ".consolidation";
+  auto law = dem::make_contact_law(c.material, where);
+  const double kn = c.material.at("kn").get<double>();
+  // The material may be stiffer than the compaction law: the step follows the stiffer one.
+  run.options.time_step = std::min(run.options.time_step, 0.25 * std::sqrt(run.inertia_mass / kn));
+  run.solver = std::make_unique<ExplicitSolver>(*law, run.options);
+  run.law = std::move(law);
+  ConsolidatedState k;
+  for (;;) {
+    if (k.steps >= static_cast<std::size_t>(c.max_steps))
+      throw Error(where + fmt::format(".max_steps: the cell did not consolidate to {:g} Pa in {} steps (stresses "
+                                      "{:g}, {:g} Pa, unbalanced-force ratio {:g}); raise max_steps or the tolerances",
+                                      c.pressure, c.max_steps, -k.sigma(0, 0), -k.sigma(1, 1), k.unbalanced));
+    const auto report = run.solver->advance(run.assembly, chunk_steps);
+    k.steps += report.steps;
+    run.steps += report.steps;
+    k.unbalanced = run.last_unbalanced = report.unbalanced_ratio;
+    const auto stress = run.solver->stress(run.assembly);
+    k.sigma = stress.sigma;
+    k.pressure = stress.pressure;
+    const double ex = -k.sigma(0, 0) - c.pressure, ey = -k.sigma(1, 1) - c.pressure;
+    if (std::abs(ex) < c.tolerance * c.pressure && std::abs(ey) < c.tolerance * c.pressure &&
+        k.unbalanced < c.unbalanced_force)
+      break;
+    const double sx = std::clamp(0.5 * ex / kn, -servo_strain_cap, servo_strain_cap);
+    const double sy = std::clamp(0.5 * ey / kn, -servo_strain_cap, servo_strain_cap);
+    const auto& b = *run.assembly.box;
+    ExplicitSolver::resize_box(run.assembly, PeriodicBox{0.0, b.length_x() * (1.0 + sx), 0.0, b.length_y() * (1.0 + sy)});
+  }
+  const auto& a = run.assembly;
+  const auto& p = a.particles;
+  for (std::size_t q = 0; q < a.contacts.size(); ++q) {
+    const auto i = a.contacts.first[q], j = a.contacts.second[q];
+    double dx = p.x[j] - p.x[i], dy = p.y[j] - p.y[i];
+    a.box->minimum_image(dx, dy);
+    if (std::sqrt(dx * dx + dy * dy) >= p.radius[i] + p.radius[j]) continue;
+    const dem::ContactState& state = a.contacts.state[q];
+    const auto first = static_cast<std::int64_t>(std::min(i, j)), second = static_cast<std::int64_t>(std::max(i, j));
+    k.history.push_back({.first = first,
+                         .second = second,
+                         .shear = state.shear,
+                         .rolling = i < j ? state.rolling : -state.rolling,
+                         .flags = (state.sliding ? contact_history_flag::sliding : 0) |
+                                  (state.rolling_sliding ? contact_history_flag::rolling_sliding : 0)});
+  }
+  std::sort(k.history.begin(), k.history.end(),
+            [](const auto& x, const auto& y) { return std::pair{x.first, x.second} < std::pair{y.first, y.second}; });
+  return k;
+}
+
 /// The cell [lx, ly]: the given size, or from the number of grains and the (initial)
 /// porosity; eight of the largest grains must fit across it.
 std::array<double, 2> packing_cell(const RandomPackingSettings& s, double solid, double max_radius) {
@@ -437,6 +521,8 @@ PackingGeometry random_packing(const RandomPackingSettings& s) {
   if (s.porosity)
     compacted.lowest_friction = grow_to_porosity(run, s.where, *s.porosity, solid / (lx * ly), mean_radius);
   else compress_to_pressure(run, *s.confining_pressure);
+  std::optional<ConsolidatedState> consolidated;
+  if (s.consolidation) consolidated = consolidate(run, *s.consolidation);
   std::tie(compacted.max_overlap, compacted.loaded_fraction) = overlap_and_network(run.assembly, mean_radius);
   compacted.pressure = run.pressure();
   compacted.porosity = 1.0 - solid / run.assembly.box->area();
@@ -446,6 +532,21 @@ PackingGeometry random_packing(const RandomPackingSettings& s) {
   g.type = "random";
   take_cell_grains(s, run.assembly, mean_radius, g);
   g.generation = generation_record(s, run, compacted, mean_radius);
+  if (consolidated) {
+    const auto& c = *s.consolidation;
+    g.generation["consolidation"] = {{"pressure_target", c.pressure},
+                                     {"tolerance", c.tolerance},
+                                     {"unbalanced_force", c.unbalanced_force},
+                                     {"steps", consolidated->steps},
+                                     {"sigma11", consolidated->sigma(0, 0)},
+                                     {"sigma22", consolidated->sigma(1, 1)},
+                                     {"sigma12", 0.5 * (consolidated->sigma(0, 1) + consolidated->sigma(1, 0))},
+                                     {"pressure", consolidated->pressure},
+                                     {"unbalanced_ratio", consolidated->unbalanced},
+                                     {"contacts", consolidated->history.size()}};
+    g.contact_history = std::move(consolidated->history);
+    g.initial_pressure = consolidated->pressure;
+  }
   return g;
 }
 

@@ -36,6 +36,19 @@ struct CompactionSettings {
   std::int64_t max_steps = 2000000;  ///< steps allowed in all
 };
 
+/// Isotropic consolidation of a non-cohesive packing under its own material law (the RVE's
+/// initial state): after the target is reached, the law becomes the material's
+/// (linear_frictional: friction, kr, rolling_friction) and a servo on each cell length holds
+/// -sigma11 and -sigma22 at `pressure` until both are within `tolerance` x pressure and the
+/// unbalanced-force ratio is below `unbalanced_force` (as YADE's PeriTriaxController).
+struct ConsolidationSettings {
+  double pressure = 0.0;                 ///< p0 [Pa]
+  double tolerance = 1e-2;               ///< relative error of each normal stress
+  double unbalanced_force = 1e-4;        ///< unbalanced-force ratio of equilibrium
+  std::int64_t max_steps = 1'000'000;    ///< consolidation steps allowed (then an error)
+  nlohmann::json material;               ///< the RVE's contact law spec
+};
+
 struct RandomPackingSettings {
   std::uint64_t seed = 0;
   std::optional<std::int64_t> n_grains;       ///< shape by number of grains ...
@@ -46,6 +59,7 @@ struct RandomPackingSettings {
   std::optional<double> confining_pressure;  ///< ... or confining pressure [Pa]
   double boundary_layer = 1.0;               ///< driven-layer thickness beyond R_i, x mean R
   CompactionSettings compaction;
+  std::optional<ConsolidationSettings> consolidation;
   std::string where;  ///< "file: packing" for error messages
 };
 

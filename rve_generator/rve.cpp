@@ -16,9 +16,20 @@ nlohmann::json defining_data(const Rve& rve) {
   nlohmann::json pairs = nlohmann::json::array();
   for (const auto& [i, j] : rve.pairs) pairs.push_back({i, j});
   const nlohmann::json law = dem::make_contact_law(rve.material, "rve material")->parameters();
-  return {{"key_version", 2},     {"conventions", conventions_version}, {"positions", positions},
-          {"radii", rve.radii},   {"boundary", rve.boundary},           {"pairs", pairs},
-          {"volume", rve.volume}, {"material", numbers_as_doubles(law)}};
+  nlohmann::json data = {{"key_version", 2},     {"conventions", conventions_version}, {"positions", positions},
+                         {"radii", rve.radii},   {"boundary", rve.boundary},           {"pairs", pairs},
+                         {"volume", rve.volume}, {"material", numbers_as_doubles(law)}};
+  // The initial state of a consolidated packing (its contact springs and sliding flags):
+  // the same positions with another history respond differently. Absent for every other
+  // RVE, so their keys are unchanged.
+  if (!rve.contact_history.empty()) {
+    nlohmann::json history = nlohmann::json::array();
+    for (const ContactHistoryEntry& h : rve.contact_history)
+      history.push_back({h.first, h.second, h.shear, h.rolling, h.flags});
+    data["contact_history"] = std::move(history);
+    data["initial_pressure"] = rve.initial_pressure;
+  }
+  return data;
 }
 
 std::string rve_content_hash(const Rve& rve) { return content_hash(defining_data(rve)); }

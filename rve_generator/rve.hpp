@@ -31,6 +31,21 @@ struct RveStatistics {
   bool operator==(const RveStatistics&) const = default;
 };
 
+/// The committed state of one touching pair of a consolidated packing (docs/rve_generator.md
+/// §2 "Consolidation"): the pair (first < second) is the contact of `first` with the image of
+/// `second` nearest to it in the periodic cell (the only one that touches: the cell spans
+/// more than eight largest radii), with the normal from first to that image.
+struct ContactHistoryEntry {
+  std::int64_t first = 0, second = 0;
+  double shear = 0.0;    ///< elastic tangential spring u_s [m] (symmetric in the pair order)
+  double rolling = 0.0;  ///< elastic relative rotation theta_second - theta_first [rad]
+  std::int64_t flags = 0;  ///< contact_history_flag bits
+  bool operator==(const ContactHistoryEntry&) const = default;
+};
+namespace contact_history_flag {
+inline constexpr std::int64_t sliding = 1, rolling_sliding = 2;
+}
+
 struct Rve {
   std::string key;           ///< content hash of the defining data (rve_content_hash)
   std::string packing_type;  ///< "square_lattice", "hexagonal_lattice", "random"
@@ -46,6 +61,12 @@ struct Rve {
   nlohmann::json generator_config;                           ///< the resolved generator config of this RVE
   nlohmann::json generation;                                 ///< how it was made (relaxation report); {} for lattices
   RveStatistics statistics;
+  /// Consolidated packings only (empty otherwise): the contact history of the touching pairs
+  /// at the consolidated state, sorted by (first, second); part of the key.
+  std::vector<ContactHistoryEntry> contact_history;
+  /// Consolidated packings only (0 otherwise): the mean stress -(sigma11 + sigma22)/2 of the
+  /// periodic cell at the consolidated state [Pa]; part of the key.
+  double initial_pressure = 0.0;
 
   std::size_t size() const { return radii.size(); }
   bool operator==(const Rve&) const = default;

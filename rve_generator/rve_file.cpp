@@ -84,6 +84,24 @@ void write_rve(Hdf5File& file, const Rve& rve) {
   const double fabric[4] = {f(0, 0), f(0, 1), f(1, 0), f(1, 1)};
   file.write(g + "/fabric", std::span<const double>(fabric), {2, 2});
 
+  if (!rve.contact_history.empty()) {
+    // The consolidated contact history (docs/rve_generator.md §6): pairs, springs, flags.
+    const std::size_t m = rve.contact_history.size();
+    std::vector<std::int64_t> history_pairs, history_flags;
+    std::vector<double> history_springs;
+    for (const ContactHistoryEntry& h : rve.contact_history) {
+      history_pairs.insert(history_pairs.end(), {h.first, h.second});
+      history_springs.insert(history_springs.end(), {h.shear, h.rolling});
+      history_flags.push_back(h.flags);
+    }
+    file.write(g + "/history_pairs", std::span<const std::int64_t>(history_pairs), {m, 2});
+    file.write(g + "/history_springs", std::span<const double>(history_springs), {m, 2});
+    file.write(g + "/history_flags", std::span<const std::int64_t>(history_flags), {m});
+    file.write_attribute(g + "/history_pairs", "unit", std::string("particle indices (0-based; columns i < j)"));
+    file.write_attribute(g + "/history_springs", "unit", std::string("m, rad (columns shear u_s, rolling theta_j - theta_i)"));
+    file.write_attribute(g + "/history_flags", "unit", std::string("1 (bits: 1 sliding, 2 rolling sliding)"));
+    file.write_attribute(g, "initial_pressure", rve.initial_pressure);
+  }
   file.write_attribute(g, "format", std::string(rve_file_format));
   file.write_attribute(g, "key", rve.key);
   file.write_attribute(g, "packing_type", rve.packing_type);
@@ -139,6 +157,26 @@ Rve read_rve(const Hdf5File& file, const std::string& key) {
     if (i < 0 || j < 0 || i >= static_cast<std::int64_t>(n) || j >= static_cast<std::int64_t>(n))
       throw Error(where + "/pairs: particle index out of range");
     rve.pairs.emplace_back(i, j);
+  }
+  if (file.exists(g + "/history_pairs")) {
+    const auto history_pairs = file.read_integers(g + "/history_pairs", &dims);
+    if (dims.size() != 2 || dims[1] != 2) throw Error(where + "/history_pairs: must be m x 2");
+    const std::size_t m = dims[0];
+    const auto history_springs = file.read_doubles(g + "/history_springs", &dims);
+    if (dims.size() != 2 || dims[0] != m || dims[1] != 2) throw Error(where + "/history_springs: must be m x 2");
+    const auto history_flags = file.read_integers(g + "/history_flags");
+    if (history_flags.size() != m) throw Error(where + "/history_flags: must have one entry per history pair");
+    for (std::size_t k = 0; k < m; ++k) {
+      const std::int64_t i = history_pairs[2 * k], j = history_pairs[2 * k + 1];
+      if (i < 0 || j <= i || j >= static_cast<std::int64_t>(n))
+        throw Error(where + "/history_pairs: particle index out of range");
+      rve.contact_history.push_back({.first = i,
+                                     .second = j,
+                                     .shear = history_springs[2 * k],
+                                     .rolling = history_springs[2 * k + 1],
+                                     .flags = history_flags[k]});
+    }
+    rve.initial_pressure = file.read_number_attribute(g, "initial_pressure");
   }
   const auto centroid = file.read_doubles(g + "/centroid");
   const auto fabric = file.read_doubles(g + "/fabric");

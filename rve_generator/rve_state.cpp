@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdint>
 #include <spdlog/fmt/fmt.h>
+#include <utility>
 
 #include "core/error.hpp"
 #include "dem/contact/particles.hpp"
@@ -35,6 +36,37 @@ Eigen::Vector2d periodic_cell(const Rve& rve) {
                           rve.key, rve.packing_type));
 }
 
+void apply_contact_history(const Rve& rve, dem::RveState& state) {
+  if (rve.contact_history.empty()) return;
+  const std::size_t real = state.real_count();
+  const auto master = [&](std::uint32_t p) { return p < real ? p : state.image_master[p - real]; };
+  std::size_t applied = 0;
+  for (std::size_t k = 0; k < state.contacts.size(); ++k) {
+    const std::uint32_t a = state.contacts.first[k], b = state.contacts.second[k];
+    const std::uint32_t ma = master(a), mb = master(b);
+    const std::int64_t i = std::min(ma, mb), j = std::max(ma, mb);
+    const auto it = std::lower_bound(rve.contact_history.begin(), rve.contact_history.end(), std::pair{i, j},
+                                     [](const ContactHistoryEntry& h, const std::pair<std::int64_t, std::int64_t>& p) {
+                                       return std::pair{h.first, h.second} < p;
+                                     });
+    if (it == rve.contact_history.end() || it->first != i || it->second != j) continue;
+    // Only the touching translate of the pair carries the history (in a cut-out RVE the
+    // pair across the cell edge is absent: its discs are a cell apart).
+    const double dx = state.reference_x[b] - state.reference_x[a], dy = state.reference_y[b] - state.reference_y[a];
+    if (std::hypot(dx, dy) >= state.particles.radius[a] + state.particles.radius[b]) continue;
+    dem::ContactState& c = state.contacts.state[k];
+    c.shear = it->shear;  // u_s is symmetric in the pair order, theta_r = theta_b - theta_a is not
+    c.rolling = ma == static_cast<std::uint32_t>(i) ? it->rolling : -it->rolling;
+    c.sliding = (it->flags & contact_history_flag::sliding) != 0 ? 1 : 0;
+    c.rolling_sliding = (it->flags & contact_history_flag::rolling_sliding) != 0 ? 1 : 0;
+    c.active = 1;
+    ++applied;
+  }
+  if (state.periodic() && applied != rve.contact_history.size())
+    throw Error(fmt::format("RVE {}: contact history: {} of its {} contacts are pairs of the periodic cell", rve.key,
+                            applied, rve.contact_history.size()));
+}
+
 dem::RveState make_rve_state(const Rve& rve, RveBoundary boundary, const dem::ContactLaw& law, double density) {
   dem::Particles particles;
   particles.reserve(rve.size());
@@ -44,9 +76,13 @@ dem::RveState make_rve_state(const Rve& rve, RveBoundary boundary, const dem::Co
   }
   if (boundary == RveBoundary::periodic) {
     const Eigen::Vector2d cell = periodic_cell(rve);
-    return dem::make_periodic_rve_state(particles, cell.x(), cell.y(), law);
+    dem::RveState state = dem::make_periodic_rve_state(particles, cell.x(), cell.y(), law);
+    apply_contact_history(rve, state);
+    return state;
   }
-  return dem::make_rve_state(particles, rve.volume, law);
+  dem::RveState state = dem::make_rve_state(particles, rve.volume, law);
+  apply_contact_history(rve, state);
+  return state;
 }
 
 }  // namespace polargrain::rve_generator

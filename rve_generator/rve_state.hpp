@@ -27,6 +27,11 @@ std::unique_ptr<dem::ContactLaw> make_rve_contact_law(const Rve& rve);
 dem::RveState make_rve_state(const Rve& rve, RveBoundary boundary, const dem::ContactLaw& law,
                              double density = default_rve_density);
 
+/// Sets the committed pair states of `state` (made from `rve`) to the RVE's consolidated
+/// contact history (nothing when it has none): shear and rolling springs, sliding flags of
+/// the touching pairs. make_rve_state calls it; a periodic state must hold every history pair.
+void apply_contact_history(const Rve& rve, dem::RveState& state);
+
 /// The periodic cell (L_x, L_y) of `rve` [m]; polargrain::Error when it has none.
 Eigen::Vector2d periodic_cell(const Rve& rve);
 

@@ -158,6 +158,15 @@ ExplicitReport ExplicitSolver::relax(RveState& rve) {
   // Inertia and time step on the reference geometry (small displacements).
   std::vector<double> translation, rotation;
   stiffness_row_sums(*law_, rve.contacts, rve.reference_x, rve.reference_y, p.radius, nullptr, translation, rotation);
+  // Periodic: an image particle moves with its master, so its pairs load the master (rows
+  // and forces folded), and the pinned translations stay (docs/dem.md §17.2).
+  const std::size_t image_base = rve.real_count();
+  for (std::size_t k = 0; k < rve.image_master.size(); ++k) {
+    translation[rve.image_master[k]] += translation[image_base + k];
+    rotation[rve.image_master[k]] += rotation[image_base + k];
+  }
+  std::vector<std::uint8_t> pinned(n, 0);
+  for (const std::uint32_t i : rve.pinned_indices) pinned[i] = 1;
   double dt = options_.time_step;
   ExplicitReport report;
   inverse_mass_.assign(n, 0.0);
@@ -195,6 +204,14 @@ ExplicitReport ExplicitSolver::relax(RveState& rve) {
     ForceInput in = rve_force_input(rve, rve.displacement_x, rve.displacement_y, ix, iy, ir);
     last = ForceOutput{.force_x = fx, .force_y = fy, .moment = fm};
     law_->compute(in, rve.contacts, rve.contacts.state, last);
+    for (std::size_t k = 0; k < rve.image_master.size(); ++k) {
+      const std::uint32_t m = rve.image_master[k];
+      fx[m] += fx[image_base + k];
+      fy[m] += fy[image_base + k];
+      fm[m] += fm[image_base + k];
+      fx[image_base + k] = fy[image_base + k] = fm[image_base + k] = 0.0;
+    }
+    for (const std::uint32_t i : rve.pinned_indices) fx[i] = fy[i] = 0.0;  // held: its reaction
     rve.committed_x = rve.displacement_x;
     rve.committed_y = rve.displacement_y;
     rve.committed_rotation.assign(p.rotation.begin(), p.rotation.end());
@@ -216,10 +233,14 @@ ExplicitReport ExplicitSolver::relax(RveState& rve) {
       vx[i] += dt * dfx * inverse_mass_[i];
       vy[i] += dt * dfy * inverse_mass_[i];
       w[i] += dt * dm * inverse_inertia_[i];
-      rve.displacement_x[i] += dt * vx[i];
-      rve.displacement_y[i] += dt * vy[i];
+      if (!pinned[i]) {
+        rve.displacement_x[i] += dt * vx[i];
+        rve.displacement_y[i] += dt * vy[i];
+      }
       p.rotation[i] += dt * w[i];
     }
+    if (rve.periodic())
+      sync_images(rve, rve.displacement_x, rve.displacement_y, std::span<double>(p.rotation.data(), p.rotation.size()));
   }
   for (std::size_t i = 0; i < n; ++i) {
     p.x[i] = rve.centroid.x() + rve.reference_x[i] + rve.displacement_x[i];

@@ -59,6 +59,10 @@ struct QuasiStaticReport {
   double residual_ratio = 0.0;   ///< max |g_free| / mean |contact force| at the end
   bool converged = false;
   std::size_t held_dofs = 0;  ///< singular free DOFs held fixed
+  /// AdaptiveQuasiStaticSolver only (0 from a plain Newton relaxation): sub-increments solved
+  /// after the increment was cut, and sub-increments relaxed by explicit dynamic relaxation.
+  int substeps = 0;
+  int fallbacks = 0;
 };
 
 /// Buffers of one relaxation, kept between calls so that a solve allocates nothing once

@@ -238,6 +238,12 @@ void DemRveModel::solve_point(std::size_t k, const GeneralizedStrain& strain, Ge
   GeneralizedStrain e = strain;
   e.gamma33() = 0.0;  // plane strain: the 2D RVE has no out-of-plane strain
   const dem::RveTrial t = solver.solve(d, committed_[k], e, trial_[k]);
+  if (t.report.substeps > 0 || t.report.fallbacks > 0) {
+#pragma omp atomic
+    rve_substeps_ += static_cast<std::size_t>(t.report.substeps);
+#pragma omp atomic
+    rve_fallbacks_ += static_cast<std::size_t>(t.report.fallbacks);
+  }
   stress = t.stress;
   status = PointStatus{.converged = t.report.converged,
                        .iterations = t.report.iterations,
@@ -423,6 +429,8 @@ nlohmann::json DemRveModel::describe() const {
   // This rank's (rank 0's in summary.json) process CPU seconds in the RVE relaxations
   // (all threads) and wall seconds in the all-gathers: where the model update goes.
   out["timing"] = {{"rve_solve_cpu_seconds", solve_cpu_seconds_}, {"exchange_seconds", exchange_seconds_}};
+  out["rve_substeps"] = rve_substeps_;
+  out["rve_fallbacks"] = rve_fallbacks_;
   if (partition_.distributed())
     out["distributed"] = {{"ranks", partition_.ranks},
                           {"points_on_rank_0", partition_.local_count(0)},

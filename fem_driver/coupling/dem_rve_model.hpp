@@ -97,6 +97,9 @@ class DemRveModel final : public ConstitutiveModel {
   std::vector<std::size_t> trial_points_;  ///< update_points' last points held here (global)
   bool trial_is_subset_ = false;
   std::size_t rve_solves_ = 0;  ///< RVE relaxations run (summary.json's live_rve_calls)
+  /// This rank's RVE sub-increments after a cut and dynamic-relaxation fallbacks (dem's
+  /// AdaptiveQuasiStaticSolver), trials included.
+  std::size_t rve_substeps_ = 0, rve_fallbacks_ = 0;
   void solve_point(std::size_t k, const GeneralizedStrain& strain, GeneralizedStress& stress, PointStatus& status,
                    Matrix7* tangent);
   /// Local point k (global g): its answer into stresses/status/tangents[g], or packed into

@@ -13,6 +13,7 @@
 #include "dem/rve/homogenization.hpp"
 #include "dem/rve/rve_definition.hpp"
 #include "dem/rve/rve_evaluation.hpp"
+#include "dem/solvers/explicit_solver.hpp"
 #include "dem/solvers/quasi_static_solver.hpp"
 #include "lattice.hpp"
 
@@ -182,6 +183,46 @@ TEST(Periodic, HillMandelAndCondensedTangentOnADisorderedCell) {
   const Matrix6 perturbed = perturbation_tangent(reference, *law, 1e-6);
   const Matrix6 gap = perturbed - d;
   EXPECT_LE(gap.topLeftCorner(4, 4).cwiseAbs().maxCoeff(), 1e-7 * d.cwiseAbs().maxCoeff());
+}
+
+// Dynamic relaxation on the periodic cell (ExplicitSolver::relax: image loads folded onto
+// their masters, the pinned translations held, images moved with their masters) reaches the
+// quasi-static solver's equilibrium on the disordered cell: same stress to the relaxation
+// tolerance, same fluctuation.
+TEST(Periodic, DynamicRelaxationReachesTheQuasiStaticEquilibriumOfTheCell) {
+  auto law = make_contact_law(cohesive_spec(1.5), "test");
+  const int n = 5;
+  Particles p = square_lattice(n, radius);
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> jitter(-0.03 * radius, 0.03 * radius);
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    p.x[i] += jitter(rng);
+    p.y[i] += jitter(rng);
+  }
+  const double cell = 2.0 * radius * n;
+  RveState implicit_rve = make_periodic_rve_state(p, cell, cell, *law), explicit_rve = implicit_rve;
+  const GeneralizedStrain e = first_order_strain(rng, 1e-5);
+  QuasiStaticSolver solver(*law);
+  ASSERT_TRUE(solver.apply(implicit_rve, e).converged);
+  ExplicitSolver relaxation(
+      *law, {.local_damping = 0.7, .density_scaling = true, .unbalanced_tolerance = 1e-11, .max_steps = 400000});
+  apply_boundary(explicit_rve, e);
+  const ExplicitReport report = relaxation.relax(explicit_rve);
+  ASSERT_TRUE(report.converged) << report.unbalanced_ratio;
+  const Vector6 a = in_plane(homogenize(implicit_rve, *law).stress), b = in_plane(homogenize(explicit_rve, *law).stress);
+  EXPECT_LE((a - b).cwiseAbs().maxCoeff(), 1e-6 * a.cwiseAbs().maxCoeff());
+  double gap = 0.0, fluctuation = 0.0;
+  for (std::size_t i = 0; i < implicit_rve.real_count(); ++i) {
+    gap = std::max(gap, std::abs(implicit_rve.displacement_x[i] - explicit_rve.displacement_x[i]));
+    fluctuation = std::max(fluctuation, std::abs(implicit_rve.displacement_x[i] -
+                                                 (e.gamma11() * implicit_rve.reference_x[i] +
+                                                  e.gamma12() * implicit_rve.reference_y[i])));
+  }
+  EXPECT_LE(gap, 1e-4 * fluctuation);
+  // Particle 0's translation is pinned at the macro field (no fluctuation) in both.
+  EXPECT_EQ(explicit_rve.displacement_x[0], implicit_rve.displacement_x[0]);
+  EXPECT_EQ(explicit_rve.displacement_y[0], implicit_rve.displacement_y[0]);
+  RecordProperty("explicit_steps", static_cast<int>(report.steps));
 }
 
 TEST(Periodic, RefusesTheSharedDefinitionAndTooSmallACell) {
