@@ -12,6 +12,7 @@
 #include "core/config.hpp"
 #include "core/rve_boundary.hpp"
 #include "dem/rve/homogenization.hpp"
+#include "dem/rve/rve_evaluation.hpp"
 #include "dem/solvers/adaptive_quasi_static_solver.hpp"
 #include "rve_generator/generator.hpp"
 #include "rve_generator/rve_file.hpp"
@@ -75,6 +76,18 @@ TEST(GranularRve, EveryFreeGrainIsInEquilibriumWithItsContactHistory) {
   const auto law = make_rve_contact_law(rve);
   const dem::RveResponse with = dem::homogenize(make_rve_state(rve, RveBoundary::periodic, *law), *law);
   EXPECT_LT(with.unbalanced_ratio, 1e-4);  // consolidation.unbalanced_force
+  // The moments too (the ratio above counts forces): mean |resultant moment| on the grains
+  // over (mean contact force x mean radius), from one evaluation at the stored state.
+  const dem::RveState state = make_rve_state(rve, RveBoundary::periodic, *law);
+  dem::RveEvaluation e;
+  dem::evaluate_rve(*law, state, state.displacement_x, state.displacement_y,
+                    std::span<const double>(state.particles.rotation.data(), state.particles.rotation.size()), e);
+  double moments = 0.0;
+  for (std::size_t i = 0; i < state.real_count(); ++i) moments += std::abs(e.moment[i]);
+  const double moment_ratio = moments / static_cast<double>(state.real_count()) /
+                              (e.mean_contact_force() * rve.statistics.mean_radius);
+  std::cout << "moment ratio " << moment_ratio << "\n";
+  EXPECT_LT(moment_ratio, 1e-3);
   // Without the tangential and rolling springs the same positions are out of balance.
   Rve bare = rve;
   bare.contact_history.clear();

@@ -117,7 +117,7 @@ TEST(GranularSolver, StalledNewtonFallsBackToDynamicRelaxation) {
   const double difference = (s.values - s_ref.values).cwiseAbs().maxCoeff();
   std::cout << "fallback: " << r.substeps << " substeps, " << r.fallbacks << " fallbacks; sigma22 " << s.sigma22()
             << " against " << s_ref.sigma22() << ", |diff| " << difference << " Pa\n";
-  EXPECT_LT(difference, 1e-3 * p0);
+  EXPECT_LT(difference, 1e-4 * p0);  // measured 1.25 Pa
 }
 
 }  // namespace
