@@ -4,8 +4,6 @@
 
 #include "core/error.hpp"
 #include "dem/rve/elastic_tangent.hpp"
-#include "dem/rve/homogenization.hpp"
-#include "dem/solvers/adaptive_quasi_static_solver.hpp"
 
 namespace polargrain::dem {
 namespace {
@@ -194,23 +192,6 @@ void RveSolver::load_committed(const RveDefinition& d, const RveHistory& h) {
     base.state[c] = unpack(d.reference_distance[c], h.shear[c], rolling_of(h, c), h.flags[c]);
 }
 
-namespace definition_detail {
-/// The adaptive path of RveSolver::solve on the RveState of the committed history.
-RveTrial solve_adaptively(const RveDefinition& d, const RveHistory& committed, const GeneralizedStrain& strain,
-                          RveHistory& trial) {
-  RveState state = to_rve_state(d, committed);
-  AdaptiveQuasiStaticSolver solver(*d.law, d.options);
-  RveTrial out;
-  out.report = solver.apply(state, strain);
-  trial = history_of(d, state);
-  trial.strain = state.strain;
-  out.stress = homogenize(state, *d.law).boundary_stress;
-  out.stress.sigma33() = 0.0;
-  return out;
-}
-}  // namespace definition_detail
-using definition_detail::solve_adaptively;
-
 RveTrial RveSolver::solve(const RveDefinition& d, const RveHistory& committed, const GeneralizedStrain& strain,
                           RveHistory& trial) {
   if (strain.gamma33() != 0.0) throw Error("RVE: gamma33 must be 0 in plane strain");
@@ -238,9 +219,6 @@ RveTrial RveSolver::solve(const RveDefinition& d, const RveHistory& committed, c
                            .committed_rotation = committed_rotation_};
   RveTrial out;
   out.report = relax(problem, d.options, ws);
-  // Newton stalled (granular plasticity: contacts opening, sliding, rattlers): the increment
-  // is cut and, if need be, relaxed dynamically (solvers/adaptive_quasi_static_solver.hpp).
-  if (!out.report.converged) return solve_adaptively(d, committed, strain, trial);
   const RveEvaluation& e = ws.evaluation;
   trial.strain = strain;
   trial.free_dofs.resize(3 * d.free_indices.size());

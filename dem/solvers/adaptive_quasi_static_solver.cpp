@@ -6,7 +6,7 @@ namespace polargrain::dem {
 namespace {
 
 /// Adds the work of one sub-increment's relaxation to the report of the whole increment.
-void add_work(QuasiStaticReport& total, const QuasiStaticReport& part) {
+void add_substep_work(QuasiStaticReport& total, const QuasiStaticReport& part) {
   total.iterations += part.iterations;
   total.rounds += part.rounds;
   total.bonds_broken += part.bonds_broken;
@@ -68,13 +68,13 @@ QuasiStaticReport AdaptiveQuasiStaticSolver::apply(RveState& rve, const Generali
       part = relax_dynamically(rve, e, theta);
       ++total.fallbacks;
       if (!part.converged) {
-        add_work(total, part);
+        add_substep_work(total, part);
         rve = start;
         total.converged = false;
         return total;
       }
     }
-    add_work(total, part);
+    add_substep_work(total, part);
     ++total.substeps;
     done = next;
     fraction *= 2.0;

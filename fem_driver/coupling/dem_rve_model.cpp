@@ -359,6 +359,8 @@ void DemRveModel::write_state(Hdf5File& file, const std::string& group) const {
   file.write_attribute(group, "gauss_points", static_cast<double>(n));
   // The run's count so far, so that a restarted run reports the same live_rve_calls.
   file.write_attribute(group, "rve_solves", static_cast<double>(rve_solves_));
+  file.write_attribute(group, "rve_substeps", static_cast<double>(rve_substeps_));
+  file.write_attribute(group, "rve_fallbacks", static_cast<double>(rve_fallbacks_));
   if (source_.contains("rve")) file.write_attribute(group, "rve", source_["rve"].get<std::string>());
   file.write(group + "/free_dofs", flatten(states, &dem::RveHistory::free_dofs), {n, f});
   file.write(group + "/shear", flatten(states, &dem::RveHistory::shear), {n, m});
@@ -380,6 +382,10 @@ void DemRveModel::read_state(const Hdf5File& file, const std::string& group) {
     throw Error(where + ": no dem state");
   if (file.has_attribute(group, "rve_solves"))
     rve_solves_ = static_cast<std::size_t>(file.read_number_attribute(group, "rve_solves"));
+  if (file.has_attribute(group, "rve_substeps")) {
+    rve_substeps_ = static_cast<std::size_t>(file.read_number_attribute(group, "rve_substeps"));
+    rve_fallbacks_ = static_cast<std::size_t>(file.read_number_attribute(group, "rve_fallbacks"));
+  }
   const std::size_t n = partition_.count, m = definition_->pair_count(), f = 3 * definition_->free_indices.size();
   if (source_.contains("rve") && file.has_attribute(group, "rve") &&
       file.read_string_attribute(group, "rve") != source_["rve"].get<std::string>())
