@@ -52,7 +52,7 @@ GeneralizedStrain axial(double strain) {
 
 TEST(GranularRve, ConsolidatedCellIsIsotropicAtTheTargetPressure) {
   const Rve& rve = granular();
-  const double p0 = 1e5, tolerance = 0.01;
+  const double target_pressure = 1e5, tolerance = 0.01;
   ASSERT_EQ(rve.size(), 400u);
   ASSERT_FALSE(rve.contact_history.empty());
   const auto law = make_rve_contact_law(rve);
@@ -60,12 +60,12 @@ TEST(GranularRve, ConsolidatedCellIsIsotropicAtTheTargetPressure) {
   // The RVE's own homogenization (small-displacement kinematics about the stored positions,
   // the stored springs), independent of the explicit solver's stress read-out.
   const dem::RveResponse r = dem::homogenize(state, *law);
-  EXPECT_NEAR(-r.stress.sigma11(), p0, tolerance * p0);
-  EXPECT_NEAR(-r.stress.sigma22(), p0, tolerance * p0);
-  EXPECT_NEAR(-0.5 * (r.stress.sigma11() + r.stress.sigma22()), rve.initial_pressure, 1e-9 * p0);
+  EXPECT_NEAR(-r.stress.sigma11(), target_pressure, tolerance * target_pressure);
+  EXPECT_NEAR(-r.stress.sigma22(), target_pressure, tolerance * target_pressure);
+  EXPECT_NEAR(-0.5 * (r.stress.sigma11() + r.stress.sigma22()), rve.initial_pressure, 1e-9 * target_pressure);
   // Shear stresses: not servo-controlled by the rectangular cell, small in an isotropic packing.
-  EXPECT_LT(std::abs(r.stress.sigma12()), 0.05 * p0);
-  EXPECT_NEAR(r.stress.sigma12(), r.stress.sigma21(), 1e-6 * p0);
+  EXPECT_LT(std::abs(r.stress.sigma12()), 0.05 * target_pressure);
+  EXPECT_NEAR(r.stress.sigma12(), r.stress.sigma21(), 1e-6 * target_pressure);
   std::cout << "granular_400: sigma11 " << r.stress.sigma11() << " sigma22 " << r.stress.sigma22() << " sigma12 "
             << r.stress.sigma12() << " contacts " << r.active_contacts << " sliding " << r.sliding_contacts
             << " porosity " << rve.statistics.porosity << " rattlers " << rve.statistics.n_rattlers << "\n";
