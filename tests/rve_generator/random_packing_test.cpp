@@ -169,6 +169,29 @@ TEST(RandomPacking, TargetsOutOfReachAreRefused) {
   }
 }
 
+// Consolidation holds a frictional law's equilibrium: a cohesive material is refused before
+// anything is generated, naming the key, and so is a consolidation without its pressure.
+TEST(RandomPacking, ConsolidationRefusesACohesiveMaterialAndAMissingPressure) {
+  const std::string cohesive = R"({"packing": {"type": "random", "seed": 7, "n_grains": 150,
+             "radii": {"distribution": "uniform", "min_radius": 0.03, "max_radius": 0.06},
+             "consolidation": {"pressure": 1e5}},
+             "material": {"law": "cohesive_bond", "kn": 1e8, "ks": 1e7, "tensile_strength": 1e6,
+                          "shear_cohesion": 1e6, "friction": 0.5}})";
+  const auto message_of = [](const std::string& text) {
+    try {
+      generate_one(text);
+    } catch (const Error& e) {
+      return std::string(e.what());
+    }
+    return std::string("accepted");
+  };
+  const std::string refused = message_of(cohesive);
+  EXPECT_NE(refused.find("test.json: packing.consolidation.pressure: needs a non-cohesive material"), std::string::npos)
+      << refused;
+  const std::string missing = message_of(random_config(R"(, "consolidation": {"tolerance": 0.01})"));
+  EXPECT_NE(missing.find("packing.consolidation.pressure"), std::string::npos) << missing;
+}
+
 TEST(GrainSizeDistribution, SamplesMatchTheirDistribution) {
   const auto read = [](const std::string& text) {
     const ConfigDocument doc = parse_config(text, "d.json");
