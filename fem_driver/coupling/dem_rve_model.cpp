@@ -235,6 +235,12 @@ void DemRveModel::solve_point(std::size_t k, const GeneralizedStrain& strain, Ge
   GeneralizedStrain e = strain;
   e.gamma33() = 0.0;  // plane strain: the 2D RVE has no out-of-plane strain
   const dem::RveTrial t = solver.solve(d, committed_[k], e, trial_[k]);
+  if (t.report.substeps > 0 || t.report.fallbacks > 0) {
+#pragma omp atomic
+    rve_substeps_ += static_cast<std::size_t>(t.report.substeps);
+#pragma omp atomic
+    rve_fallbacks_ += static_cast<std::size_t>(t.report.fallbacks);
+  }
   stress = t.stress;
   status = PointStatus{.converged = t.report.converged,
                        .iterations = t.report.iterations,
@@ -350,6 +356,8 @@ void DemRveModel::write_state(Hdf5File& file, const std::string& group) const {
   file.write_attribute(group, "gauss_points", static_cast<double>(n));
   // The run's count so far, so that a restarted run reports the same live_rve_calls.
   file.write_attribute(group, "rve_solves", static_cast<double>(rve_solves_));
+  file.write_attribute(group, "rve_substeps", static_cast<double>(rve_substeps_));
+  file.write_attribute(group, "rve_fallbacks", static_cast<double>(rve_fallbacks_));
   if (source_.contains("rve")) file.write_attribute(group, "rve", source_["rve"].get<std::string>());
   file.write(group + "/free_dofs", flatten(states, &dem::RveHistory::free_dofs), {n, f});
   file.write(group + "/shear", flatten(states, &dem::RveHistory::shear), {n, m});
@@ -371,6 +379,10 @@ void DemRveModel::read_state(const Hdf5File& file, const std::string& group) {
     throw Error(where + ": no dem state");
   if (file.has_attribute(group, "rve_solves"))
     rve_solves_ = static_cast<std::size_t>(file.read_number_attribute(group, "rve_solves"));
+  if (file.has_attribute(group, "rve_substeps")) {
+    rve_substeps_ = static_cast<std::size_t>(file.read_number_attribute(group, "rve_substeps"));
+    rve_fallbacks_ = static_cast<std::size_t>(file.read_number_attribute(group, "rve_fallbacks"));
+  }
   const std::size_t n = partition_.count, m = definition_->pair_count(), f = 3 * definition_->free_indices.size();
   if (source_.contains("rve") && file.has_attribute(group, "rve") &&
       file.read_string_attribute(group, "rve") != source_["rve"].get<std::string>())
@@ -420,6 +432,8 @@ nlohmann::json DemRveModel::describe() const {
   // This rank's (rank 0's in summary.json) process CPU seconds in the RVE relaxations
   // (all threads) and wall seconds in the all-gathers: where the model update goes.
   out["timing"] = {{"rve_solve_cpu_seconds", solve_cpu_seconds_}, {"exchange_seconds", exchange_seconds_}};
+  out["rve_substeps"] = rve_substeps_;
+  out["rve_fallbacks"] = rve_fallbacks_;
   if (partition_.distributed())
     out["distributed"] = {{"ranks", partition_.ranks},
                           {"points_on_rank_0", partition_.local_count(0)},
