@@ -48,7 +48,8 @@ polargrain_fem_room(dns
   SOURCES dns/grain_specimen.cpp dns/lattice_specimen.cpp dns/random_specimen.cpp dns/linear_dns.cpp dns/dns_run.cpp
   PUBLIC polargrain::fem_io polargrain::dem polargrain::rve_generator)
 polargrain_fem_room(run
-  SOURCES run/model_registry.cpp run/fem_config.cpp run/fem_run.cpp
+  SOURCES run/model_registry.cpp run/fem_config.cpp run/fem_run.cpp run/biaxial_problem.cpp
+          run/confined_specimen_model.cpp
   PUBLIC polargrain::fem_coupling)
 polargrain_fem_room(problems SOURCES problems/hole_closed_form.cpp)
 polargrain_fem_room(compare

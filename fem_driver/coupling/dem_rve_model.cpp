@@ -2,8 +2,10 @@
 
 #include <omp.h>
 
+#include <algorithm>
 #include <array>
 #include <chrono>
+#include <numeric>
 #include <ctime>
 #include <optional>
 #include <spdlog/fmt/fmt.h>
@@ -58,6 +60,21 @@ DemRveModel::DemRveModel(std::shared_ptr<const dem::RveDefinition> definition, c
   committed_.assign(partition_.local_count(), dem::initial_history(*definition_));
   trial_ = committed_;
   solvers_.resize(static_cast<std::size_t>(threads_));
+  point_seconds_.assign(committed_.size(), 0.0);
+}
+
+Matrix7 kinematics_projection(RveKinematics kinematics) {
+  Matrix7 p = Matrix7::Identity();
+  if (kinematics == RveKinematics::second_order) return p;
+  p(3, 3) = p(3, 4) = p(4, 3) = p(4, 4) = 0.5;  // gamma12, gamma21 -> their mean
+  p(5, 5) = p(6, 6) = 0.0;                      // no curvature
+  return p;
+}
+
+void DemRveModel::set_kinematics(RveKinematics kinematics) {
+  kinematics_ = kinematics;
+  const Matrix7 p = kinematics_projection(kinematics);
+  elastic_ = (p * elastic_ * p).eval();
 }
 
 namespace {
@@ -70,6 +87,7 @@ struct DemRveSettings {
   std::filesystem::path file;       ///< by file
   std::string key;                  ///< the RVE key (by file; by database: source->key)
   std::string boundary;
+  RveKinematics kinematics = RveKinematics::second_order;
   double density = 2650.0;
   dem::QuasiStaticOptions options;
 };
@@ -88,6 +106,9 @@ DemRveSettings read_dem_rve_settings(const ConfigNode& m, const ModelContext& co
     m.fail("boundary", "periodic boundary: the live dem model is not available (no shared periodic RVE definition, "
                        "and its kappa = 0); use \"relaxed\" or \"affine\"");
   out.density = m.number_or("density", 2650.0, Positive);
+  constexpr std::array<std::string_view, 2> kinematics_names = {"second_order", "first_order"};
+  if (m.choice_or("kinematics", "second_order", kinematics_names) == "first_order")
+    out.kinematics = RveKinematics::first_order;
   if (auto q = m.optional_child("quasi_static")) out.options = dem::read_quasi_static_options(*q);
   if (m.has("database")) {
     out.source = read_rve_source(m, context.config_dir);
@@ -153,7 +174,9 @@ std::unique_ptr<ConstitutiveModel> DemRveModel::from_config(const ConfigNode& m,
   auto definition = dem::make_rve_definition(dem_rve.state, dem_rve.law, settings.options);
   const Matrix7 elastic = stored ? *stored : dem::to_matrix7(dem::condensed_tangent(dem_rve.state, *dem_rve.law));
   auto model = std::make_unique<DemRveModel>(std::move(definition), elastic, context.gauss_points, context.threads);
+  model->set_kinematics(settings.kinematics);
   source["boundary"] = settings.boundary;
+  source["kinematics"] = settings.kinematics == RveKinematics::first_order ? "first_order" : "second_order";
   source.update(identification);
   source["elastic_tangent"] = stored ? "identified D of the database" : "dem condensed tangent at the reference state";
   model->set_source(std::move(source));
@@ -196,13 +219,30 @@ void DemRveModel::update(std::span<const GeneralizedStrain> strains, std::span<G
   const bool distributed = partition_.distributed();
   const std::size_t row = result_row(want_tangents);
   std::vector<double> exchanged(distributed ? committed_.size() * row : 0);
-  const auto count = static_cast<std::ptrdiff_t>(committed_.size());
+  // Longest first, one point at a time: a point's cost changes little from one update to
+  // the next (it follows its contact state), so the costly points start early and the
+  // cheap ones fill the threads' ends (list scheduling by last cost).
+  std::vector<std::size_t> order(committed_.size());
+  std::iota(order.begin(), order.end(), std::size_t{0});
+  std::stable_sort(order.begin(), order.end(),
+                   [&](std::size_t a, std::size_t b) { return point_seconds_[a] > point_seconds_[b]; });
+  const auto count = static_cast<std::ptrdiff_t>(order.size());
   const std::clock_t cpu_start = std::clock();
-#pragma omp parallel for schedule(dynamic, 16) num_threads(threads_)
+  const auto wall_start = std::chrono::steady_clock::now();
+  double busy = 0.0;
+#pragma omp parallel for schedule(dynamic, 1) num_threads(threads_) reduction(+ : busy)
   for (std::ptrdiff_t i = 0; i < count; ++i) {
-    const auto k = static_cast<std::size_t>(i), g = partition_.global(k);
+    const std::size_t k = order[static_cast<std::size_t>(i)], g = partition_.global(k);
+    const auto point_start = std::chrono::steady_clock::now();
     solve_point_into(k, g, strains, stresses, status, tangents, distributed ? exchanged.data() + k * row : nullptr);
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - point_start).count();
+    point_seconds_[k] = seconds;
+    busy += seconds;
   }
+  step_wall_seconds_ +=
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count() * threads_;
+  step_busy_seconds_ += busy;
+  ++step_updates_;
   solve_cpu_seconds_ += static_cast<double>(std::clock() - cpu_start) / CLOCKS_PER_SEC;
   if (distributed) {
     const auto start = std::chrono::steady_clock::now();
@@ -237,12 +277,19 @@ void DemRveModel::solve_point(std::size_t k, const GeneralizedStrain& strain, Ge
   dem::RveSolver& solver = solvers_[static_cast<std::size_t>(omp_get_thread_num())];
   GeneralizedStrain e = strain;
   e.gamma33() = 0.0;  // plane strain: the 2D RVE has no out-of-plane strain
+  const bool first_order = kinematics_ == RveKinematics::first_order;
+  const Matrix7 p = kinematics_projection(kinematics_);
+  if (first_order) e.values = (p * e.values).eval();
   const dem::RveTrial t = solver.solve(d, committed_[k], e, trial_[k]);
   stress = t.stress;
+  if (first_order) stress.values = (p * stress.values).eval();
   status = PointStatus{.converged = t.report.converged,
                        .iterations = t.report.iterations,
                        .reason = t.report.converged ? "" : not_converged};
-  if (tangent) *tangent = dem::to_matrix7(dem::condensed_tangent(d, trial_[k]));
+  if (tangent) {
+    *tangent = dem::to_matrix7(dem::condensed_tangent(d, trial_[k]));
+    if (first_order) *tangent = (p * *tangent * p).eval();
+  }
 }
 
 void DemRveModel::update_points(std::span<const std::size_t> points, std::span<const GeneralizedStrain> strains,
@@ -306,6 +353,16 @@ void DemRveModel::commit() {
     committed_.swap(trial_);  // commit by move: the old committed buffers become the next trial's
   }
   has_trial_ = false;
+  if (step_updates_ > 0) {
+    balance_steps_.push_back({{"updates", step_updates_},
+                              {"busy_seconds", step_busy_seconds_},
+                              {"thread_seconds", step_wall_seconds_},
+                              {"idle_fraction", step_wall_seconds_ > 0.0
+                                                    ? std::max(0.0, 1.0 - step_busy_seconds_ / step_wall_seconds_)
+                                                    : 0.0}});
+    step_busy_seconds_ = step_wall_seconds_ = 0.0;
+    step_updates_ = 0;
+  }
 }
 
 void DemRveModel::rollback() { has_trial_ = false; }
@@ -423,6 +480,19 @@ nlohmann::json DemRveModel::describe() const {
   // This rank's (rank 0's in summary.json) process CPU seconds in the RVE relaxations
   // (all threads) and wall seconds in the all-gathers: where the model update goes.
   out["timing"] = {{"rve_solve_cpu_seconds", solve_cpu_seconds_}, {"exchange_seconds", exchange_seconds_}};
+  // Per committed step: the threads' busy seconds in the RVE solves of update() against
+  // threads x wall seconds of those loops; idle = 1 - busy / (threads x wall). This rank's
+  // threads only: the points are not moved between ranks.
+  double busy = 0.0, thread_seconds = 0.0;
+  for (const auto& step : balance_steps_) {
+    busy += step["busy_seconds"].get<double>();
+    thread_seconds += step["thread_seconds"].get<double>();
+  }
+  out["load_balance"] = {{"schedule", "longest first by last update's cost, dynamic, one point per grab"},
+                         {"threads", threads_},
+                         {"rank_rebalance", false},
+                         {"idle_fraction", thread_seconds > 0.0 ? std::max(0.0, 1.0 - busy / thread_seconds) : 0.0},
+                         {"steps", balance_steps_}};
   if (partition_.distributed())
     out["distributed"] = {{"ranks", partition_.ranks},
                           {"points_on_rank_0", partition_.local_count(0)},

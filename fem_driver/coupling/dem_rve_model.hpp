@@ -20,7 +20,13 @@
 //   "boundary": "relaxed" (default: outer particles driven, interior relaxed) | "affine"
 //               (every particle follows the second-order map),
 //   "quasi_static": {tolerance, max_iterations, max_line_search, dense_limit} (dem's),
-//   "density": grain density [kg/m^3] (default 2650; no effect on a quasi-static RVE).
+//   "density": grain density [kg/m^3] (default 2650; no effect on a quasi-static RVE),
+//   "kinematics": "second_order" (default: the whole micropolar strain) | "first_order"
+//               (Cauchy: the RVE sees only the symmetric strain, curvature 0, and returns
+//               the symmetrized stress and no couple stress; the FEM then fixes theta3 at
+//               every node, docs/fem/biaxial.md §3).
+// update() schedules the points longest-first by their cost in the last update (dynamic,
+// one point at a time) and records the threads' busy and idle time per committed step.
 // The contact law comes with the RVE. K^e of eq 28 is dem::condensed_tangent at the
 // reference state, computed once at start (exact for the linear regime: intact bonds and
 // sticking contacts), mapped to 7x7 (zero gamma33 row and column). "database" as the RVE
@@ -28,6 +34,8 @@
 #include <memory>
 #include <string>
 #include <vector>
+
+#include <nlohmann/json.hpp>
 
 #include "core/config.hpp"
 #include "core/rve_boundary.hpp"
@@ -37,6 +45,14 @@
 #include "rve_generator/rve.hpp"
 
 namespace polargrain::fem_driver {
+
+/// What the RVE sees of the Gauss point's strain (docs/fem/biaxial.md §3).
+enum class RveKinematics { second_order, first_order };
+
+/// first_order: P E with P the projection on the symmetric in-plane strain (gamma12 and
+/// gamma21 to their mean, kappa to 0); second_order: E. P is its own transpose, so the
+/// first-order stress is P S and the tangent P D P.
+Matrix7 kinematics_projection(RveKinematics kinematics);
 
 class DemRveModel final : public ConstitutiveModel {
  public:
@@ -80,6 +96,9 @@ class DemRveModel final : public ConstitutiveModel {
   const Matrix7& elastic_tangent() const { return elastic_; }
   /// Source of the RVE for describe() (file, key, boundary); set by from_config.
   void set_source(nlohmann::json source) { source_ = std::move(source); }
+  /// first_order: the RVE sees P E and returns P S (and P D P); K^e becomes P K^e P.
+  void set_kinematics(RveKinematics kinematics);
+  RveKinematics kinematics() const { return kinematics_; }
 
  private:
   std::shared_ptr<const dem::RveDefinition> definition_;
@@ -105,6 +124,13 @@ class DemRveModel final : public ConstitutiveModel {
                         std::span<GeneralizedStress> stresses, std::span<PointStatus> status,
                         std::span<Matrix7> tangents, double* packed);
   nlohmann::json source_ = nlohmann::json::object();
+  RveKinematics kinematics_ = RveKinematics::second_order;
+  // Load balance of update(): each local point's wall seconds in the last update (the
+  // order of the next), and the busy / wall seconds of the updates since the last commit.
+  std::vector<double> point_seconds_;
+  double step_busy_seconds_ = 0.0, step_wall_seconds_ = 0.0;
+  int step_updates_ = 0;
+  nlohmann::json balance_steps_ = nlohmann::json::array();
 };
 
 /// The dem state of an RVE of rve_generator (driven flags from the RVE, or all driven for

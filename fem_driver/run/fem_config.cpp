@@ -157,6 +157,21 @@ FemConfig parse_fem_config(const ConfigDocument& doc) {
   c.output.checkpoint_every = static_cast<int>(
       out.integer_or("checkpoint_every", c.output.checkpoint_every, NumberRange{.at_least = 0, .at_most = 100000000}));
   c.probes = parse_probe_specs(root);
+  c.first_order = c.material.spec.value("kinematics", std::string("second_order")) == "first_order";
+  if (auto b = root.optional_child("biaxial")) {
+    if (c.mesh.generator != "rectangle")
+      b->fail_here("the biaxial test needs the `rectangle` mesh generator, got " + c.mesh.generator);
+    if (!c.boundary_conditions.empty() || !c.loading.traction.empty() || !c.loading.couple_traction.empty() ||
+        c.loading.body_force.squaredNorm() > 0.0 || c.loading.body_couple != 0.0)
+      b->fail_here("the biaxial test makes its own boundary conditions and loads: remove `boundary_conditions` "
+                   "and the loads of `loading` (keep `loading.steps`)");
+    c.biaxial = parse_biaxial_config(*b, c.material.spec);
+    const int elements = c.mesh.rectangle.nx * c.mesh.rectangle.ny;
+    for (const int e : c.biaxial->imperfection_elements)
+      if (e >= elements)
+        b->fail("imperfection", fmt::format("element {} is not in the {} x {} mesh ({} elements)", e,
+                                            c.mesh.rectangle.nx, c.mesh.rectangle.ny, elements));
+  }
   root.require_all_read();
   return c;
 }

@@ -15,6 +15,7 @@
 #include "fem_driver/mesh/mesh_generators.hpp"
 #include "fem_driver/models/constitutive_model.hpp"
 #include "fem_driver/nonlinear/static_solver.hpp"
+#include "fem_driver/run/biaxial_problem.hpp"
 
 namespace polargrain::fem_driver {
 
@@ -70,6 +71,11 @@ struct FemConfig {
   OutputConfig output;
   /// The `probes` list, or std::nullopt for the default set (probes.hpp).
   std::optional<std::vector<ProbeSpec>> probes;
+  /// `biaxial`: the drained biaxial test (biaxial_problem.hpp), which makes the boundary
+  /// conditions and wraps the material.
+  std::optional<BiaxialConfig> biaxial;
+  /// material.kinematics = "first_order": theta3 = 0 at every node (docs/fem/biaxial.md §3).
+  bool first_order = false;
 };
 
 /// Reads and validates the whole document (unknown keys are errors naming key and file).

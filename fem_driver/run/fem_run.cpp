@@ -25,7 +25,9 @@
 #include "fem_driver/mesh/gmsh_writer.hpp"
 #include "fem_driver/mesh/hole_resolution.hpp"
 #include "fem_driver/nonlinear/static_solver.hpp"
+#include "fem_driver/run/confined_specimen_model.hpp"
 #include "fem_driver/run/fem_config.hpp"
+#include "fem_driver/run/model_registry.hpp"
 
 namespace polargrain::fem_driver {
 
@@ -47,6 +49,54 @@ LinearSolverKind choose_linear_solver(const std::string& configured, const Const
   return model.symmetric_tangent() ? LinearSolverKind::cholmod : LinearSolverKind::umfpack;
 }
 
+/// `all_nodes`: every node as a degenerate edge (a node set for Dirichlet conditions).
+void add_every_node_set(Mesh& mesh) {
+  std::vector<BoundaryEdge> all;
+  for (int n = 0; n < static_cast<int>(mesh.node_count()); ++n) all.push_back({n, n});
+  mesh.boundaries["all_nodes"] = std::move(all);
+}
+
+/// First-order kinematics: the model answers the symmetric strain only, so theta3 carries
+/// no stiffness; fixed at 0 at every node the element is the Cauchy element.
+LoadCase with_rotations_fixed(LoadCase loads, bool first_order) {
+  if (first_order) loads.dirichlet.push_back({"all_nodes", NodalComponent::theta3, constant(0.0)});
+  return loads;
+}
+
+/// The biaxial specimen's model: the material at the ordinary points, the imperfection's at
+/// its elements' points, both consolidated under the confinement (confined_specimen_model.hpp).
+std::unique_ptr<ConstitutiveModel> make_biaxial_model(const FemConfig& config, std::size_t gauss_points,
+                                                      const CampaignRunner& run_campaign) {
+  const BiaxialConfig& b = *config.biaxial;
+  ConfinedPart base{.make = [&config, run_campaign](std::size_t n) { return make_model(config, n, run_campaign); },
+                    .prestrain = b.prestrain};
+  std::vector<std::size_t> weak_points;
+  std::optional<ConfinedPart> weak;
+  if (!b.imperfection_elements.empty()) {
+    for (const int e : b.imperfection_elements)
+      for (int g = 0; g < gauss_points_per_element; ++g)
+        weak_points.push_back(static_cast<std::size_t>(gauss_points_per_element * e + g));
+    const auto spec = std::make_shared<nlohmann::json>(b.imperfection_material);
+    const std::string file = config.material.file;
+    const std::filesystem::path dir = config.material.config_dir;
+    const int threads = config.threads;
+    weak = ConfinedPart{.make =
+                            [spec, file, dir, threads, run_campaign](std::size_t n) {
+                              const ConfigNode node(spec.get(), file, "biaxial.imperfection.material",
+                                                    std::make_shared<ConfigState>());
+                              return make_constitutive_model(node, ModelContext{.gauss_points = n,
+                                                                                .config_dir = dir,
+                                                                                .threads = threads,
+                                                                                .run_campaign = run_campaign});
+                            },
+                        .prestrain = b.imperfection_prestrain};
+  }
+  auto model = std::make_unique<ConfinedSpecimenModel>(gauss_points, b.confinement, std::move(base),
+                                                       std::move(weak_points), std::move(weak));
+  model->consolidate();
+  return model;
+}
+
 template <class Generalized>
 std::vector<Vector7> values_of(std::span<const Generalized> s) {
   std::vector<Vector7> out(s.size());
@@ -60,9 +110,10 @@ std::vector<Vector7> values_of(std::span<const Generalized> s) {
 class StepOutputs {
  public:
   StepOutputs(const FemConfig& config, const Mesh& mesh, const StaticSolver& solver, const ConstitutiveModel& model,
-              const nlohmann::json& record, std::filesystem::path dir, bool keep_history)
+              const nlohmann::json& record, std::filesystem::path dir, bool keep_history,
+              BiaxialObserver* biaxial = nullptr, Vector7 stress_offset = Vector7::Zero())
       : config_(config), mesh_(mesh), solver_(solver), model_(model), dir_(std::move(dir)),
-        keep_history_(keep_history) {
+        keep_history_(keep_history), biaxial_(biaxial), stress_offset_(stress_offset) {
     if (config.output.hdf5 && !dir_.empty())
       results_.emplace(dir_ / "results.h5", mesh, solver.assembler(), record["config_hash"].get<std::string>(),
                        record["version"].get<std::string>());
@@ -75,6 +126,9 @@ class StepOutputs {
     f.d = solver_.displacement();
     f.gauss_strain = values_of(solver_.strains());
     f.gauss_stress = values_of(solver_.stresses());
+    // The biaxial specimen's model answers the stress measured from the confinement
+    // (confined_specimen_model.hpp): the outputs carry the total stress.
+    for (Vector7& s : f.gauss_stress) s += stress_offset_;
     f.nodal_strain = recover_nodal_values(mesh_, f.gauss_strain);
     f.nodal_stress = recover_nodal_values(mesh_, f.gauss_stress);
     const std::span<const double> distance = model_.distance_to_data();
@@ -91,6 +145,7 @@ class StepOutputs {
       write_pvd(dir_ / "solution.pvd", pvd_entries_);
     }
     if (results_) results_->write_step(f, report);
+    if (biaxial_) (*biaxial_)(f);
     if (keep_history_) history_.push_back(f);
     last_ = std::move(f);
   }
@@ -106,6 +161,10 @@ class StepOutputs {
       outputs["xdmf"] = "results.xdmf";
     }
     if (config_.output.mesh_gmsh) outputs["mesh_gmsh"] = "mesh.msh";
+    if (biaxial_) {
+      outputs["biaxial_csv"] = "biaxial.csv";
+      outputs["biaxial_pvd"] = "biaxial.pvd";
+    }
     return outputs;
   }
 
@@ -117,6 +176,8 @@ class StepOutputs {
   std::filesystem::path dir_;
   std::optional<ResultsFile> results_;
   bool keep_history_;
+  BiaxialObserver* biaxial_;
+  Vector7 stress_offset_;
   std::vector<std::pair<double, std::string>> pvd_entries_;
   StepFields last_;
   std::vector<StepFields> history_;
@@ -240,12 +301,18 @@ RunResult run_problem(const ConfigDocument& doc, const RunControl& control) {
                                            config.output.vtu, config.output.hdf5),
                      fmt::format("{}: loading.steps = {}", doc.file(), config.loading.steps), config.output.dir,
                      free_disk_bytes(config.output.dir));
-  const LoadCase loads = make_load_case(config);
+  if (config.biaxial) add_biaxial_node_sets(result.mesh, *config.biaxial);
+  else if (config.first_order) add_every_node_set(result.mesh);
+  const LoadCase loads = config.biaxial ? biaxial_load_case(*config.biaxial, config.mesh.rectangle.height,
+                                                            config.loading.steps)
+                                        : with_rotations_fixed(make_load_case(config), config.first_order);
   check_boundaries_exist(mesh, loads, doc.file());
   // Probes are resolved against the mesh before the solve: a bad probe costs no run.
   const auto probes = make_probes(config.probes, ProbeSetup{mesh, config.loading.traction});
 
-  const auto model = make_model(config, mesh.element_count() * gauss_points_per_element, control.run_campaign);
+  const auto model = config.biaxial
+                         ? make_biaxial_model(config, mesh.element_count() * gauss_points_per_element, control.run_campaign)
+                         : make_model(config, mesh.element_count() * gauss_points_per_element, control.run_campaign);
   if ((plan.active() || plan.from) && !model->restartable())
     throw Error(doc.file() + ": material.model = " + model->name() +
                 " cannot save its Gauss-point state: no checkpoints (output.checkpoint_every) or --restart");
@@ -386,7 +453,15 @@ void solve_and_write(const FemConfig& config, const Mesh& mesh, const LoadCase& 
                      std::chrono::steady_clock::time_point start, const std::filesystem::path& dir, RestartPlan& plan,
                      bool keep_steps, RunResult& result) {
   StaticSolver solver(mesh, loads, model, options);
-  StepOutputs outputs(config, mesh, solver, model, record, dir, plan.active() || keep_steps);
+  std::optional<BiaxialObserver> biaxial;
+  Vector7 stress_offset = Vector7::Zero();
+  if (config.biaxial) {
+    biaxial.emplace(mesh, solver.assembler().gauss_point_weights(), solver.assembler().gauss_point_positions(),
+                    *config.biaxial, config.mesh.rectangle.height, dir, config.output.vtu_encoding);
+    stress_offset = dynamic_cast<const ConfinedSpecimenModel&>(model).confinement_stress().values;
+  }
+  StepOutputs outputs(config, mesh, solver, model, record, dir, plan.active() || keep_steps,
+                      biaxial ? &*biaxial : nullptr, stress_offset);
   if (config.output.mesh_gmsh && !dir.empty()) write_gmsh(mesh, dir / "mesh.msh");
   std::vector<StepReport> reports;  // every step of the run, also those before a restart
   nlohmann::json& summary = result.summary;
@@ -416,6 +491,7 @@ void solve_and_write(const FemConfig& config, const Mesh& mesh, const LoadCase& 
   result.gauss_weights = solver.assembler().gauss_point_weights();
 
   summarize_solve(mesh, solver, model, options, plan, reports, checkpoints, summary);
+  if (biaxial) summary["biaxial"] = biaxial->finish(summary);
   evaluate_run_probes(probes, mesh, solver, outputs, keep_steps, result);
   if (config.mesh.generator == "plate_with_hole") {
     summary["first_ring_thickness"] = first_ring_thickness(config.mesh.plate_with_hole);

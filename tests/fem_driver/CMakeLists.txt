@@ -10,7 +10,7 @@ add_dependencies(fem_driver_tests fem_driver)  # cli_test.cpp runs the built exe
 
 # Live DEM and the model contract (their own binary: an RVE solve per Gauss point).
 polargrain_add_test(fem_live_tests
-  SOURCES model_conformance_test.cpp live_dem_test.cpp surrogate_test.cpp
+  SOURCES model_conformance_test.cpp live_dem_test.cpp surrogate_test.cpp biaxial_test.cpp
   LIBRARIES polargrain::fem_driver polargrain::rve_generator
   LABELS unit CLI_TESTS [[^HybridLookup\.TwoProcessesWritingBack]] [[^SurrogateLookup\.LinearSamplerData]])
 
