@@ -108,10 +108,10 @@ void ConfinedSpecimenModel::consolidate_part(Part& part, const char* label) {
     part.prestrain = e1;
   }
   const std::size_t n = part.points.size();
-  if (part.prestrain == 0.0) {
-    // Only measure the stress at zero strain (one point: every point of the part is alike).
+  if (part.prestrain == 0.0 || n == 0) {
+    // Only measure the stress at E0 (one point: every point of the part is alike).
     auto probe = part.make(1);
-    part.consolidated = one_point_stress(*probe, 0.0, label);
+    part.consolidated = one_point_stress(*probe, part.prestrain, label);
     return;
   }
   std::fill(part.strains.begin(), part.strains.end(), isotropic_strain(part.prestrain));
