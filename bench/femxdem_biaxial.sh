@@ -101,7 +101,7 @@ if [[ $RUN_POLARGRAIN == 1 ]]; then
   # The RVE files the config names (generated once into output/rves).
   "$BUILD_DIR/bin/rve_generator" configs/rve/biaxial_placeholder_400.json > "$P/rve.log" 2>&1
   "$BUILD_DIR/bin/rve_generator" configs/rve/biaxial_placeholder_400.json --set output=rves/biaxial_placeholder_400_weak.h5 \
-    --set material.friction=0.3 >> "$P/rve.log" 2>&1
+    --set material.tensile_strength=1.5e3 --set material.shear_cohesion=1.5e3 >> "$P/rve.log" 2>&1
   start=$(date +%s.%N)
   OMP_NUM_THREADS=$THREADS "$BUILD_DIR/bin/fem_driver" configs/fem/biaxial.json --set loading.steps=$STEPS \
     --set "output.dir=$P/out" --set solver.threads=$THREADS > "$P/run.log" 2>&1 || { tail -20 "$P/run.log" >&2; exit 1; }

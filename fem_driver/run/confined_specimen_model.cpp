@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <Eigen/LU>
 #include <cmath>
 
 #include "core/error.hpp"
@@ -21,22 +22,34 @@ GeneralizedStrain isotropic_strain(double eps0) {
 
 namespace {
 
-double mean_in_plane(const GeneralizedStress& s) { return 0.5 * (s.values[0] + s.values[1]); }
 
-/// The inner stress of a fresh one-point model at the isotropic strain eps0 (a trial from
-/// its reference state).
-GeneralizedStress one_point_stress(ConstitutiveModel& model, double eps0, const char* label) {
-  const GeneralizedStrain e = isotropic_strain(eps0);
+/// The inner stress of a fresh one-point model at the strain e (a trial from its reference state).
+GeneralizedStress one_point_stress(ConstitutiveModel& model, const GeneralizedStrain& e, const char* label) {
   GeneralizedStress s;
   PointStatus status;
   model.update(std::span<const GeneralizedStrain>(&e, 1), std::span<GeneralizedStress>(&s, 1),
                std::span<PointStatus>(&status, 1));
   model.rollback();
   if (!status.converged)
-    throw Error(fmt::format("biaxial: consolidation of the {} points: the model fails at the isotropic strain {:g} "
-                            "({})",
-                            label, eps0, status.reason));
+    throw Error(fmt::format("biaxial: consolidation of the {} points: the model fails at the strain ({:g}, {:g}, "
+                            "{:g}) ({})",
+                            label, e.values[0], e.values[1], e.values[3], status.reason));
   return s;
+}
+
+/// (gamma11, gamma22, gamma_s) -> the strain with gamma12 = gamma21 = gamma_s.
+GeneralizedStrain symmetric_strain(const Eigen::Vector3d& x) {
+  GeneralizedStrain e;
+  e.values.setZero();
+  e.values[0] = x[0];
+  e.values[1] = x[1];
+  e.values[3] = e.values[4] = x[2];
+  return e;
+}
+
+/// (sigma11 + p, sigma22 + p, (sigma12 + sigma21) / 2): zero at the consolidated state.
+Eigen::Vector3d consolidation_residual(const GeneralizedStress& s, double p) {
+  return {s.values[0] + p, s.values[1] + p, 0.5 * (s.values[3] + s.values[4])};
 }
 
 }  // namespace
@@ -56,7 +69,7 @@ ConfinedSpecimenModel::ConfinedSpecimenModel(std::size_t gauss_points, double co
   const auto init = [](Part& part, const ConfinedPart& spec) {
     part.make = spec.make;
     part.prestrain_given = spec.prestrain.has_value();
-    part.prestrain = spec.prestrain.value_or(0.0);
+    part.prestrain = isotropic_strain(spec.prestrain.value_or(0.0));
     part.model = part.make(part.points.size());
     const std::size_t n = part.points.size();
     part.strains.resize(n);
@@ -84,42 +97,43 @@ GeneralizedStress ConfinedSpecimenModel::confinement_stress() const {
 
 void ConfinedSpecimenModel::consolidate_part(Part& part, const char* label) {
   if (!part.prestrain_given && confinement_ > 0.0) {
-    // Secant on f(eps) = mean in-plane stress + p of one point, started from K^e's bulk
-    // modulus of the in-plane block.
+    // Chord iterations x <- x - J^-1 r(x) with J the in-plane block of K^e on
+    // (gamma11, gamma22, gamma_s) -> r, from the stress the RVE holds at zero strain.
     auto probe = part.make(1);
     Matrix7 k;
     probe->elastic_tangents(std::span<Matrix7>(&k, 1));
-    const double bulk = 0.5 * (k(0, 0) + k(0, 1) + k(1, 0) + k(1, 1));
-    if (!(bulk > 0.0)) throw Error(fmt::format("biaxial: the {} points' K^e has no in-plane bulk stiffness", label));
-    double e0 = 0.0, f0 = mean_in_plane(one_point_stress(*probe, 0.0, label)) + confinement_;
-    double e1 = -f0 / bulk, f1 = mean_in_plane(one_point_stress(*probe, e1, label)) + confinement_;
+    Eigen::Matrix3d j;
+    j << k(0, 0), k(0, 1), k(0, 3) + k(0, 4), k(1, 0), k(1, 1), k(1, 3) + k(1, 4), 0.5 * (k(3, 0) + k(4, 0)),
+        0.5 * (k(3, 1) + k(4, 1)), 0.5 * (k(3, 3) + k(3, 4) + k(4, 3) + k(4, 4));
+    const Eigen::FullPivLU<Eigen::Matrix3d> lu(j);
+    if (!lu.isInvertible())
+      throw Error(fmt::format("biaxial: the {} points' K^e has no in-plane stiffness to consolidate with", label));
+    Eigen::Vector3d x = Eigen::Vector3d::Zero();
+    Eigen::Vector3d r = consolidation_residual(one_point_stress(*probe, symmetric_strain(x), label), confinement_);
     int iterations = 0;
-    while (std::abs(f1) > 1e-8 * confinement_) {
-      if (++iterations > 50 || f1 == f0)
-        throw Error(fmt::format("biaxial: consolidation of the {} points: no isotropic strain gives the mean stress "
-                                "-{:g} Pa (last {:g} at strain {:g})",
-                                label, confinement_, f1 - confinement_, e1));
-      const double e2 = e1 - f1 * (e1 - e0) / (f1 - f0);
-      e0 = e1;
-      f0 = f1;
-      e1 = e2;
-      f1 = mean_in_plane(one_point_stress(*probe, e1, label)) + confinement_;
+    while (r.cwiseAbs().maxCoeff() > 1e-9 * confinement_) {
+      if (++iterations > 200 || !r.allFinite())
+        throw Error(fmt::format("biaxial: consolidation of the {} points: no strain gives the stress -{:g} I Pa "
+                                "(residual ({:g}, {:g}, {:g}) Pa at the strain ({:g}, {:g}, {:g}))",
+                                label, confinement_, r[0], r[1], r[2], x[0], x[1], x[2]));
+      x -= lu.solve(r);
+      r = consolidation_residual(one_point_stress(*probe, symmetric_strain(x), label), confinement_);
     }
-    part.prestrain = e1;
+    part.prestrain = symmetric_strain(x);
   }
   const std::size_t n = part.points.size();
-  if (part.prestrain == 0.0 || n == 0) {
+  if (part.prestrain.values.isZero(0.0) || n == 0) {
     // Only measure the stress at E0 (one point: every point of the part is alike).
     auto probe = part.make(1);
     part.consolidated = one_point_stress(*probe, part.prestrain, label);
     return;
   }
-  std::fill(part.strains.begin(), part.strains.end(), isotropic_strain(part.prestrain));
+  std::fill(part.strains.begin(), part.strains.end(), part.prestrain);
   part.model->update(part.strains, part.stresses, part.status);
   const std::size_t failed = first_failure(part.status);
   if (failed < n)
-    throw Error(fmt::format("biaxial: consolidation of the {} points: point {} fails at the isotropic strain {:g} ({})",
-                            label, part.points[failed], part.prestrain, part.status[failed].reason));
+    throw Error(fmt::format("biaxial: consolidation of the {} points: point {} fails at the consolidation strain ({})",
+                            label, part.points[failed], part.status[failed].reason));
   part.model->commit();
   part.consolidated = part.stresses.front();
 }
@@ -131,8 +145,10 @@ void ConfinedSpecimenModel::consolidate() {
   consolidated_ = true;
   consolidation_seconds_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   const double imbalance = (base_.consolidated.values - confinement_stress().values).head<2>().cwiseAbs().maxCoeff();
-  log::info("biaxial: consolidated at eps0 = {:.6g}: sigma11 = {:.6g}, sigma22 = {:.6g} Pa (confinement {:g} Pa)",
-            base_.prestrain, base_.consolidated.values[0], base_.consolidated.values[1], confinement_);
+  log::info("biaxial: consolidated at E0 = ({:.6g}, {:.6g}, {:.6g}): sigma11 = {:.6g}, sigma22 = {:.6g} Pa "
+            "(confinement {:g} Pa)",
+            base_.prestrain.values[0], base_.prestrain.values[1], base_.prestrain.values[3],
+            base_.consolidated.values[0], base_.consolidated.values[1], confinement_);
   if (confinement_ > 0.0 && imbalance > 0.05 * confinement_)
     log::warn("biaxial: the consolidated stress differs from the confinement by {:.3g} Pa (> 5 %): the first step "
               "also loads the specimen to the confinement",
@@ -144,7 +160,7 @@ void ConfinedSpecimenModel::update_part(Part& part, std::span<const GeneralizedS
                                         std::span<Matrix7> tangents) {
   const std::size_t n = part.points.size();
   if (n == 0) return;
-  const Vector7 shift = isotropic_strain(part.prestrain).values;
+  const Vector7 shift = part.prestrain.values;
   for (std::size_t i = 0; i < n; ++i) part.strains[i].values = strains[part.points[i]].values + shift;
   if (!tangents.empty()) part.tangents.resize(n);
   part.model->update(part.strains, part.stresses, part.status,
@@ -222,7 +238,7 @@ nlohmann::json ConfinedSpecimenModel::describe() const {
   nlohmann::json out = base_.model->describe();
   const auto part_json = [](const Part& p) {
     return nlohmann::json{{"points", p.points.size()},
-                          {"prestrain", p.prestrain},
+                          {"prestrain", {p.prestrain.values[0], p.prestrain.values[1], p.prestrain.values[3]}},
                           {"prestrain_given", p.prestrain_given},
                           {"consolidated_sigma11", p.consolidated.values[0]},
                           {"consolidated_sigma22", p.consolidated.values[1]},

@@ -13,12 +13,13 @@
 // the prescribed u2 dofs only (smooth platens: no shear). Hence "S_fem = 0 at zero strain"
 // is "the consolidated state is in equilibrium with the confinement".
 //
-// The inner model sees the strain E + E0: E0 = eps0 (gamma11 = gamma22 = eps0) is the
-// consolidation strain. eps0 = 0 for an RVE consolidated by its generator (its stress at
-// zero strain is the consolidated one, about -p I); for an RVE that is not, eps0 is the
-// isotropic strain at which the inner model's mean in-plane stress is -p (found by secant
-// on one point), applied to every point and committed before the first step
-// (consolidate()): a strain-controlled isotropic pre-compression.
+// The inner model sees the strain E + E0: E0 is the consolidation strain. A given number
+// eps0 is isotropic (gamma11 = gamma22 = eps0; 0 for an RVE consolidated by its generator,
+// whose stress at zero strain is the consolidated one); "auto" finds the symmetric strain
+// (gamma11, gamma22, gamma12 = gamma21) at which the inner model's stress is -p I
+// (sigma11 = sigma22 = -p, symmetric shear 0), by chord iterations with K^e on one point,
+// applied to every point and committed before the first step (consolidate()): a
+// strain-controlled consolidation, which also makes an anisotropic packing hold -p I.
 #include <functional>
 #include <memory>
 #include <optional>
@@ -67,15 +68,15 @@ class ConfinedSpecimenModel final : public ConstitutiveModel {
   double confinement() const { return confinement_; }
   /// sigma_c as a stress vector (sigma11 = sigma22 = -p).
   GeneralizedStress confinement_stress() const;
-  /// The consolidation strain of the ordinary points (after consolidate()).
-  double base_prestrain() const { return base_.prestrain; }
+  /// The consolidation strain E0 of the ordinary points (after consolidate()).
+  const GeneralizedStrain& base_prestrain() const { return base_.prestrain; }
 
  private:
   struct Part {
     std::unique_ptr<ConstitutiveModel> model;
     InnerModelFactory make;
     std::vector<std::size_t> points;  ///< global points of this part
-    double prestrain = 0.0;
+    GeneralizedStrain prestrain;  ///< E0
     bool prestrain_given = false;
     GeneralizedStress consolidated;  ///< the inner stress at E0 (point 0 of the part)
     // work arrays of the part's size

@@ -79,7 +79,7 @@ TEST(Biaxial, ConsolidatedStateIsInEquilibriumWithTheConfinement) {
   };
   ConfinedSpecimenModel model(8, p, ConfinedPart{.make = dem, .prestrain = std::nullopt});
   model.consolidate();
-  EXPECT_LT(model.base_prestrain(), 0.0);
+  EXPECT_LT(model.base_prestrain().values[0] + model.base_prestrain().values[1], 0.0);
   std::vector<GeneralizedStrain> zero(8);
   for (auto& e : zero) e.values.setZero();
   std::vector<GeneralizedStress> s(8);
@@ -113,7 +113,9 @@ TEST(Biaxial, HomogeneousSpecimenFollowsOneRveOnTheSameMixedPath) {
   }
   // One RVE, consolidated at the same eps0, driven step by step: gamma22 given, gamma11 such
   // that sigma11 = -p (secant), committed each step.
-  const double eps0 = r.summary["material"]["specimen"]["ordinary"]["prestrain"].get<double>();
+  const auto& e0 = r.summary["material"]["specimen"]["ordinary"]["prestrain"];
+  const double eps11 = e0[0].get<double>(), eps22 = e0[1].get<double>();
+  EXPECT_LT(std::abs(e0[2].get<double>()), 1e-12 * std::abs(eps11));  // the square array: no shear to consolidate
   auto rve = testing::model_from({{"model", "dem"}, {"file", testing::cubic_5x5_rve_file().string()}}, 1, 1);
   const auto stress_at = [&](double e11, double e22) {
     GeneralizedStrain e;
@@ -127,10 +129,10 @@ TEST(Biaxial, HomogeneousSpecimenFollowsOneRveOnTheSameMixedPath) {
     EXPECT_TRUE(status.converged);
     return s;
   };
-  double e11 = eps0;
+  double e11 = eps11;
   const auto& rows = r.summary["biaxial"]["steps"];
   for (int n = 1; n <= steps; ++n) {
-    const double e22 = eps0 - n * rate;
+    const double e22 = eps22 - n * rate;
     double a = e11, fa = stress_at(a, e22).values[0] + p, b = a + 1e-5, fb = stress_at(b, e22).values[0] + p;
     for (int it = 0; it < 20 && std::abs(fb) > 1e-9 * p; ++it) {
       const double c = b - fb * (b - a) / (fb - fa);
@@ -144,10 +146,10 @@ TEST(Biaxial, HomogeneousSpecimenFollowsOneRveOnTheSameMixedPath) {
     rve->commit();
     const auto& row = rows[static_cast<std::size_t>(n)];
     EXPECT_NEAR(row["axial_stress"].get<double>(), -s.values[1], 1e-6 * std::abs(s.values[1])) << "step " << n;
-    EXPECT_NEAR(row["volumetric_strain"].get<double>(), (e11 - eps0) + (e22 - eps0), 1e-6 * rate) << "step " << n;
+    EXPECT_NEAR(row["volumetric_strain"].get<double>(), (e11 - eps11) + (e22 - eps22), 1e-6 * rate) << "step " << n;
     EXPECT_NEAR(row["axial_strain"].get<double>(), n * rate, 1e-12);
   }
-  EXPECT_NEAR(r.last.gauss_strain[0][0] + eps0, e11, 1e-6 * rate);
+  EXPECT_NEAR(r.last.gauss_strain[0][0] + eps11, e11, 1e-6 * rate);
   // Compression along 2 with the sides free to expand: a deviator, lateral strain > 0.
   EXPECT_GT(rows[static_cast<std::size_t>(steps)]["deviator"].get<double>(), 0.0);
   EXPECT_GT(r.last.gauss_strain[0][0], 0.0);
