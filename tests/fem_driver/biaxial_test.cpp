@@ -26,25 +26,25 @@
 namespace polargrain::fem_driver {
 namespace {
 
-constexpr double p = 1e5;     // confinement [Pa]
-constexpr double rate = 1e-4;  // axial strain per step
+constexpr double confinement_pa = 1e5;  // [Pa]
+constexpr double biaxial_rate = 1e-4;  // axial strain per step
 
 nlohmann::json biaxial_config(const std::filesystem::path& out, const std::string& kinematics, int steps,
                               double axial_rate) {
   return {{"mesh", {{"generator", "rectangle"}, {"width", 0.05}, {"height", 0.1}, {"nx", 2}, {"ny", 4}}},
           {"material",
            {{"model", "dem"}, {"file", testing::cubic_5x5_rve_file().string()}, {"kinematics", kinematics}}},
-          {"biaxial", {{"confinement", p}, {"axial_strain_per_step", axial_rate}, {"prestrain", "auto"}}},
+          {"biaxial", {{"confinement", confinement_pa}, {"axial_strain_per_step", axial_rate}, {"prestrain", "auto"}}},
           {"loading", {{"steps", steps}}},
           {"solver", {{"tolerance", 1e-10}, {"max_iterations", 100}, {"threads", 2}}},
           {"output", {{"dir", out.string()}, {"hdf5", false}}}};
 }
 
-RunResult run(const nlohmann::json& config) {
+RunResult run_biaxial(const nlohmann::json& config) {
   return run_problem(parse_config(config.dump(), "biaxial_test.json"));
 }
 
-std::filesystem::path scratch(const std::string& name) {
+std::filesystem::path biaxial_scratch(const std::string& name) {
   return std::filesystem::temp_directory_path() / ("polargrain_biaxial_" + std::to_string(::getpid())) / name;
 }
 
@@ -54,7 +54,7 @@ TEST(Biaxial, ConsolidatedStateIsInEquilibriumWithTheConfinement) {
   // prescribed u2 only), so "S - sigma_c = 0" is "in equilibrium with the confinement".
   Mesh mesh = rectangle_mesh({.width = 0.05, .height = 0.1, .nx = 2, .ny = 4});
   BiaxialConfig config;
-  config.confinement = p;
+  config.confinement = confinement_pa;
   add_biaxial_node_sets(mesh, config);
   const LoadCase fixed = biaxial_load_case(config, 0.1, 1);
   const DofMap dofs(mesh, fixed);
@@ -62,11 +62,11 @@ TEST(Biaxial, ConsolidatedStateIsInEquilibriumWithTheConfinement) {
   std::vector<GeneralizedStress> sigma_c(assembler.gauss_point_count());
   for (auto& s : sigma_c) {
     s.values.setZero();
-    s.values[0] = s.values[1] = -p;
+    s.values[0] = s.values[1] = -confinement_pa;
   }
   LoadCase confinement = fixed;
-  confinement.boundary_loads = {{"left", constant(Eigen::Vector3d(p, 0.0, 0.0))},
-                                {"right", constant(Eigen::Vector3d(-p, 0.0, 0.0))}};
+  confinement.boundary_loads = {{"left", constant(Eigen::Vector3d(confinement_pa, 0.0, 0.0))},
+                                {"right", constant(Eigen::Vector3d(-confinement_pa, 0.0, 0.0))}};
   const Eigen::VectorXd internal = dofs.free_part(assembler.internal_force(sigma_c));
   const Eigen::VectorXd external = dofs.free_part(assembler.external_force(mesh, confinement));
   EXPECT_GT(external.norm(), 0.0);
@@ -77,7 +77,7 @@ TEST(Biaxial, ConsolidatedStateIsInEquilibriumWithTheConfinement) {
   const auto dem = [](std::size_t n) {
     return testing::model_from({{"model", "dem"}, {"file", testing::cubic_5x5_rve_file().string()}}, n, 1);
   };
-  ConfinedSpecimenModel model(8, p, ConfinedPart{.make = dem, .prestrain = std::nullopt});
+  ConfinedSpecimenModel model(8, confinement_pa, ConfinedPart{.make = dem, .prestrain = std::nullopt});
   model.consolidate();
   EXPECT_LT(model.base_prestrain().values[0] + model.base_prestrain().values[1], 0.0);
   std::vector<GeneralizedStrain> zero(8);
@@ -86,30 +86,30 @@ TEST(Biaxial, ConsolidatedStateIsInEquilibriumWithTheConfinement) {
   std::vector<PointStatus> status(8);
   model.update(zero, s, status);
   ASSERT_TRUE(all_converged(status));
-  for (const auto& x : s) EXPECT_LT(x.values.cwiseAbs().maxCoeff(), 1e-6 * p);
+  for (const auto& x : s) EXPECT_LT(x.values.cwiseAbs().maxCoeff(), 1e-6 * confinement_pa);
   const nlohmann::json described = model.describe();
   const auto& o = described["specimen"]["ordinary"];
-  EXPECT_NEAR(o["consolidated_sigma11"].get<double>(), -p, 1e-6 * p);
-  EXPECT_NEAR(o["consolidated_sigma22"].get<double>(), -p, 1e-6 * p);
+  EXPECT_NEAR(o["consolidated_sigma11"].get<double>(), -confinement_pa, 1e-6 * confinement_pa);
+  EXPECT_NEAR(o["consolidated_sigma22"].get<double>(), -confinement_pa, 1e-6 * confinement_pa);
 
   // (c) The run's step 0 says the same: no deviator, axial = lateral = p.
-  const RunResult r = run(biaxial_config(scratch("zero"), "second_order", 1, rate));
+  const RunResult r = run_biaxial(biaxial_config(biaxial_scratch("zero"), "second_order", 1, biaxial_rate));
   ASSERT_TRUE(r.converged());
   const auto& step0 = r.summary["biaxial"]["steps"][0];
   EXPECT_EQ(step0["step"].get<int>(), 0);
-  EXPECT_NEAR(step0["axial_stress"].get<double>(), p, 1e-6 * p);
-  EXPECT_NEAR(step0["deviator"].get<double>(), 0.0, 1e-6 * p);
+  EXPECT_NEAR(step0["axial_stress"].get<double>(), confinement_pa, 1e-6 * confinement_pa);
+  EXPECT_NEAR(step0["deviator"].get<double>(), 0.0, 1e-6 * confinement_pa);
 }
 
 TEST(Biaxial, HomogeneousSpecimenFollowsOneRveOnTheSameMixedPath) {
   constexpr int steps = 3;
-  const RunResult r = run(biaxial_config(scratch("homogeneous"), "second_order", steps, rate));
+  const RunResult r = run_biaxial(biaxial_config(biaxial_scratch("homogeneous"), "second_order", steps, biaxial_rate));
   ASSERT_TRUE(r.converged()) << r.summary.dump(1);
   // Lateral stress = confinement at every Gauss point, and one strain everywhere.
   for (std::size_t g = 0; g < r.last.gauss_stress.size(); ++g) {
-    EXPECT_NEAR(r.last.gauss_stress[g][0], -p, 1e-6 * p) << "Gauss point " << g;
-    EXPECT_NEAR(r.last.gauss_strain[g][0], r.last.gauss_strain[0][0], 1e-9 * rate) << "Gauss point " << g;
-    EXPECT_NEAR(r.last.gauss_strain[g][1], -steps * rate, 1e-9 * rate) << "Gauss point " << g;
+    EXPECT_NEAR(r.last.gauss_stress[g][0], -confinement_pa, 1e-6 * confinement_pa) << "Gauss point " << g;
+    EXPECT_NEAR(r.last.gauss_strain[g][0], r.last.gauss_strain[0][0], 1e-9 * biaxial_rate) << "Gauss point " << g;
+    EXPECT_NEAR(r.last.gauss_strain[g][1], -steps * biaxial_rate, 1e-9 * biaxial_rate) << "Gauss point " << g;
   }
   // One RVE, consolidated at the same eps0, driven step by step: gamma22 given, gamma11 such
   // that sigma11 = -p (secant), committed each step.
@@ -132,24 +132,24 @@ TEST(Biaxial, HomogeneousSpecimenFollowsOneRveOnTheSameMixedPath) {
   double e11 = eps11;
   const auto& rows = r.summary["biaxial"]["steps"];
   for (int n = 1; n <= steps; ++n) {
-    const double e22 = eps22 - n * rate;
-    double a = e11, fa = stress_at(a, e22).values[0] + p, b = a + 1e-5, fb = stress_at(b, e22).values[0] + p;
-    for (int it = 0; it < 20 && std::abs(fb) > 1e-9 * p; ++it) {
+    const double e22 = eps22 - n * biaxial_rate;
+    double a = e11, fa = stress_at(a, e22).values[0] + confinement_pa, b = a + 1e-5, fb = stress_at(b, e22).values[0] + confinement_pa;
+    for (int it = 0; it < 20 && std::abs(fb) > 1e-9 * confinement_pa; ++it) {
       const double c = b - fb * (b - a) / (fb - fa);
       a = b;
       fa = fb;
       b = c;
-      fb = stress_at(b, e22).values[0] + p;
+      fb = stress_at(b, e22).values[0] + confinement_pa;
     }
     e11 = b;
     const GeneralizedStress s = stress_at(e11, e22);
     rve->commit();
     const auto& row = rows[static_cast<std::size_t>(n)];
     EXPECT_NEAR(row["axial_stress"].get<double>(), -s.values[1], 1e-6 * std::abs(s.values[1])) << "step " << n;
-    EXPECT_NEAR(row["volumetric_strain"].get<double>(), (e11 - eps11) + (e22 - eps22), 1e-6 * rate) << "step " << n;
-    EXPECT_NEAR(row["axial_strain"].get<double>(), n * rate, 1e-12);
+    EXPECT_NEAR(row["volumetric_strain"].get<double>(), (e11 - eps11) + (e22 - eps22), 1e-6 * biaxial_rate) << "step " << n;
+    EXPECT_NEAR(row["axial_strain"].get<double>(), n * biaxial_rate, 1e-12);
   }
-  EXPECT_NEAR(r.last.gauss_strain[0][0] + eps11, e11, 1e-6 * rate);
+  EXPECT_NEAR(r.last.gauss_strain[0][0] + eps11, e11, 1e-6 * biaxial_rate);
   // Compression along 2 with the sides free to expand: a deviator, lateral strain > 0.
   EXPECT_GT(rows[static_cast<std::size_t>(steps)]["deviator"].get<double>(), 0.0);
   EXPECT_GT(r.last.gauss_strain[0][0], 0.0);
@@ -161,13 +161,13 @@ TEST(Biaxial, HomogeneousSpecimenFollowsOneRveOnTheSameMixedPath) {
     EXPECT_GE(s["idle_fraction"].get<double>(), 0.0);
     EXPECT_LT(s["idle_fraction"].get<double>(), 1.0);
   }
-  EXPECT_TRUE(std::filesystem::exists(scratch("homogeneous") / "biaxial.csv"));
-  EXPECT_TRUE(std::filesystem::exists(scratch("homogeneous") / "biaxial_step_0003.vtu"));
+  EXPECT_TRUE(std::filesystem::exists(biaxial_scratch("homogeneous") / "biaxial.csv"));
+  EXPECT_TRUE(std::filesystem::exists(biaxial_scratch("homogeneous") / "biaxial_step_0003.vtu"));
 }
 
 TEST(Biaxial, FirstOrderRunFixesRotationsAndMatchesTheHomogeneousSecondOrderRun) {
-  const RunResult first = run(biaxial_config(scratch("first"), "first_order", 2, rate));
-  const RunResult second = run(biaxial_config(scratch("second"), "second_order", 2, rate));
+  const RunResult first = run_biaxial(biaxial_config(biaxial_scratch("first"), "first_order", 2, biaxial_rate));
+  const RunResult second = run_biaxial(biaxial_config(biaxial_scratch("second"), "second_order", 2, biaxial_rate));
   ASSERT_TRUE(first.converged() && second.converged());
   // theta3 fixed at every node: the free dofs are the u dofs less the bottom's u2 and one u1.
   const int nodes = 3 * 5, bottom_top = 2 * 3;
@@ -175,7 +175,7 @@ TEST(Biaxial, FirstOrderRunFixesRotationsAndMatchesTheHomogeneousSecondOrderRun)
   // Homogeneous and without rotation, the two kinematics see the same strain.
   const auto& a = first.summary["biaxial"]["steps"][2];
   const auto& b = second.summary["biaxial"]["steps"][2];
-  EXPECT_NEAR(a["axial_stress"].get<double>(), b["axial_stress"].get<double>(), 1e-8 * p);
+  EXPECT_NEAR(a["axial_stress"].get<double>(), b["axial_stress"].get<double>(), 1e-8 * confinement_pa);
   EXPECT_EQ(first.summary["material"]["kinematics"], "first_order");
 }
 
@@ -227,7 +227,7 @@ TEST(Biaxial, BandWidthOfAKnownBand) {
 }
 
 TEST(Biaxial, ConfigErrorsNameTheKey) {
-  nlohmann::json c = biaxial_config(scratch("bad"), "second_order", 1, rate);
+  nlohmann::json c = biaxial_config(biaxial_scratch("bad"), "second_order", 1, biaxial_rate);
   c["biaxial"]["imperfection"] = {{"elements", {8}}, {"material", c["material"]}};
   EXPECT_THROW(
       {
@@ -239,10 +239,10 @@ TEST(Biaxial, ConfigErrorsNameTheKey) {
         }
       },
       Error);
-  c = biaxial_config(scratch("bad"), "second_order", 1, rate);
+  c = biaxial_config(biaxial_scratch("bad"), "second_order", 1, biaxial_rate);
   c["boundary_conditions"] = {{"left", {{"u1", 0.0}}}};
   EXPECT_THROW(parse_fem_config(parse_config(c.dump(), "b.json")), Error);
-  c = biaxial_config(scratch("bad"), "second_order", 1, rate);
+  c = biaxial_config(biaxial_scratch("bad"), "second_order", 1, biaxial_rate);
   c["material"]["kinematics"] = "third_order";
   EXPECT_THROW(parse_fem_config(parse_config(c.dump(), "b.json")), Error);
 }
