@@ -2,7 +2,7 @@
 """Shear-band width of the drained biaxial test against the mesh, for first-order (Cauchy)
 and second-order (micropolar) RVE kinematics (docs/fem/biaxial.md §6).
 
-    bench/biaxial_band_study.py configs/studies/biaxial.json [--steps N] [--fem-driver PATH]
+    bench/biaxial_band_study.py bench/biaxial_band_study.json [--steps N] [--fem-driver PATH]
                                 [--set KEY=VALUE ...]
 
 For each mesh nx x ny and kinematics of the study, runs `fem_driver CONFIG` with the mesh,

@@ -93,14 +93,20 @@ const char* const study_schema_seed = R"([{
 }])";
 
 // fem_driver dns: a lattice specimen of that generator config, with a window and a section
-// whose positions pass the reader's checks between keys.
-const char* const dns_schema_seed = R"({
+// whose positions pass the reader's checks between keys; linear under a traction, and under
+// load steps with the loaded edge's displacement (traction and displacement exclude each other).
+const char* const dns_schema_seed = R"([{
   "specimen": {"rve_generator": "rve.json", "half_width": 0.5, "hole_radius": 0.05},
   "traction": 1.0e6, "section_widths": [0.1],
   "windows": [{"point": [0.0, 0.1], "radius": 0.05}],
   "sections": [{"name": "ligament", "from": 0.05, "to": 0.5}],
   "output": {"dir": "output"}
-})";
+}, {
+  "specimen": {"rve_generator": "rve.json", "half_width": 0.5, "hole_radius": 0.05},
+  "displacement": 1.0e-3, "loading": {"steps": 2}, "solver": {"tolerance": 1e-9},
+  "section_widths": [0.1],
+  "output": {"dir": "output", "every": 1}
+}])";
 
 const polargrain::ProbeFiles& study_probe_files() {
   static const polargrain::ProbeFiles files = {{"rve.json", probe_rve_generator},

@@ -170,6 +170,7 @@ json comparable(json summary) {
     summary.erase(key);
   summary["material"].erase("distributed");
   summary["material"].erase("timing");
+  summary["material"].erase("load_balance");  // seconds, and the steps of this run only
   return summary;
 }
 
