@@ -239,8 +239,9 @@ void complete_dns_solution(const GrainSpecimen& s, const std::vector<bool>& held
     // equal ones. A bond to an image is a whole contact of a; b has its own bond to a's image.
     const Eigen::Vector2d branch = bond.b_position - s.positions[bond.a];
     const double shift = (s.radii[bond.a] - s.radii[bond.b]) / (2.0 * branch.norm());
-    out.grain_stress[bond.a] -= ((0.5 + shift) * branch) * g.head<2>().transpose();
-    if (bond.weight == 1.0) out.grain_stress[bond.b] += ((0.5 - shift) * branch) * g.segment<2>(3).transpose();
+    // sigma_ij = f_i (x_c - x_p)_j, the index order of docs/conventions.md (t_i = sigma_ij n_j).
+    out.grain_stress[bond.a] -= g.head<2>() * ((0.5 + shift) * branch).transpose();
+    if (bond.weight == 1.0) out.grain_stress[bond.b] += g.segment<2>(3) * ((0.5 - shift) * branch).transpose();
   }
   for (std::size_t p = 0; p < n; ++p) out.grain_stress[p] /= s.area[p];
   const double load_scale = out.external_force.cwiseAbs().maxCoeff();

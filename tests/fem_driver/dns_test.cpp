@@ -112,6 +112,41 @@ TEST(Dns, EveryGrainIsInEquilibriumAndTheSectionCarriesTheLoad) {
   EXPECT_GT(section_stress(s, d, top, top + 0.02), 1.2 * t);
 }
 
+// The grain stress in the index order of docs/conventions.md, sigma_ij = (1/A_p) sum_c f_i
+// (x_c - x_p)_j: its skew part is the torque of the bond forces about the centre,
+// A_p (sigma21 - sigma12) = sum_c (x_c - x_p) x f_c, recomputed here bond by bond. With kr > 0
+// the rotations near the hole load the bonds' couples, so the torque is not zero and the
+// transposed order has the opposite sign.
+TEST(Dns, TheGrainStressSkewPartIsTheTorqueOfItsBondForces) {
+  const GrainSpecimen s = make_lattice_specimen(
+      {.radius = 0.025, .half_width = 0.5, .hole_radius = 0.1, .material = bonded_law(1.5)});
+  const LinearDnsSolution d = solve_linear_dns(s, 1e6);
+  std::vector<double> torque(s.size(), 0.0);
+  std::vector<bool> mirrored(s.size(), false);
+  for (std::size_t c = 0; c < s.bonds.size(); ++c) {
+    const SpecimenBond& bond = s.bonds[c];
+    const Eigen::Vector2d branch = bond.b_position - s.positions[bond.a];
+    const double shift = (s.radii[bond.a] - s.radii[bond.b]) / (2.0 * branch.norm());
+    const auto cross = [](const Eigen::Vector2d& r, const Eigen::Vector2d& f) { return r.x() * f.y() - r.y() * f.x(); };
+    // The bond force on a grain is minus its load g; the contact point as in docs/fem/dns.md §2.
+    torque[bond.a] += cross((0.5 + shift) * branch, -d.bond_load[c].head<2>());
+    if (bond.weight == 1.0) {
+      torque[bond.b] += cross(-(0.5 - shift) * branch, -d.bond_load[c].segment<2>(3));
+    } else {
+      mirrored[bond.a] = mirrored[bond.b] = true;  // a mirror bond: b's share is its image's
+    }
+  }
+  double largest_torque = 0.0, stress_scale = 0.0;
+  for (std::size_t p = 0; p < s.size(); ++p) stress_scale = std::max(stress_scale, d.grain_stress[p].cwiseAbs().maxCoeff());
+  for (std::size_t p = 0; p < s.size(); ++p) {
+    if (mirrored[p]) continue;
+    const double skew = s.area[p] * (d.grain_stress[p](1, 0) - d.grain_stress[p](0, 1));
+    EXPECT_NEAR(skew, torque[p], 1e-9 * stress_scale * s.area[p]) << p;
+    largest_torque = std::max(largest_torque, std::abs(torque[p]));
+  }
+  EXPECT_GT(largest_torque, 1e-4 * stress_scale * s.area[0]);
+}
+
 TEST(Dns, TheQuarterEqualsTheFullPlate) {
   const double t = 1e6, r = 0.025;
   const GrainSpecimen quarter = make_lattice_specimen(
@@ -313,7 +348,7 @@ TEST(Dns, ARandomPackingIsInEquilibriumAndEveryLineCarriesTheLoad) {
   Eigen::Matrix2d moment = Eigen::Matrix2d::Zero();
   double area = 0.0;
   for (std::size_t p = 0; p < s.size(); ++p) {
-    moment += s.positions[p] * d.external_force.segment<2>(static_cast<Eigen::Index>(3 * p)).transpose();
+    moment += d.external_force.segment<2>(static_cast<Eigen::Index>(3 * p)) * s.positions[p].transpose();
     area += s.area[p];
   }
   EXPECT_NEAR(area, 4 * w * w - std::numbers::pi * 0.01, 1e-12);
