@@ -84,6 +84,53 @@ vtk::Dataset grains_vtu(const GrainSpecimen& s, const LinearDnsSolution& d) {
   return grains;
 }
 
+// The contact network as VTK lines from a grain's centre to its partner's (or, for a mirror
+// bond, to the partner's image beyond the symmetry plane), per bond: the force on grain a
+// (x, y, 0) [N/m], its normal part along the branch (tension > 0) and its shear part, the
+// grains, the mirror flag and, for a run under load steps, the committed bond state.
+vtk::Dataset bonds_vtp(const GrainSpecimen& s, const LinearDnsSolution& d,
+                       const std::vector<dem::ContactState>* states = nullptr) {
+  const std::size_t m = s.bonds.size();
+  std::vector<double> points, force, normal(m), shear(m);
+  std::vector<std::int64_t> first(m), second(m), mirror(m), bonded, broken, sliding;
+  vtk::CellList lines;
+  for (std::size_t c = 0; c < m; ++c) {
+    const SpecimenBond& bond = s.bonds[c];
+    const Eigen::Vector2d& xa = s.positions[bond.a];
+    points.insert(points.end(), {xa.x(), xa.y(), 0.0, bond.b_position.x(), bond.b_position.y(), 0.0});
+    lines.connectivity.insert(lines.connectivity.end(),
+                              {static_cast<std::int64_t>(2 * c), static_cast<std::int64_t>(2 * c + 1)});
+    lines.offsets.push_back(static_cast<std::int64_t>(2 * (c + 1)));
+    const Eigen::Vector2d n = (bond.b_position - xa).normalized(), f = -d.bond_load[c].head<2>();
+    force.insert(force.end(), {f.x(), f.y(), 0.0});
+    normal[c] = f.dot(n);
+    shear[c] = f.dot(Eigen::Vector2d(-n.y(), n.x()));
+    first[c] = static_cast<std::int64_t>(bond.a);
+    second[c] = static_cast<std::int64_t>(bond.b);
+    mirror[c] = bond.weight != 1.0;
+    if (states != nullptr) {
+      bonded.push_back((*states)[c].bonded);
+      broken.push_back((*states)[c].broken);
+      sliding.push_back((*states)[c].sliding);
+    }
+  }
+  vtk::Dataset out(vtk::Dataset::Kind::poly_data);
+  out.set_points(std::move(points));
+  out.set_lines(std::move(lines));
+  out.add_cell_data("first", 1, std::move(first));
+  out.add_cell_data("second", 1, std::move(second));
+  out.add_cell_data("force", 3, std::move(force));
+  out.add_cell_data("normal_force", 1, std::move(normal));
+  out.add_cell_data("shear_force", 1, std::move(shear));
+  out.add_cell_data("mirror", 1, std::move(mirror));
+  if (states != nullptr) {
+    out.add_cell_data("bonded", 1, std::move(bonded));
+    out.add_cell_data("broken", 1, std::move(broken));
+    out.add_cell_data("sliding", 1, std::move(sliding));
+  }
+  return out;
+}
+
 // The process's peak resident set so far [bytes] (Linux reports ru_maxrss in kB).
 double dns_peak_resident_bytes() {
   rusage usage{};
@@ -363,6 +410,7 @@ DnsRunResult run_dns(const ConfigDocument& document, DnsExtent extent) {
   std::filesystem::create_directories(dir);
   if (loading) nonlinear_grains_vtu(specimen, *nonlinear).write(dir / "grains.vtu", vtk::Encoding::binary);
   else grains_vtu(specimen, d).write(dir / "grains.vtu", vtk::Encoding::binary);
+  bonds_vtp(specimen, d, loading ? &nonlinear->bonds : nullptr).write(dir / "bonds.vtp", vtk::Encoding::binary);
   write_json_file(dir / "summary.json", result.summary);
   return result;
 }

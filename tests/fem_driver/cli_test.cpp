@@ -458,6 +458,29 @@ TEST(FemDriverCli, DnsOfTheShippedPlateWritesItsSummaryAndGrains) {
                               (dir / "meshio.txt").string() + " 2>&1";
   ASSERT_EQ(std::system(command.c_str()), 0) << file_bytes(dir / "meshio.txt");
   EXPECT_EQ(file_bytes(dir / "meshio.txt"), "621 vertex ['grain_stress', 'radius', 'theta', 'u']\n");
+  // bonds.vtp through VTK's own reader: a line per bond, and every interior grain (two cells
+  // from the symmetry planes and the edges: free, unloaded, no mirror bond) in force balance.
+  const fs::path balance = dir / "balance.py";
+  std::ofstream(balance) << R"(import sys, numpy, vtk
+from vtk.util.numpy_support import vtk_to_numpy as np_
+r = vtk.vtkXMLPolyDataReader(); r.SetFileName(sys.argv[1]); r.Update(); p = r.GetOutput()
+cells = p.GetCellData()
+first, second = np_(cells.GetArray("first")), np_(cells.GetArray("second"))
+force = np_(cells.GetArray("force"))[:, :2]
+x = np_(p.GetPoints().GetData())[0::2, :2]
+net = {}
+for c in range(p.GetNumberOfLines()):
+    net[first[c]] = net.get(first[c], 0) + force[c]
+    net[second[c]] = net.get(second[c], 0) - force[c]
+centres = {first[c]: x[c] for c in range(len(first))}
+interior = [g for g, xc in centres.items() if 0.04 < xc[0] < 0.46 and 0.04 < xc[1] < 0.46]
+worst = max(numpy.abs(net[g]).max() for g in interior)
+print(p.GetNumberOfLines(), len(interior) > 300, worst < 1e-6 * numpy.abs(force).max())
+)";
+  const std::string vtk_command = "/usr/bin/python3 " + balance.string() + " " + (dir / "out/bonds.vtp").string() +
+                                  " > " + (dir / "vtk.txt").string() + " 2>&1";
+  ASSERT_EQ(std::system(vtk_command.c_str()), 0) << file_bytes(dir / "vtk.txt");
+  EXPECT_EQ(file_bytes(dir / "vtk.txt"), std::to_string(summary["bonds"].get<int>()) + " True True\n");
   // Bad input: a specimen that does not tile the plate is one line.
   const CliRun bad = run_cli("dns " + (source / "configs/dns/plate_cubic.json").string() +
                                  " --set specimen.radius=0.03 --set output.dir=" + (dir / "bad").string(),

@@ -288,6 +288,18 @@ TEST(NonlinearDns, TheShippedDamageConfigBreaksPastItsPeak) {
   EXPECT_LT(steps.at(15).at("edge_stress").get<double>(), 0.5 * peak);
   EXPECT_GT(steps.at(15).at("broken_bonds").get<int>(), 10);
   EXPECT_TRUE(std::filesystem::exists(dir / "out" / "grains" / "step_0016.vtu"));
+  // The contact network's bond states: VTK's reader counts the broken bonds the summary lists.
+  const auto script = dir / "broken.py";
+  std::ofstream(script) << "import sys, vtk\nfrom vtk.util.numpy_support import vtk_to_numpy\n"
+                           "r = vtk.vtkXMLPolyDataReader(); r.SetFileName(sys.argv[1]); r.Update()\n"
+                           "print(int(vtk_to_numpy(r.GetOutput().GetCellData().GetArray('broken')).sum()))\n";
+  const std::string command = "/usr/bin/python3 " + script.string() + " " + (dir / "out" / "bonds.vtp").string() +
+                              " > " + (dir / "broken.txt").string() + " 2>&1";
+  ASSERT_EQ(std::system(command.c_str()), 0);
+  std::ifstream in(dir / "broken.txt");
+  int broken = -1;
+  in >> broken;
+  EXPECT_EQ(broken, steps.at(15).at("broken_bonds").get<int>());
   std::filesystem::remove_all(dir);
 }
 
