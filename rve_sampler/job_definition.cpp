@@ -80,8 +80,6 @@ JobSpec read_job_spec(const ConfigNode& node) {
   }
   PathJob& path = spec.path;
   path.boundary = read_boundary(node);
-  if (path.boundary == RveBoundary::periodic)
-    node.fail("boundary", "periodic boundary: path jobs are not available (perturbation jobs only)");
   path.amplitude = node.number("amplitude", NumberRange{.greater_than = 0.0, .at_most = 1.0});
   path.increments = read_count(node, "increments", path.increments, 1);
   path.cycles = read_count(node, "cycles", path.cycles, 0);

@@ -30,8 +30,6 @@ dem::Matrix6 committed_tangent(const dem::RveState& state, const dem::ContactLaw
 StrainResponse strain_response(const rve_generator::Rve& rve, RveBoundary boundary, const std::array<double, 6>& strain,
                                const dem::QuasiStaticOptions& solver_options, int increments) {
   if (increments < 1) throw Error(fmt::format("strain_response: increments must be >= 1 (got {})", increments));
-  if (boundary == RveBoundary::periodic && (strain[4] != 0.0 || strain[5] != 0.0))
-    throw Error("strain_response: the periodic boundary is first order only (kappa31 = kappa32 = 0)");
   const auto law = rve_generator::make_rve_contact_law(rve);
   dem::RveState state = rve_generator::make_rve_state(rve, boundary, *law);
   dem::QuasiStaticSolver solver(*law, solver_options);

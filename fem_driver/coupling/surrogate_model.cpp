@@ -42,12 +42,6 @@ SurrogateSetup read_surrogate_setup(const ConfigNode& m, const ModelContext& con
     m.fail("campaign", "is not used by the surrogate and hybrid lookups: fill the database with "
                        "`rve_sampler CAMPAIGN` (path jobs) first");
   const std::string boundary = m.choice_or("boundary", "relaxed", rve_boundary_names);
-  // The sampler's path jobs refuse the periodic boundary (rve_sampler/job_definition.cpp):
-  // there are no periodic path samples to interpolate, for the surrogate nor the hybrid.
-  if (boundary == to_string(RveBoundary::periodic))
-    m.fail("boundary", "periodic boundary: the surrogate and hybrid lookups interpolate path jobs, and the sampler "
-                       "has none for the periodic cell (perturbation jobs only); use model \"dem\" with boundary "
-                       "\"periodic\" for the live periodic cell");
   const auto neighbours = m.integer_or("neighbours", 8,
                                        NumberRange{.at_least = 1.0, .at_most = static_cast<double>(max_neighbours)});
   const double power = m.number_or("weight_power", 2.0, Positive);

@@ -80,17 +80,17 @@ inline void store_linear_path_samples(const std::filesystem::path& dir, const st
 }
 
 /// Fills the database at `dir` by the sampler (library) on the 5 x 5 cohesive RVE: the
-/// relaxed moduli and 12 radial paths of amplitude 1e-5 (linear range), 2 increments each.
-/// The campaign file is written beside `dir`. Throws when a job fails.
-inline void run_linear_sampler_campaign(const std::filesystem::path& dir) {
+/// moduli and 12 radial paths of amplitude 1e-5 (linear range), 2 increments each, under
+/// `boundary`. The campaign file is written beside `dir`. Throws when a job fails.
+inline void run_linear_sampler_campaign(const std::filesystem::path& dir, const std::string& boundary = "relaxed") {
   const nlohmann::json campaign = {
       {"name", "linear_5x5"},
       {"database", dir.string()},
       {"rves",
        {{{"generator", (std::filesystem::path(POLARGRAIN_SOURCE_DIR) / "configs/rve/cubic_5x5.json").string()}}}},
       {"jobs",
-       {{{"type", "perturbation"}, {"boundary", "relaxed"}, {"delta", 1e-6}},
-        {{"type", "paths"}, {"boundary", "relaxed"}, {"n_directions", 12}, {"amplitude", 1e-5}, {"increments", 2}}}},
+       {{{"type", "perturbation"}, {"boundary", boundary}, {"delta", 1e-6}},
+        {{"type", "paths"}, {"boundary", boundary}, {"n_directions", 12}, {"amplitude", 1e-5}, {"increments", 2}}}},
       {"threads", 1}};
   const std::filesystem::path file = dir.parent_path() / "campaign.json";
   std::ofstream(file) << campaign.dump(2);

@@ -439,17 +439,50 @@ TEST(SurrogateLookup, ConfigErrorsNameTheKey) {
   EXPECT_NE(message(lookup("surrogate", {{"length_scale", -1}})).find("material.length_scale"), std::string::npos);
   EXPECT_NE(message(lookup("hybrid")).find("material.max_distance"), std::string::npos);
   EXPECT_NE(message(lookup("surrogate", {{"boundary", "affine"}})).find("no affine path samples"), std::string::npos);
-  // No periodic path jobs exist (the sampler refuses them): both lookups say why, in one line.
+  // This database holds relaxed paths only: both lookups say there are no periodic ones, in one line.
   for (const std::string kind : {"surrogate", "hybrid"}) {
     nlohmann::json extra = {{"boundary", "periodic"}};
     if (kind == "hybrid") extra["max_distance"] = 1e-4;
     const std::string m = message(lookup(kind, extra));
-    EXPECT_NE(m.find("material.boundary: periodic boundary: the surrogate and hybrid lookups interpolate path jobs"),
-              std::string::npos)
-        << kind << ": " << m;
+    EXPECT_NE(m.find("material.rve: database "), std::string::npos) << kind << ": " << m;
+    EXPECT_NE(m.find("has no periodic path samples"), std::string::npos) << kind << ": " << m;
     EXPECT_EQ(m.find('\n'), std::string::npos) << m;
   }
   fs::remove_all(out);
+}
+
+// Periodic path jobs of the sampler (the periodic cell with curvature, docs/dem.md §18): the
+// lookup with boundary periodic reads them and the periodic moduli, and a query at a stored
+// sample returns that sample; the stored stress is the periodic tangent times the strain.
+TEST(SurrogateLookup, PeriodicPathDataReproduceAStoredSample) {
+  const fs::path dir = testing::scratch_directory("polargrain_surrogate_periodic");
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  testing::run_linear_sampler_campaign(dir / "db", "periodic");
+  nlohmann::json material = lookup("surrogate", {{"boundary", "periodic"}});
+  material["database"] = (dir / "db").string();
+  const ConfigNode node(&material, "test.json", "material", std::make_shared<ConfigState>());
+  const SurrogateSetup setup = read_surrogate_setup(node, ModelContext{.gauss_points = 1, .config_dir = "."});
+  EXPECT_EQ(setup.boundary, "periodic");
+  EXPECT_EQ(setup.description["elastic_tangent"], "identified D of the database");
+  const database::Database store(dir / "db", database::Database::Mode::read_only);
+  const auto jobs = store.path_jobs(setup.rve, "periodic");
+  ASSERT_EQ(jobs.size(), 12u);
+  std::size_t samples = 0;
+  for (const auto& j : jobs) samples += j.path.size();
+  EXPECT_EQ(setup.surrogate.size(), samples);
+  const Matrix7& D = setup.elastic;
+  for (const std::size_t j : {std::size_t{0}, std::size_t{7}}) {
+    const database::PathData& p = jobs[j].path;
+    const Vector7 E = p.E.row(1).transpose(), S = p.S.row(1).transpose();
+    ASSERT_GT(std::abs(E[component::kappa31]) + std::abs(E[component::kappa32]), 0.0);  // curvature along the path
+    const SurrogateAnswer a = setup.surrogate.query(E);
+    EXPECT_EQ(a.distance, 0.0);
+    EXPECT_LT((a.S - S).cwiseAbs().maxCoeff(), 1e-12 * S.cwiseAbs().maxCoeff()) << j;
+    // Linear range: the periodic cell's identified D (not the relaxed one) times E.
+    EXPECT_LT((D * E - S).cwiseAbs().maxCoeff(), 1e-6 * S.cwiseAbs().maxCoeff()) << j;
+  }
+  fs::remove_all(dir);
 }
 
 std::size_t fem_hybrid_jobs(const fs::path& db) {

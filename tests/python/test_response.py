@@ -43,5 +43,3 @@ def test_bad_input_is_one_line(database):
         polargrain.stress(rve, [0.0] * 5)
     with pytest.raises(polargrain.Error, match="boundary"):
         polargrain.identify(rve, boundary="sideways")
-    with pytest.raises(polargrain.Error, match="periodic boundary is first order only"):
-        polargrain.stress(rve, [0, 0, 0, 0, 1.0, 0], boundary="periodic")

@@ -9,10 +9,13 @@
 
 #include "core/config.hpp"
 #include "core/error.hpp"
+#include "dem/rve/elastic_tangent.hpp"
+#include "rve_generator/rve_state.hpp"
 #include "rve_generator/assemble.hpp"
 #include "rve_generator/generator.hpp"
 #include "rve_generator/lattice.hpp"
 #include "rve_sampler/identification.hpp"
+#include "rve_sampler/strain_response.hpp"
 
 namespace polargrain::rve_sampler {
 namespace {
@@ -113,6 +116,28 @@ TEST(Identification, PeriodicArrayIsTheInfiniteLatticeWithTheSecondOrderCellsGam
   } catch (const Error& e) {
     EXPECT_STREQ(e.what(), "periodic boundary: the rotation_only curvature map is not available (second_order only)");
   }
+}
+
+// strain_response takes curvature on the periodic cell (docs/dem.md §18): in the linear
+// range its stress is the cell's condensed tangent (from the reference state) times E, and
+// the tangent it reports is that D.
+TEST(StrainResponse, PeriodicCurvatureIsTheCondensedPeriodicTangentTimesTheStrain) {
+  const rve_generator::Rve rve = paper_rve();
+  const auto law = rve_generator::make_rve_contact_law(rve);
+  const dem::Matrix6 D =
+      dem::condensed_tangent(rve_generator::make_rve_state(rve, RveBoundary::periodic, *law), *law);
+  const std::array<double, 6> strain = {2e-7, -1e-7, 3e-7, 1e-7, 1e-5, -2e-5};
+  const StrainResponse r = strain_response(rve, RveBoundary::periodic, strain, {}, 2);
+  dem::Vector6 E, S;
+  for (int i = 0; i < 6; ++i) {
+    E[i] = strain[static_cast<std::size_t>(i)];
+    S[i] = r.stress.values[dem::in_plane_components[i]];
+  }
+  const dem::Vector6 scale = D.cwiseAbs() * E.cwiseAbs();
+  const dem::Vector6 expected = D * E;
+  for (int i = 0; i < 6; ++i) EXPECT_NEAR(S[i], expected[i], 1e-8 * scale[i]) << i;
+  EXPECT_GT(std::abs(S[4]), 0.1 * D(4, 4) * 1e-5);  // the curvature was applied
+  EXPECT_LT((r.tangent - D).cwiseAbs().maxCoeff(), 1e-9 * D.cwiseAbs().maxCoeff());
 }
 
 TEST(Identification, AffineIsStifferThanRelaxed) {

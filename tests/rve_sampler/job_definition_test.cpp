@@ -116,14 +116,18 @@ TEST(JobSpec, PathsExpandToOneJobPerDirection) {
   EXPECT_EQ(first.direction, halton_directions(5)[0]);
 }
 
+TEST(JobSpec, PeriodicPathsExpandWithTheirBoundary) {
+  const auto jobs = jobs_of(R"({"type": "paths", "boundary": "periodic", "n_directions": 2, "amplitude": 1e-4})");
+  ASSERT_EQ(jobs.size(), 2u);
+  EXPECT_EQ(std::get<PathJob>(jobs[1]).boundary, RveBoundary::periodic);
+}
+
 TEST(JobSpec, BadEntriesGiveOneLineNamingTheKey) {
   EXPECT_EQ(error_of(R"({"type": "perturbation", "delta": -1})"), "job.json: delta: must be > 0, got -1");
   EXPECT_EQ(error_of(R"({"type": "relax"})"),
             "job.json: type: unknown value \"relax\" (expected one of: perturbation, paths)");
   EXPECT_EQ(error_of(R"({"type": "perturbation", "boundary": "mixed"})"),
             "job.json: boundary: unknown value \"mixed\" (expected one of: relaxed, affine, periodic)");
-  EXPECT_EQ(error_of(R"({"type": "paths", "boundary": "periodic", "amplitude": 1e-4})"),
-            "job.json: boundary: periodic boundary: path jobs are not available (perturbation jobs only)");
   EXPECT_EQ(error_of(R"({"type": "perturbation", "prestrain": [0, 0]})"),
             "job.json: prestrain: must have 6 entries, got 2");
   EXPECT_EQ(error_of(R"({"type": "paths", "amplitude": 1e-4})"),

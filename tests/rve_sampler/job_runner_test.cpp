@@ -92,6 +92,55 @@ TEST(PathJobRun, LinearRegimeFollowsTheReferenceTangentAndClosesTheCycle) {
   }
 }
 
+// The 5 x 5 lattice with the material of configs/rve/cubic_5x5.json (diagonals bonded, kr = 0).
+rve_generator::Rve cubic_5x5_lattice() {
+  return rve_generator::assemble_rve(rve_generator::square_lattice(R, 5, 5),
+                                     {{"law", "cohesive_bond"},
+                                      {"interaction_radius_factor", 1.5},
+                                      {"kn", 4e9},
+                                      {"ks", 4e8},
+                                      {"tensile_strength", 1e9},
+                                      {"shear_cohesion", 1e9},
+                                      {"friction", 0.5}},
+                                     {});
+}
+
+// A periodic path with curvature (docs/dem.md §18): in the linear range every stored S_k is
+// the periodic cell's condensed tangent times E_k, strain and curvature rows alike, the
+// stored tangents are that D, and the closed cycle returns to rest.
+TEST(PathJobRun, PeriodicPathWithCurvatureFollowsTheCondensedPeriodicTangent) {
+  const rve_generator::Rve rve = cubic_5x5_lattice();
+  const dem::Matrix6 D = reference_tangent(rve, RveBoundary::periodic);
+  PathJob curved = path(1e-5, 3, 1);  // gamma and kappa mixed
+  PathJob bending = path(1e-5, 2, 0);
+  bending.direction << 0.0, 0.0, 0.0, 0.0, 0.6, -0.8;  // curvature only
+  for (PathJob job : {curved, bending}) {
+    job.boundary = RveBoundary::periodic;
+    const auto record = run_path_job(rve, job, "k", {});
+    ASSERT_EQ(record.status, "done") << record.failure_reason;
+    ASSERT_TRUE(record.path.has_value());
+    const auto& data = *record.path;
+    ASSERT_EQ(data.tangent.size(), data.size());
+    // Each row relative to the size of its terms at the path's peak, so a wrong coupling
+    // entry cannot hide behind a large diagonal one (and E = 0 rows get a tolerance too).
+    dem::Vector6 peak = dem::Vector6::Zero();
+    for (Eigen::Index r = 0; r < data.E.rows(); ++r) peak = peak.cwiseMax(in_plane(data.E.row(r)).cwiseAbs());
+    const dem::Vector6 scale = D.cwiseAbs() * peak;
+    double max_couple = 0.0;
+    for (std::size_t k = 0; k < data.size(); ++k) {
+      const auto r = static_cast<Eigen::Index>(k);
+      const dem::Vector6 E = in_plane(data.E.row(r)), S = in_plane(data.S.row(r));
+      const dem::Vector6 expected = D * E;
+      for (int i = 0; i < 6; ++i) EXPECT_NEAR(S[i], expected[i], 1e-8 * scale[i]) << k << " " << i;
+      max_couple = std::max(max_couple, std::abs(S[4]) + std::abs(S[5]));
+      EXPECT_NEAR((dem::to_matrix7(D) - data.tangent[k]).cwiseAbs().maxCoeff(), 0.0, 1e-6 * D.cwiseAbs().maxCoeff());
+      EXPECT_EQ(data.micro_state.at("broken_bonds")[k], 0.0);
+    }
+    // The curvature increments were applied: the couple stress is that of D(kappa), not 0.
+    EXPECT_GT(max_couple, 0.1 * D(4, 4) * job.amplitude * 0.6 / R);
+  }
+}
+
 TEST(PathJobRun, WeakBondsBreakAndTheSecantSoftens) {
   // Bond tension at gamma11 = 1e-3: about kn x 1e-3 x 2R = 4e5 N/m; strength 1e5 breaks them.
   const rve_generator::Rve rve = bonded_lattice(1e5);
