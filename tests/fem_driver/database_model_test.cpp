@@ -347,7 +347,12 @@ TEST_F(PeriodicLookup, HoleFreeApparentModulusIsTheClosedForm) {
 TEST_F(PeriodicLookup, FreeRotationIsAOneLineError) {
   store();
   std::string text = hole_config(lookup("full"), dir / "free");
-  for (const char* bc : {R"(, "theta3": 0})", R"(, "theta3": 0})"}) text.replace(text.find(bc), std::string(bc).size(), "}");
+  const std::string support = R"(, "theta3": 0})";
+  for (int k = 0; k < 2; ++k) {  // the left and the bottom edge's
+    const std::size_t at = text.find(support);
+    ASSERT_NE(at, std::string::npos) << text;
+    text = text.substr(0, at) + "}" + text.substr(at + support.size());
+  }
   try {
     run_problem(parse_config(text, (dir / "free.json").string()));
     ADD_FAILURE() << "a free rotation solved";
