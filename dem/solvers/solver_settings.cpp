@@ -1,5 +1,7 @@
 #include "dem/solvers/solver_settings.hpp"
 
+#include <cmath>
+
 namespace polargrain::dem {
 
 QuasiStaticOptions read_quasi_static_options(const ConfigNode& node) {
@@ -28,6 +30,15 @@ ExplicitOptions read_explicit_options(const ConfigNode& node) {
   return o;
 }
 
+AdaptiveOptions read_adaptive_options(const ConfigNode& node) {
+  AdaptiveOptions o;
+  const auto cuts = node.integer_or("max_cuts", 3, NumberRange{.at_least = 0, .at_most = 30});
+  o.min_fraction = std::ldexp(1.0, -static_cast<int>(cuts));
+  o.relaxation.max_steps = static_cast<std::size_t>(
+      node.integer_or("relaxation_steps", 20000, NumberRange{.at_least = 1}));
+  return o;
+}
+
 nlohmann::json to_json(const QuasiStaticOptions& o) {
   return {{"tolerance", o.tolerance},
           {"max_iterations", o.max_iterations},
@@ -44,6 +55,10 @@ nlohmann::json to_json(const ExplicitOptions& o) {
           {"unbalanced_tolerance", o.unbalanced_tolerance},
           {"max_steps", o.max_steps},
           {"check_interval", o.check_interval}};
+}
+
+nlohmann::json to_json(const AdaptiveOptions& o) {
+  return {{"min_fraction", o.min_fraction}, {"relaxation", to_json(o.relaxation)}, {"polish", o.polish}};
 }
 
 }  // namespace polargrain::dem

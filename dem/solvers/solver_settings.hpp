@@ -9,10 +9,14 @@
 //   quasi_static: tolerance, max_iterations, max_line_search, dense_limit
 //   explicit:     local_damping, time_step, time_step_safety, density_scaling, skin,
 //                 unbalanced_tolerance, max_steps, check_interval
+//   adaptive:     max_cuts (halvings of an increment Newton cannot solve, default 3),
+//                 relaxation_steps (dynamic-relaxation steps of a sub-increment of the
+//                 smallest size, default 20000): bounded work for a point that cannot converge
 // Unknown keys are left for the caller's require_all_read() to report.
 #include <nlohmann/json.hpp>
 
 #include "core/config.hpp"
+#include "dem/solvers/adaptive_quasi_static_solver.hpp"
 #include "dem/solvers/explicit_solver.hpp"
 #include "dem/solvers/quasi_static_solver.hpp"
 
@@ -20,7 +24,9 @@ namespace polargrain::dem {
 
 QuasiStaticOptions read_quasi_static_options(const ConfigNode& node);
 ExplicitOptions read_explicit_options(const ConfigNode& node);
+AdaptiveOptions read_adaptive_options(const ConfigNode& node);
 nlohmann::json to_json(const QuasiStaticOptions& options);
 nlohmann::json to_json(const ExplicitOptions& options);
+nlohmann::json to_json(const AdaptiveOptions& options);
 
 }  // namespace polargrain::dem

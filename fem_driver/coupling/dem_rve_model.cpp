@@ -17,6 +17,8 @@
 #include "database/database.hpp"
 #include "dem/laws/contact_law_registry.hpp"
 #include "dem/rve/elastic_tangent.hpp"
+#include "dem/rve/homogenization.hpp"
+#include "dem/solvers/adaptive_quasi_static_solver.hpp"
 #include "dem/solvers/solver_settings.hpp"
 #include "fem_driver/coupling/database_model.hpp"
 #include "fem_driver/coupling/rve_source.hpp"
@@ -27,6 +29,22 @@ namespace polargrain::fem_driver {
 namespace {
 
 constexpr const char* not_converged = "RVE Newton relaxation did not converge";
+
+/// A point whose Newton stalled, through the adaptive solver on the RveState of its committed
+/// history (cuts, then dynamic relaxation of the smallest sub-increment: bounded work).
+dem::RveTrial solve_dem_point_adaptively(const dem::RveDefinition& d, const dem::RveHistory& committed,
+                                         const GeneralizedStrain& strain, dem::RveHistory& trial,
+                                         const dem::AdaptiveOptions& adaptive) {
+  dem::RveState state = dem::to_rve_state(d, committed);
+  dem::AdaptiveQuasiStaticSolver solver(*d.law, d.options, adaptive);
+  dem::RveTrial out;
+  out.report = solver.apply(state, strain);
+  trial = dem::history_of(d, state);
+  trial.strain = state.strain;
+  out.stress = dem::homogenize(state, *d.law).boundary_stress;
+  out.stress.sigma33() = 0.0;
+  return out;
+}
 
 template <class T>
 std::vector<T> flatten(const std::vector<dem::RveHistory>& h, const std::vector<T> dem::RveHistory::*member) {
@@ -90,6 +108,7 @@ struct DemRveSettings {
   RveKinematics kinematics = RveKinematics::second_order;
   double density = 2650.0;
   dem::QuasiStaticOptions options;
+  std::optional<dem::AdaptiveOptions> adaptive;  ///< quasi_static.adaptive: opt-in cuts + relaxation
 };
 
 DemRveSettings read_dem_rve_settings(const ConfigNode& m, const ModelContext& context) {
@@ -106,7 +125,10 @@ DemRveSettings read_dem_rve_settings(const ConfigNode& m, const ModelContext& co
   constexpr std::array<std::string_view, 2> kinematics_names = {"second_order", "first_order"};
   if (m.choice_or("kinematics", "second_order", kinematics_names) == "first_order")
     out.kinematics = RveKinematics::first_order;
-  if (auto q = m.optional_child("quasi_static")) out.options = dem::read_quasi_static_options(*q);
+  if (auto q = m.optional_child("quasi_static")) {
+    out.options = dem::read_quasi_static_options(*q);
+    if (auto a = q->optional_child("adaptive")) out.adaptive = dem::read_adaptive_options(*a);
+  }
   if (m.has("database")) {
     out.source = read_rve_source(m, context.config_dir);
     out.key = out.source->key;
@@ -172,6 +194,7 @@ std::unique_ptr<ConstitutiveModel> DemRveModel::from_config(const ConfigNode& m,
   const Matrix7 elastic = stored ? *stored : dem::to_matrix7(dem::condensed_tangent(dem_rve.state, *dem_rve.law));
   auto model = std::make_unique<DemRveModel>(std::move(definition), elastic, context.gauss_points, context.threads);
   model->set_kinematics(settings.kinematics);
+  if (settings.adaptive) model->set_adaptive(*settings.adaptive);
   source["boundary"] = settings.boundary;
   source["kinematics"] = settings.kinematics == RveKinematics::first_order ? "first_order" : "second_order";
   source.update(identification);
@@ -277,7 +300,12 @@ void DemRveModel::solve_point(std::size_t k, const GeneralizedStrain& strain, Ge
   const bool first_order = kinematics_ == RveKinematics::first_order;
   const Matrix7 p = kinematics_projection(kinematics_);
   if (first_order) e.values = (p * e.values).eval();
-  const dem::RveTrial t = solver.solve(d, committed_[k], e, trial_[k]);
+  dem::RveTrial t = solver.solve(d, committed_[k], e, trial_[k]);
+  if (!t.report.converged && adaptive_) {
+    const int newton_iterations = t.report.iterations;
+    t = solve_dem_point_adaptively(d, committed_[k], e, trial_[k], *adaptive_);
+    t.report.iterations += newton_iterations;
+  }
   if (t.report.substeps > 0 || t.report.fallbacks > 0) {
 #pragma omp atomic
     rve_substeps_ += static_cast<std::size_t>(t.report.substeps);
@@ -486,6 +514,7 @@ nlohmann::json DemRveModel::describe() const {
   out["bytes_per_point"] = bytes_per_point();
   out["definition_bytes"] = definition_->bytes();
   out["elastic_tangent_asymmetry"] = asymmetry_;
+  if (adaptive_) out["adaptive"] = dem::to_json(*adaptive_);
   // This rank's (rank 0's in summary.json) process CPU seconds in the RVE relaxations
   // (all threads) and wall seconds in the all-gathers: where the model update goes.
   out["timing"] = {{"rve_solve_cpu_seconds", solve_cpu_seconds_}, {"exchange_seconds", exchange_seconds_}};

@@ -35,6 +35,7 @@
 // sticking contacts), mapped to 7x7 (zero gamma33 row and column). "database" as the RVE
 // source is refused until the database API is in the build.
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -43,6 +44,7 @@
 #include "core/config.hpp"
 #include "core/rve_boundary.hpp"
 #include "dem/rve/rve_definition.hpp"
+#include "dem/solvers/adaptive_quasi_static_solver.hpp"
 #include "fem_driver/coupling/gauss_point_partition.hpp"
 #include "fem_driver/models/constitutive_model.hpp"
 #include "rve_generator/rve.hpp"
@@ -102,6 +104,9 @@ class DemRveModel final : public ConstitutiveModel {
   /// first_order: the RVE sees P E and returns P S (and P D P); K^e becomes P K^e P.
   void set_kinematics(RveKinematics kinematics);
   RveKinematics kinematics() const { return kinematics_; }
+  /// A point whose Newton stalls is cut and relaxed dynamically (dem::AdaptiveQuasiStaticSolver)
+  /// within these bounds; without it such a point fails at once.
+  void set_adaptive(const dem::AdaptiveOptions& adaptive) { adaptive_ = adaptive; }
 
  private:
   std::shared_ptr<const dem::RveDefinition> definition_;
@@ -115,6 +120,7 @@ class DemRveModel final : public ConstitutiveModel {
   double exchange_seconds_ = 0.0;                   ///< in the all-gathers (waiting for the slowest rank included)
   double solve_cpu_seconds_ = 0.0;                  ///< process CPU (std::clock) in this rank's RVE relaxations
   std::vector<dem::RveSolver> solvers_;             ///< one per thread
+  std::optional<dem::AdaptiveOptions> adaptive_;    ///< set: stalled points go through the adaptive solver
   bool has_trial_ = false;
   std::vector<std::size_t> trial_points_;  ///< update_points' last points held here (global)
   bool trial_is_subset_ = false;

@@ -118,6 +118,33 @@ TEST(LiveDem, FailingGaussPointsCutTheStepThenFailWithTheReason) {
       << a.reports[0].failure;
 }
 
+// The same failing points with the adaptive solver on (quasi_static.adaptive): each is cut
+// and relaxed dynamically within its bounds, then fails with the same verdict; the cuts and
+// the relaxations are counted in the summary's sums.
+TEST(LiveDem, FailingGaussPointsFailAfterBoundedAdaptiveWork) {
+  const Mesh mesh = small_hole_mesh();
+  const std::size_t n_gauss = mesh.element_count() * gauss_points_per_element;
+  const auto live = testing::model_from(
+      {{"model", "dem"},
+       {"file", testing::cubic_5x5_rve_file().string()},
+       {"quasi_static",
+        {{"max_iterations", 1}, {"tolerance", 1e-300}, {"adaptive", {{"max_cuts", 2}, {"relaxation_steps", 200}}}}}},
+      n_gauss);
+  EXPECT_DOUBLE_EQ(live->describe()["adaptive"]["min_fraction"].get<double>(), 0.25);
+  EXPECT_EQ(live->describe()["adaptive"]["relaxation"]["max_steps"].get<std::size_t>(), 200u);
+  const HoleRun a = run_hole(*live, mesh, 1);
+  ASSERT_EQ(a.reports.size(), 1u);
+  EXPECT_FALSE(a.reports[0].converged);
+  EXPECT_EQ(a.reports[0].cuts, SolverOptions{}.max_cuts + 1);
+  EXPECT_NE(a.reports[0].failure.find("RVE Newton relaxation did not converge"), std::string::npos)
+      << a.reports[0].failure;
+  // A failing call stops at its first fallback (at 1/4 of the increment): at most one each.
+  const auto d = live->describe();
+  EXPECT_GT(d["rve_fallbacks"].get<std::size_t>(), 0u);
+  EXPECT_LE(d["rve_fallbacks"].get<std::size_t>(), live->live_rve_calls());
+  EXPECT_EQ(d["rve_substeps"].get<std::size_t>(), 0u);
+}
+
 // The RVE taken from a database (`database` + `rve`): same RVE, same solution as from its
 // file; K^e is the database's identified D for that boundary mode when there (here 1.1 x the
 // true tangent, so the fixed point needs more iterations but lands on the same fields), else
